@@ -129,6 +129,30 @@ assign_op!(DivAssign, div_assign, /);
 
 impl<T: Float, const N: usize> Real for Dual<T, N> {
     type Prim = T;
+    type Local<const K: usize> = Dual<T, K>;
+
+    #[inline]
+    fn seed_local<const K: usize>(v: &[Self; K]) -> [Dual<T, K>; K] {
+        let mut out = [Dual::constant(T::ZERO); K];
+        for (k, (o, x)) in out.iter_mut().zip(v.iter()).enumerate() {
+            *o = Dual::variable(x.re, k);
+        }
+        out
+    }
+    #[inline]
+    fn chain_local<const K: usize>(out: Dual<T, K>, v: &[Self; K]) -> Self {
+        let mut eps = [T::ZERO; N];
+        for (dk, x) in out.eps.iter().zip(v.iter()) {
+            for (e, dx) in eps.iter_mut().zip(x.eps.iter()) {
+                *e += *dk * *dx;
+            }
+        }
+        Self { re: out.re, eps }
+    }
+    #[inline]
+    fn is_constant(self) -> bool {
+        self.eps.iter().all(|e| *e == T::ZERO)
+    }
 
     #[inline(always)]
     fn cst(x: T) -> Self {
@@ -229,6 +253,30 @@ mod tests {
                 assert!(err < 1e-8, "direction {i} at ({x},{y}): {} vs {}", d.eps[i], fd[i]);
             }
         }
+    }
+
+    /// A function of two inputs differentiated locally (2 directions) and chained back into
+    /// 3 global directions gives the same gradient as the direct 3-direction evaluation.
+    #[test]
+    fn local_chain_rule_equals_direct_differentiation() {
+        type D3 = Dual<f64, 3>;
+        let (a, b, c) = (D3::variable(0.4, 0), D3::variable(-1.3, 1), D3::variable(2.1, 2));
+        // Inputs that depend on all three globals.
+        let v = [a * b + c, (a - c).sin() * b];
+        let direct = g(v[0], v[1]);
+        let local = D3::seed_local(&v);
+        let chained = D3::chain_local(g(local[0], local[1]), &v);
+        assert_eq!(chained.re, direct.re);
+        for i in 0..3 {
+            assert!(
+                (chained.eps[i] - direct.eps[i]).abs() <= 1e-14 * direct.eps[i].abs().max(1.0),
+                "direction {i}: {} vs {}",
+                chained.eps[i],
+                direct.eps[i]
+            );
+        }
+        assert!(!chained.is_constant());
+        assert!(D3::constant(1.0).is_constant());
     }
 
     #[test]

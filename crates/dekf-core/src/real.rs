@@ -112,6 +112,22 @@ pub trait Real:
             self
         }
     }
+
+    /// The scalar of a *local* derivative with `K` directions: `Dual<Prim, K>` for a dual
+    /// number, the primitive itself for a plain float.
+    ///
+    /// A costly function of few inputs inside a model differentiated in many directions (the
+    /// tyre: 4 inputs, inside a model seeded with 10 directions) is cheaper evaluated on `K`
+    /// local directions and mapped back by the chain rule: [`Real::seed_local`], evaluate,
+    /// [`Real::chain_local`]. For a plain float both steps are the identity.
+    type Local<const K: usize>: Real<Prim = Self::Prim>;
+    /// The inputs `v` as `K` independent local variables (their values, seeded `0..K`).
+    fn seed_local<const K: usize>(v: &[Self; K]) -> [Self::Local<K>; K];
+    /// The chain rule back from local to global directions: value `out`, derivative
+    /// `sum_k d out / d v_k * d v_k`, where `v` are the inputs given to [`Real::seed_local`].
+    fn chain_local<const K: usize>(out: Self::Local<K>, v: &[Self; K]) -> Self;
+    /// Whether every derivative is zero (always true for a plain float).
+    fn is_constant(self) -> bool;
 }
 
 /// A primitive float: `f32` or `f64`. The scalar of the filters' matrices.
@@ -134,6 +150,19 @@ macro_rules! impl_float {
     ($t:ty, $sin:path, $cos:path, $tan:path, $atan:path, $atan2:path, $exp:path, $sqrt:path, $fabs:path) => {
         impl Real for $t {
             type Prim = $t;
+            type Local<const K: usize> = $t;
+            #[inline(always)]
+            fn seed_local<const K: usize>(v: &[Self; K]) -> [Self; K] {
+                *v
+            }
+            #[inline(always)]
+            fn chain_local<const K: usize>(out: Self, _v: &[Self; K]) -> Self {
+                out
+            }
+            #[inline(always)]
+            fn is_constant(self) -> bool {
+                true
+            }
             #[inline(always)]
             fn cst(x: $t) -> Self {
                 x

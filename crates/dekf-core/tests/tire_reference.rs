@@ -460,6 +460,54 @@ proptest! {
     }
 }
 
+proptest! {
+    /// The local differentiation of [`MagicFormula::eval`] (4 tyre directions, chained into
+    /// the caller's) gives the derivatives of the direct evaluation to rounding, for inputs
+    /// that each depend on several of the caller's 6 directions (as in the vehicle model),
+    /// with a constant camber. Values are bit-identical.
+    #[test]
+    fn local_differentiation_equals_direct(
+        i in 0usize..2,
+        mode_i in 0usize..2,
+        kappa in -1.0..1.0_f64,
+        ta in -1.5..1.5_f64,
+        gamma in -0.1..0.1_f64,
+        fz_rel in 0.01..3.0_f64,
+        vcx in -5.0..50.0_f64,
+        mix in proptest::array::uniform6(-2.0..2.0_f64),
+    ) {
+        let m = tyre(i);
+        let mode = MODES[mode_i];
+        // Each input = value + a different combination of the 6 global directions.
+        let var = |v: f64, salt: usize| {
+            let mut d = Dual::<f64, 6>::constant(v);
+            for (j, e) in d.eps.iter_mut().enumerate() {
+                *e = mix[(j + salt) % 6] * (1.0 + salt as f64) * v.abs().max(1.0);
+            }
+            d
+        };
+        let x = TireInput {
+            kappa: var(kappa, 0),
+            tan_alpha: var(ta, 1),
+            gamma: Dual::constant(gamma),
+            fz: var(fz_rel * m.coeffs.fnomin, 2),
+            vcx: var(vcx, 3),
+        };
+        let local = m.eval(&x, mode);
+        let direct = m.eval_direct(&x, mode);
+        for ((a, label), (b, _)) in parts(&local).into_iter().zip(parts(&direct)) {
+            prop_assert_eq!(a.re, b.re, "{:?} {} value", mode, label);
+            let scale = b.eps.iter().fold(1.0_f64, |s, e| s.max(e.abs()));
+            for j in 0..6 {
+                prop_assert!(
+                    (a.eps[j] - b.eps[j]).abs() <= 1e-12 * scale,
+                    "{:?} d{}/d{}: local {} vs direct {}", mode, label, j, a.eps[j], b.eps[j]
+                );
+            }
+        }
+    }
+}
+
 /// Inputs seeded in the five directions `kappa, tan_alpha, gamma, fz, vcx`.
 fn seeded(x: [f64; 5]) -> TireInput<Dual<f64, 5>> {
     let v = Dual::<f64, 5>::variable;

@@ -164,7 +164,41 @@ impl<T: Float> MagicFormula<T> {
     /// Evaluates `Fx, Fy, Mz` at one operating point.
     ///
     /// Generic over the input scalar: plain floats, or dual numbers for exact derivatives.
+    /// For dual numbers the tyre is differentiated locally, in its own four inputs (`kappa`,
+    /// `tan_alpha`, `Fz`, `Vcx`), and the result is mapped into the caller's directions by the
+    /// chain rule ([`Real::seed_local`]): the same derivatives as [`Self::eval_direct`] to
+    /// rounding, at a fraction of the cost when the caller carries many directions (the
+    /// vehicle model carries 10). A camber input that carries derivatives takes the direct
+    /// path.
+    #[inline]
     pub fn eval<S: Real<Prim = T>>(&self, inp: &TireInput<S>, mode: SlipMode) -> TireForces<S> {
+        if !inp.gamma.is_constant() {
+            return self.eval_direct(inp, mode);
+        }
+        let v = [inp.kappa, inp.tan_alpha, inp.fz, inp.vcx];
+        let l = S::seed_local(&v);
+        let local = TireInput {
+            kappa: l[0],
+            tan_alpha: l[1],
+            gamma: <S::Local<4> as Real>::cst(inp.gamma.val()),
+            fz: l[2],
+            vcx: l[3],
+        };
+        let f = self.eval_direct(&local, mode);
+        TireForces {
+            fx: S::chain_local(f.fx, &v),
+            fy: S::chain_local(f.fy, &v),
+            mz: S::chain_local(f.mz, &v),
+        }
+    }
+
+    /// [`Self::eval`] with every derivative carried through the whole formula (no local
+    /// differentiation): the reference the tests compare [`Self::eval`] with.
+    pub fn eval_direct<S: Real<Prim = T>>(
+        &self,
+        inp: &TireInput<S>,
+        mode: SlipMode,
+    ) -> TireForces<S> {
         // A lifted wheel (and a NaN load) carries no force.
         if inp.fz.val().partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
             return TireForces { fx: S::zero(), fy: S::zero(), mz: S::zero() };
