@@ -54,6 +54,7 @@ class VehicleParams:
     roll_stiffness: float
     roll_damping: float
     steering_ratio: float
+    pitch_stiffness: float
     mass: float
     b: float
     hs: float
@@ -70,6 +71,7 @@ class VehicleParams:
         roll_stiffness: Optional[float] = None,
         roll_damping: Optional[float] = None,
         steering_ratio: Optional[float] = None,
+        pitch_stiffness: Optional[float] = None,
         mass: Optional[float] = None,
         b: Optional[float] = None,
         hs: Optional[float] = None,
@@ -94,6 +96,8 @@ class Settings:
     ay_std: float
     roll_rate_std: float
     ax_std: float
+    wheel_speed_std: float
+    steering_std: float
     gate: float
     gate_max_consecutive: int
     param_jacobian: str
@@ -244,15 +248,16 @@ def linearize(
     *,
     vehicle: Optional[VehicleParams] = None,
     tire: Optional[Tire] = None,
-    slip: str = "pure",
+    slip: Optional[str] = None,
     integrator: str = "euler",
 ) -> Dict[str, Any]:
-    """One model step and its Jacobians.
+    """One model step and its Jacobians (``slip``: None is the model's default).
 
-    Keys: ``x_next`` (5,), ``F`` = dx_next/dx (5,5), ``G`` = dx_next/dp (5,5) (discrete);
-    ``f`` = dx/dt (5,), ``dfdx``, ``dfdp`` (continuous); ``h`` (4,), ``H`` = dh/dx (4,5),
-    ``dhdp`` (4,5); outputs ``ax``, ``ay``, ``ay_sensor``, ``sideslip``, ``ltr`` (float) and
-    ``fz``, ``kappa``, ``alpha`` (4,).
+    Keys: ``x_next`` (5,), ``F`` = dx_next/dx (5,5), ``G`` = dx_next/dp (5,5), ``Gu`` =
+    dx_next/du (5,5) (discrete); ``f`` = dx/dt (5,), ``dfdx``, ``dfdp``, ``dfdu``
+    (continuous); ``h`` (4,), ``H`` = dh/dx (4,5), ``dhdp`` (4,5), ``dhdu`` (4,5); outputs
+    ``ax``, ``ay``, ``ay_sensor``, ``ax_sensor``, ``pitch``, ``sideslip``, ``ltr`` (float)
+    and ``fz``, ``kappa``, ``alpha`` (4,).
     """
 
 def simulate(

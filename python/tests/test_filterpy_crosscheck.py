@@ -6,7 +6,10 @@ What dekf's Dual EKF does with the parameter filter frozen (crates/dekf-core/src
 - zero-order hold: the prediction to sample k uses the input of the previous step, u[k-1]
   (the first step, to sample 1, has no previous input and uses u[1]); the correction uses
   h(x-, u[k]);
-- Q = diag(qs) * dt, P0 = diag(state_std0^2), R = diag(std^2);
+- Q = diag(qs) * dt + Gu Su Gu^T, P0 = diag(state_std0^2), R = diag(std^2) + diag(Hu Su Hu^T):
+  the measured inputs' noise Su (wheel speeds, steering angle at the road wheel) carried
+  through the input Jacobians of the step (Gu, at the prediction's linearisation point) and
+  of the measurement (Hu, at the prior), computed here from the settings;
 - Joseph-form update (filterpy's EKF.update is Joseph form too);
 - row 0 of `run` only sets the time.
 """
@@ -48,9 +51,12 @@ def test_state_ekf_matches_filterpy(maneuver: str, dlc: dict) -> None:
     ekf = ModelEKF()
     ekf.x = np.array([[vx0, 0.0, 0.0, 0.0, 0.0]]).T
     ekf.P = np.diag(np.square(settings.state_std0))
-    ekf.R = np.diag(np.square([settings.yaw_rate_std, settings.ay_std,
-                               settings.roll_rate_std, settings.ax_std]))
     qs = np.asarray(settings.qs)
+    r0 = np.square([settings.yaw_rate_std, settings.ay_std, settings.roll_rate_std,
+                    settings.ax_std])
+    steer_std = settings.steering_std / dekf.VehicleParams().steering_ratio
+    su = np.square([steer_std] + [settings.wheel_speed_std] * 4)
+    assert su[0] > 0 and su[1] > 0
     states = [ekf.x.ravel().copy()]
     for k in range(1, n):
         dt = t[k] - t[k - 1]
@@ -58,9 +64,12 @@ def test_state_ekf_matches_filterpy(maneuver: str, dlc: dict) -> None:
         lin = dekf.linearize(ekf.x.ravel(), u_hold, p, dt)
         ekf.x_next = lin["x_next"]
         ekf.F = lin["F"]
-        ekf.Q = np.diag(qs * dt)
+        gu = lin["Gu"]
+        ekf.Q = np.diag(qs * dt) + gu @ np.diag(su) @ gu.T
         ekf.predict()
         uk = u[k]
+        hu = dekf.linearize(ekf.x.ravel(), uk, p, dt)["dhdu"]
+        ekf.R = np.diag(r0 + np.square(hu) @ su)
 
         def hjac(x: np.ndarray, uk: np.ndarray = uk) -> np.ndarray:
             return dekf.linearize(x.ravel(), uk, p, dt)["H"]

@@ -49,6 +49,11 @@ pub struct VehicleSection {
     pub roll_damping: f64,
     /// Steering ratio [-].
     pub steering_ratio: f64,
+    /// Pitch stiffness about the axle plane [N m/rad] (optional; default: the core's,
+    /// 350 000; `inf`: no pitch). The accelerometer's `ax` reads the gravity component of
+    /// the pitch the longitudinal forces cause.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_stiffness: Option<f64>,
     /// The empty vehicle.
     pub empty: InertialSection,
 }
@@ -75,7 +80,7 @@ pub struct InertialSection {
 pub struct TireSection {
     /// Path of a `.tir` file, relative to the configuration file.
     pub tir: Option<String>,
-    /// `"pure"` (default, as the thesis) or `"combined"` slip in the estimator's tyre.
+    /// Slip in the estimator's tyre ([`SlipMode::name`]; default: the core's).
     pub slip: Option<String>,
 }
 
@@ -93,6 +98,11 @@ pub struct FilterSection {
     pub roll_rate_std: Option<f64>,
     /// Longitudinal acceleration standard deviation [m/s^2].
     pub ax_std: Option<f64>,
+    /// Wheel-speed sensor noise [rad/s] (0: not modelled). The filter maps it into its
+    /// measurement and process noise through the model's input Jacobians.
+    pub wheel_speed_std: Option<f64>,
+    /// Steering-wheel angle sensor noise [rad at the steering wheel] (0: not modelled).
+    pub steering_std: Option<f64>,
     /// A gap between IMU samples longer than this restarts the state filter [s].
     pub max_gap: Option<f64>,
 }
@@ -167,6 +177,7 @@ impl ConfigFile {
                 roll_stiffness: v.roll_stiffness,
                 roll_damping: v.roll_damping,
                 steering_ratio: v.steering_ratio,
+                pitch_stiffness: Some(v.pitch_stiffness),
                 empty: sect,
             },
             initial: Some(sect),
@@ -193,6 +204,11 @@ impl ConfigFile {
         check_range("vehicle", "roll_stiffness", v.roll_stiffness, 1e3, 1e7, "N m/rad")?;
         check_range("vehicle", "roll_damping", v.roll_damping, 0.0, 1e6, "N m s/rad")?;
         check_range("vehicle", "steering_ratio", v.steering_ratio, 1.0, 50.0, "")?;
+        if let Some(k) = v.pitch_stiffness {
+            if k != f64::INFINITY {
+                check_range("vehicle", "pitch_stiffness", k, 1e4, 1e8, "N m/rad (or inf)")?;
+            }
+        }
         check_inertial("vehicle.empty", &v.empty, v.wheelbase)?;
         let initial = self.initial.unwrap_or(v.empty);
         check_inertial("initial", &initial, v.wheelbase)?;
@@ -214,10 +230,17 @@ impl ConfigFile {
             }
             (None, None) => (dekf_core::tire::thesis_van(), "built-in thesis tyre".to_string()),
         };
+        let defaults = VehicleParams::<f64>::default();
         let slip_mode = match tire_sect.slip.as_deref() {
-            None | Some("pure") => SlipMode::Pure,
-            Some("combined") => SlipMode::Combined,
-            Some(other) => bail!("[tire] slip = {other:?}: must be \"pure\" or \"combined\""),
+            None => defaults.slip_mode,
+            Some(name) => match SlipMode::from_name(name) {
+                Some(m) => m,
+                None => {
+                    let names: Vec<String> =
+                        SlipMode::ALL.iter().map(|m| format!("{:?}", m.name())).collect();
+                    bail!("[tire] slip = {name:?}: must be one of {}", names.join(", "))
+                }
+            },
         };
         let vehicle = VehicleParams {
             wheelbase: v.wheelbase,
@@ -229,7 +252,8 @@ impl ConfigFile {
             roll_damping: v.roll_damping,
             steering_ratio: v.steering_ratio,
             slip_mode,
-            ..VehicleParams::default()
+            pitch_stiffness: v.pitch_stiffness.unwrap_or(defaults.pitch_stiffness),
+            ..defaults
         };
         vehicle.validate().map_err(|e| anyhow::anyhow!("[vehicle] {e}"))?;
         let to_inertial =
@@ -261,6 +285,16 @@ impl ConfigFile {
         settings.noise.roll_rate =
             std_or("roll_rate_std", f.roll_rate_std, settings.noise.roll_rate, 1.0)?;
         settings.noise.ax = std_or("ax_std", f.ax_std, settings.noise.ax, 10.0)?;
+        let zero_or_std = |name: &str, v: Option<f64>, default: f64, hi: f64| -> Result<f64> {
+            match v {
+                Some(0.0) => Ok(0.0),
+                _ => std_or(name, v, default, hi),
+            }
+        };
+        settings.noise.wheel_speed =
+            zero_or_std("wheel_speed_std", f.wheel_speed_std, settings.noise.wheel_speed, 10.0)?;
+        settings.noise.steering_wheel =
+            zero_or_std("steering_std", f.steering_std, settings.noise.steering_wheel, 0.5)?;
         let max_gap = std_or("max_gap", f.max_gap, 0.5, 60.0)?;
         Ok(Config {
             model: FourDof { vehicle, tire },
@@ -296,9 +330,12 @@ pub fn default_toml() -> String {
     let d = ConfigFile::default_van();
     let v = &d.vehicle;
     let e = &v.empty;
+    let core = VehicleParams::<f64>::default();
+    let noise = dekf_core::filter::SensorNoise::<f64>::default();
     format!(
         r#"# dekf vehicle configuration. SI units throughout. Defaults: the thesis van
-# (thesis Appendix B and Table 5-1). Every key of [vehicle] and [vehicle.empty] is required.
+# (thesis Appendix B and Table 5-1). Every key of [vehicle] and [vehicle.empty] is required,
+# except pitch_stiffness.
 
 [vehicle]
 wheelbase = {wb:?}          # m, front to rear axle
@@ -309,6 +346,7 @@ unsprung_mass = {mu:?}      # kg; the sprung mass is mass - unsprung_mass
 roll_stiffness = {k:?}   # N m/rad, total
 roll_damping = {c:?}      # N m s/rad, total
 steering_ratio = {sr:?}     # steering-wheel angle / road-wheel angle
+pitch_stiffness = {kt:?} # N m/rad, about the axle plane (optional; inf: no pitch)
 
 [vehicle.empty]            # the empty vehicle: reference for the parallel-axis coupling
 mass = {m:?}               # kg
@@ -326,14 +364,16 @@ ix = {ix:?}
 
 [tire]
 # tir = "path/to/tyre.tir" # optional, relative to this file; default: the built-in thesis tyre
-slip = "pure"              # "pure" (the thesis) or "combined"
+slip = "{slip}"              # "pure" (the thesis) or "combined"
 
 [filter]
 coupling = "parallel-axis" # "parallel-axis": estimate mass, b, hs and derive iz, ix; or "independent"
-yaw_rate_std = 0.005       # rad/s, measurement standard deviation fused by the filter
-ay_std = 0.05              # m/s^2
-roll_rate_std = 0.005      # rad/s
-ax_std = 0.15              # m/s^2
+yaw_rate_std = {nyr:?}       # rad/s, measurement standard deviation fused by the filter
+ay_std = {nay:?}              # m/s^2
+roll_rate_std = {nrr:?}      # rad/s
+ax_std = {nax:?}              # m/s^2
+wheel_speed_std = {ws:?}     # rad/s, wheel-speed sensor noise, carried into R and Q by the model (0: off)
+steering_std = {ss:?} # rad at the steering wheel (0.1 deg quantisation / sqrt(12); 0: off)
 max_gap = 0.5              # s, a longer gap between IMU samples restarts the state filter
 
 [topics]                   # input topics (the --topic-* flags win)
@@ -350,6 +390,14 @@ truth = "/truth"
         k = v.roll_stiffness,
         c = v.roll_damping,
         sr = v.steering_ratio,
+        kt = core.pitch_stiffness,
+        slip = core.slip_mode.name(),
+        nyr = noise.yaw_rate,
+        nay = noise.ay,
+        nrr = noise.roll_rate,
+        nax = noise.ax,
+        ws = noise.wheel_speed,
+        ss = noise.steering_wheel,
         m = e.mass,
         b = e.b,
         hs = e.hs,
@@ -368,9 +416,39 @@ mod tests {
         assert_eq!(f.vehicle, ConfigFile::default_van().vehicle);
         let c = f.build(Path::new("."), None).unwrap();
         assert_eq!(c.model.vehicle.wheelbase, 2.7);
+        // The printed file is the core's defaults, every field (one source of truth).
+        assert_eq!(c.model.vehicle, VehicleParams::<f64>::default());
+        assert_eq!(c.settings, VehicleSettings::<f64>::thesis_van());
+        // A file without the optional keys gives the same.
+        let bare = ConfigFile::default_van();
+        let b = ConfigFile {
+            vehicle: VehicleSection { pitch_stiffness: None, ..bare.vehicle },
+            ..bare
+        };
+        let cb = b.build(Path::new("."), None).unwrap();
+        assert_eq!((cb.model.vehicle, cb.settings), (c.model.vehicle.clone(), c.settings.clone()));
         assert_eq!(c.settings.initial.mass, 2200.0);
         assert_eq!(c.max_gap, 0.5);
         assert_eq!(c.topics.imu.as_deref(), Some("/imu"));
+    }
+
+    #[test]
+    fn pitch_stiffness_and_input_noise_keys() {
+        let c =
+            ConfigFile::parse(&with("pitch_stiffness = 350000.0", "pitch_stiffness = inf"), "v")
+                .unwrap()
+                .build(Path::new("."), None)
+                .unwrap();
+        assert_eq!(c.model.vehicle.pitch_stiffness, f64::INFINITY);
+        let e = build_err(&with("pitch_stiffness = 350000.0", "pitch_stiffness = 350.0"));
+        assert!(e.contains("pitch_stiffness"), "{e}");
+        let c = ConfigFile::parse(&with("wheel_speed_std = 0.05", "wheel_speed_std = 0.0"), "v")
+            .unwrap()
+            .build(Path::new("."), None)
+            .unwrap();
+        assert_eq!(c.settings.noise.wheel_speed, 0.0);
+        let e = build_err(&with("wheel_speed_std = 0.05", "wheel_speed_std = -1.0"));
+        assert!(e.contains("wheel_speed_std"), "{e}");
     }
 
     fn with(replace: &str, by: &str) -> String {

@@ -38,7 +38,7 @@ impl DualModel<f64, 2, 1, 1, 1> for MassSpring {
             1.0 - dt * self.damping / self.mass,
         );
         let f_p = SMatrix::<f64, 2, 1>::new(0.0, -dt * s / self.mass);
-        Ok(Transition { x: next, f_x, f_p })
+        Ok(Transition::new(next, f_x, f_p))
     }
 
     fn observation(
@@ -47,11 +47,11 @@ impl DualModel<f64, 2, 1, 1, 1> for MassSpring {
         _u: &Vector1<f64>,
         _p: &Vector1<f64>,
     ) -> Result<Observation<f64, 2, 1, 1>, Error> {
-        Ok(Observation {
-            y: Vector1::new(x[0]),
-            h_x: SMatrix::<f64, 1, 2>::new(1.0, 0.0),
-            h_p: SMatrix::zeros(),
-        })
+        Ok(Observation::new(
+            Vector1::new(x[0]),
+            SMatrix::<f64, 1, 2>::new(1.0, 0.0),
+            SMatrix::zeros(),
+        ))
     }
 }
 

@@ -12,8 +12,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         LoadCase::from_name(args.get(2).map(String::as_str).unwrap_or("load1")).ok_or("load")?;
     let run = simulate(&SimConfig::new(Maneuver::from_name(man)?, load, 1))?;
     let mut model = FourDof::<f64>::thesis_van();
-    if std::env::var("COMBINED").is_ok() {
-        model.vehicle.slip_mode = dekf_core::tire::SlipMode::Combined;
+    // SLIP=pure|combined (default: the model's default).
+    if let Some(m) =
+        std::env::var("SLIP").ok().and_then(|s| dekf_core::tire::SlipMode::from_name(&s))
+    {
+        model.vehicle.slip_mode = m;
     }
     let p = run.truth_params.to_array();
     let mut acc = [[0.0f64; 3]; 6]; // per quantity: sum err, sum err^2, sum truth^2
@@ -38,7 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let pd = (t.roll_rate - pr.truth.roll_rate) / dt;
             let pairs = [
                 (out.ay_sensor, t.ay_sensor),
-                (out.ax, t.ax_sensor),
+                (out.ax_sensor, t.ax_sensor),
                 (out.xdot[1], vyd),
                 (out.xdot[2], rd),
                 (out.xdot[4], pd),
@@ -64,9 +67,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     r.t, out.xdot[1], vyd, out.xdot[4], pd, out.ay_sensor, t.ay_sensor, out.ay, t.ay, t.road_wheel_angle
                 );
             }
+            if std::env::var("AXERR").is_ok() && (out.ax_sensor - t.ax_sensor).abs() > 0.3 {
+                println!(
+                    "AXERR t {:.2} vx {:.2} ax model {:+.3} sim {:+.3} drive {:.0} brake {:.0}",
+                    r.t, t.vx, out.ax_sensor, t.ax_sensor, t.drive_torque, t.brake_torque
+                );
+            }
             if std::env::var("TRACE").is_ok() && k % 50 == 0 {
                 println!("t {:.2} vx {:.2} ay_s model {:+.3} sim {:+.3} | ax model {:+.3} sim {:+.3} | roll {:+.4} | fz_fl {:.0} vs {:.0}",
-                    r.t, t.vx, out.ay_sensor, t.ay_sensor, out.ax, t.ax_sensor, t.roll, out.fz[0], t.fz[0]);
+                    r.t, t.vx, out.ay_sensor, t.ay_sensor, out.ax_sensor, t.ax_sensor, t.roll, out.fz[0], t.fz[0]);
             }
         }
         prev = Some(*r);

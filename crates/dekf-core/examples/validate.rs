@@ -57,8 +57,11 @@ pub fn run_filter(
     if let Some(v) = std::env::var("FRS").ok().and_then(|v| v.parse::<f64>().ok()) {
         model.vehicle.front_roll_share = v;
     }
-    if std::env::var("PURE").is_ok() {
-        model.vehicle.slip_mode = dekf_core::tire::SlipMode::Pure;
+    // SLIP=pure|combined (default: the model's default).
+    if let Some(m) =
+        std::env::var("SLIP").ok().and_then(|s| dekf_core::tire::SlipMode::from_name(&s))
+    {
+        model.vehicle.slip_mode = m;
     }
     if std::env::var("THESISFORM").is_ok() {
         model.vehicle.form = dekf_core::vehicle::ModelForm::Thesis;
@@ -91,12 +94,18 @@ pub fn run_filter(
                 continue;
             }
         };
-        if std::env::var("UPDTRACE").is_ok() && rec.t < 10.0 && rep.params_updated[0] {
-            let e = f.estimate();
-            eprintln!(
-                "UPD t {:.2} vx {:.2} z_ay {:+.3} mass {:.0} hs {:.3} nis {:.2}",
-                rec.t, e.state[0], z[1], e.params[0], e.params[2], rep.nis
-            );
+        // UPDTRACE=t0:t1 lists the mass updates in that window (default 0:10 s).
+        if let Ok(w) = std::env::var("UPDTRACE") {
+            let mut it = w.split(':').map(|v| v.parse::<f64>().ok());
+            let t0 = it.next().flatten().unwrap_or(0.0);
+            let t1 = it.next().flatten().unwrap_or(10.0);
+            if rec.t >= t0 && rec.t < t1 && rep.params_updated[0] {
+                let e = f.estimate();
+                eprintln!(
+                    "UPD t {:.2} vx {:.2} z_ax {:+.3} e_ax {:+.3} z_ay {:+.3} e_ay {:+.3} mass {:.0} sd {:.0} hs {:.3} nis {:.2}",
+                    rec.t, e.state[0], z[3], rep.innovation[3], z[1], rep.innovation[1], e.params[0], e.params_std[0], e.params[2], rep.nis
+                );
+            }
         }
         let e = f.estimate();
         let x: [f64; NX] = core::array::from_fn(|i| e.state[i]);

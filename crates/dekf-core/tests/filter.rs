@@ -29,6 +29,10 @@ struct Linear<T: Float, const N: usize, const M: usize> {
     b: SMatrix<T, N, 1>,
     c: SMatrix<T, M, N>,
     fail: bool,
+    /// Process and measurement noise the model reports per step (`Transition::q_input`,
+    /// `Observation::r_input`).
+    q_input: SMatrix<T, N, N>,
+    r_input: SVector<T, M>,
 }
 
 impl<T: Float, const N: usize, const M: usize> EkfModel<T, N, 1, M> for Linear<T, N, M> {
@@ -61,7 +65,7 @@ impl<T: Float, const N: usize, const M: usize> DualModel<T, N, 1, M, 1> for Line
         if self.fail {
             next[0] = T::of(f64::NAN);
         }
-        Ok(Transition { x: next, f_x: self.a, f_p: SMatrix::zeros() })
+        Ok(Transition { x: next, f_x: self.a, f_p: SMatrix::zeros(), q_input: self.q_input })
     }
     fn observation(
         &self,
@@ -69,7 +73,7 @@ impl<T: Float, const N: usize, const M: usize> DualModel<T, N, 1, M, 1> for Line
         _u: &SVector<T, 1>,
         _p: &SVector<T, 1>,
     ) -> Result<Observation<T, N, M, 1>, Error> {
-        Ok(Observation { y: self.c * x, h_x: self.c, h_p: SMatrix::zeros() })
+        Ok(Observation { y: self.c * x, h_x: self.c, h_p: SMatrix::zeros(), r_input: self.r_input })
     }
 }
 
@@ -79,6 +83,8 @@ fn linear3() -> Linear<f64, 3, 2> {
         b: SMatrix::<f64, 3, 1>::new(0.0, 0.01, 0.005),
         c: SMatrix::<f64, 2, 3>::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0),
         fail: false,
+        q_input: SMatrix::zeros(),
+        r_input: SVector::zeros(),
     }
 }
 
@@ -187,6 +193,8 @@ fn long_run_invariants<T: Float>(tol_eig: f64) {
         b: linear3().b.map(T::of),
         c: linear3().c.map(T::of),
         fail: false,
+        q_input: SMatrix::zeros(),
+        r_input: SVector::zeros(),
     };
     let s64 = linear_settings([0.04, 0.01]);
     let s = DualSettings::<T, 3, 2, 1> {
@@ -339,6 +347,51 @@ fn a_failed_step_leaves_the_filter_exactly_as_it_was() {
     assert_eq!(snapshot(&f), snapshot(&bad));
 }
 
+/// The noise a model reports per step (`Transition::q_input`, `Observation::r_input`, e.g. the
+/// input noise of the vehicle model) acts exactly as the same noise put in the settings:
+/// identical states, covariances, innovation variances and parameter updates.
+#[test]
+fn model_reported_noise_equals_the_same_noise_in_the_settings() {
+    let dt = 0.01;
+    let q_extra = SMatrix::<f64, 3, 3>::from_diagonal(&SVector::from([3e-6, 1e-6, 2e-6]));
+    let r_extra = SVector::from([0.02, 0.005]);
+    let mut with_model = linear3();
+    with_model.q_input = q_extra;
+    with_model.r_input = r_extra;
+    let s_model = linear_settings([0.04, 0.01]);
+    let mut s_settings = linear_settings([0.06, 0.015]);
+    s_settings.qs = s_model.qs + q_extra.diagonal() / dt;
+    let x0 = SVector::zeros();
+    let mut a = DualEkf::new(with_model, s_model, x0, SVector::from([0.0])).unwrap();
+    let mut b = DualEkf::new(linear3(), s_settings, x0, SVector::from([0.0])).unwrap();
+    let mut rng = Rng(5);
+    for k in 0..300 {
+        let u = SVector::from([(f64::from(k) * 0.05).sin()]);
+        let z = SVector::from([rng.normal() * 0.2, rng.normal() * 0.1]);
+        let ra = a.step(dt, &u, &z).unwrap();
+        let rb = b.step(dt, &u, &z).unwrap();
+        assert!((ra.innovation_var - rb.innovation_var).abs().max() < 1e-15);
+        assert!((a.state() - b.state()).abs().max() < 1e-13, "step {k}");
+        assert!((a.state_cov() - b.state_cov()).abs().max() < 1e-15, "step {k}");
+    }
+    assert!((a.params() - b.params()).abs().max() < 1e-13);
+    // And the noise is really there: without it the filter differs.
+    let mut c =
+        DualEkf::new(linear3(), linear_settings([0.04, 0.01]), x0, SVector::from([0.0])).unwrap();
+    let rc = c.step(dt, &SVector::from([0.0]), &SVector::from([0.1, 0.1])).unwrap();
+    let mut a2 = DualEkf::new(
+        Linear { q_input: q_extra, r_input: r_extra, ..linear3() },
+        linear_settings([0.04, 0.01]),
+        x0,
+        SVector::from([0.0]),
+    )
+    .unwrap();
+    let ra2 = a2.step(dt, &SVector::from([0.0]), &SVector::from([0.1, 0.1])).unwrap();
+    // First step: S = A P0 A^T + Q + q_extra + R + r_extra, in the observed components.
+    let expect = rc.innovation_var + r_extra + SVector::from([q_extra[(0, 0)], q_extra[(2, 2)]]);
+    assert!((ra2.innovation_var - expect).abs().max() < 1e-15);
+}
+
 #[test]
 fn innovation_covariance_not_positive_definite_is_an_error_and_changes_nothing() {
     // An observation Jacobian of 1e200 overflows S to infinity: Cholesky fails.
@@ -352,7 +405,7 @@ fn innovation_covariance_not_positive_definite_is_an_error_and_changes_nothing()
             _p: &SVector<f64, 1>,
             _dt: f64,
         ) -> Result<Transition<f64, 3, 1>, Error> {
-            Ok(Transition { x: *x, f_x: SMatrix::identity(), f_p: SMatrix::zeros() })
+            Ok(Transition::new(*x, SMatrix::identity(), SMatrix::zeros()))
         }
         fn observation(
             &self,
@@ -361,7 +414,7 @@ fn innovation_covariance_not_positive_definite_is_an_error_and_changes_nothing()
             _p: &SVector<f64, 1>,
         ) -> Result<Observation<f64, 3, 2, 1>, Error> {
             let h = SMatrix::<f64, 2, 3>::new(1e200, 0.0, 0.0, 0.0, 1e200, 0.0);
-            Ok(Observation { y: h * x, h_x: h, h_p: SMatrix::zeros() })
+            Ok(Observation::new(h * x, h, SMatrix::zeros()))
         }
     }
     let mut f =
@@ -413,8 +466,14 @@ fn a_missing_component_is_skipped_and_the_others_are_fused_exactly() {
     let s = linear_settings([0.04, 0.01]);
     let mut f = DualEkf::new(m.clone(), s.clone(), SVector::zeros(), SVector::from([0.0])).unwrap();
     f.freeze(true);
-    let m1 =
-        Linear::<f64, 3, 1> { a: m.a, b: m.b, c: m.c.fixed_rows::<1>(0).into_owned(), fail: false };
+    let m1 = Linear::<f64, 3, 1> {
+        a: m.a,
+        b: m.b,
+        c: m.c.fixed_rows::<1>(0).into_owned(),
+        fail: false,
+        q_input: SMatrix::zeros(),
+        r_input: SVector::zeros(),
+    };
     let mut s1 = DualSettings::<f64, 3, 1, 1> {
         ps0: s.ps0,
         qs: s.qs,
@@ -629,4 +688,74 @@ fn a_persistent_disagreement_is_fused_after_the_consecutive_limit() {
     // Once the state has followed, the data passes the gate on its own.
     assert_eq!(*decisions.last().unwrap(), Decision::Used);
     assert!((f.state()[2] - 3.0).abs() < 0.5, "the state followed: {}", f.state()[2]);
+}
+
+/// The vehicle model's input-noise terms against an independent computation: the measurement
+/// and state Jacobians with respect to the inputs by central differences of the plain model,
+/// then `r_input_i = sum_j (dh_i/du_j)^2 var_j` and `q_input = Gu Su Gu^T`. Also the physics:
+/// the wheel-speed noise's share of the `ax` variance falls with speed (slip = speed
+/// difference / speed), by about the square of the speed ratio.
+#[test]
+fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
+    use dekf_core::filter::{Excitation, Independent, SensorNoise, VehicleModel};
+    use dekf_core::vehicle::Integrator;
+    let noise = SensorNoise::<f64>::default();
+    let model = FourDof::<f64>::thesis_van();
+    let ratio = model.vehicle.steering_ratio;
+    let vm = VehicleModel {
+        model: model.clone(),
+        integrator: Integrator::Euler,
+        map: Independent,
+        excitation: Excitation::default(),
+        input_var: noise.input_var(ratio),
+    };
+    let p = Inertial::<f64>::unladen().to_array();
+    let dt = 0.01;
+    let mut r_ax = Vec::new();
+    for vx in [5.0, 20.0] {
+        let x = [vx, 0.1, 0.05, 0.01, 0.0];
+        let w = vx / 0.35;
+        let u = [0.02, w, w * 1.001, w * 1.01, w * 1.012];
+        let obs = vm.observation(&SVector::from(x), &SVector::from(u), &SVector::from(p)).unwrap();
+        let tr =
+            vm.transition(&SVector::from(x), &SVector::from(u), &SVector::from(p), dt).unwrap();
+        let var = noise.input_var(ratio);
+        let mut r_fd = [0.0; 4];
+        let mut gu = SMatrix::<f64, 5, 5>::zeros();
+        for j in 0..5 {
+            let h = 1e-6 * u[j].abs().max(1e-2);
+            let (mut up, mut dn) = (u, u);
+            up[j] += h;
+            dn[j] -= h;
+            let (yp, yd) = (model.eval(&x, &up, &p).y, model.eval(&x, &dn, &p).y);
+            for i in 0..4 {
+                let d = (yp[i] - yd[i]) / (2.0 * h);
+                r_fd[i] += d * d * var[j];
+            }
+            let (sp, sd) = (
+                model.step(&x, &up, &p, dt, Integrator::Euler),
+                model.step(&x, &dn, &p, dt, Integrator::Euler),
+            );
+            for i in 0..5 {
+                gu[(i, j)] = (sp[i] - sd[i]) / (2.0 * h);
+            }
+        }
+        for i in 0..4 {
+            let tol = 1e-5 * r_fd[i].abs() + 1e-18;
+            assert!(
+                (obs.r_input[i] - r_fd[i]).abs() <= tol,
+                "r_input[{i}] {} vs {}",
+                obs.r_input[i],
+                r_fd[i]
+            );
+        }
+        let q_fd = gu * SMatrix::<f64, 5, 5>::from_diagonal(&var) * gu.transpose();
+        let scale = q_fd.abs().max();
+        assert!((tr.q_input - q_fd).abs().max() <= 1e-5 * scale, "{} vs {}", tr.q_input, q_fd);
+        r_ax.push(obs.r_input[yx::AX]);
+    }
+    // At 5 m/s the wheel-speed noise dominates the accelerometer's own 0.15 m/s^2.
+    assert!(r_ax[0].sqrt() > 0.15, "sd of predicted ax at 5 m/s: {}", r_ax[0].sqrt());
+    let ratio_5_20 = r_ax[0] / r_ax[1];
+    assert!((8.0..32.0).contains(&ratio_5_20), "variance ratio 5 vs 20 m/s: {ratio_5_20}");
 }

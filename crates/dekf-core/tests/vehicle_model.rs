@@ -81,12 +81,24 @@ fn check_jacobian<const R: usize, const C: usize>(
     fd_cols: &[[f64; R]; C],
     tol: f64,
 ) {
+    check_jacobian_abs(name, exact, fd_cols, tol, 0.0);
+}
+
+/// [`check_jacobian`] with an absolute allowance `abs` for the rounding of the differenced
+/// function's values.
+fn check_jacobian_abs<const R: usize, const C: usize>(
+    name: &str,
+    exact: &nalgebra::SMatrix<f64, R, C>,
+    fd_cols: &[[f64; R]; C],
+    tol: f64,
+    abs: f64,
+) {
     for i in 0..R {
         let row_scale = (0..C).map(|j| exact[(i, j)].abs()).fold(0.0, f64::max);
         for j in 0..C {
             let (a, b) = (exact[(i, j)], fd_cols[j][i]);
             let denom = b.abs().max(1e-4 * row_scale).max(1e-12);
-            let err = (a - b).abs() / denom;
+            let err = ((a - b).abs() - abs).max(0.0) / denom;
             assert!(
                 err <= tol,
                 "{name}[{i},{j}]: exact {a:e}, finite difference {b:e}, rel {err:e}"
@@ -110,10 +122,16 @@ fn jacobians_match_finite_differences(mode: SlipMode, seed: u64) {
         let cols_hx: [[f64; 4]; NX] = core::array::from_fn(|j| diff4(&h_of_x, &x, j));
         let cols_fp: [[f64; NX]; NP] = core::array::from_fn(|j| diff4(&f_of_p, &p, j));
         let cols_hp: [[f64; 4]; NP] = core::array::from_fn(|j| diff4(&h_of_p, &p, j));
+        let f_of_u = |uu: &[f64; NU]| model.eval(&x, uu, &p).xdot;
+        let h_of_u = |uu: &[f64; NU]| model.eval(&x, uu, &p).y;
+        let cols_fu: [[f64; NX]; NU] = core::array::from_fn(|j| diff4(&f_of_u, &u, j));
+        let cols_hu: [[f64; 4]; NU] = core::array::from_fn(|j| diff4(&h_of_u, &u, j));
         check_jacobian("df/dx", &lin.dfdx, &cols_fx, 1e-6);
         check_jacobian("dh/dx", &lin.dhdx, &cols_hx, 1e-6);
         check_jacobian("df/dp", &lin.dfdp, &cols_fp, 1e-6);
         check_jacobian("dh/dp", &lin.dhdp, &cols_hp, 1e-6);
+        check_jacobian("df/du", &lin.dfdu, &cols_fu, 1e-6);
+        check_jacobian("dh/du", &lin.dhdu, &cols_hu, 1e-6);
         // The value part of the dual evaluation is the plain evaluation, bit for bit.
         let plain = model.eval(&x, &u, &p);
         for i in 0..NX {
@@ -149,8 +167,14 @@ fn discrete_jacobians_match_finite_differences_euler_and_rk4() {
             let g_p = |pp: &[f64; NP]| model.step(&x, &u, pp, dt, integ);
             let cols_x: [[f64; NX]; NX] = core::array::from_fn(|j| diff4(&g_x, &x, j));
             let cols_p: [[f64; NX]; NP] = core::array::from_fn(|j| diff4(&g_p, &p, j));
-            check_jacobian("F", &s.f_x, &cols_x, 1e-6);
-            check_jacobian("G", &s.f_p, &cols_p, 1e-6);
+            let g_u = |uu: &[f64; NU]| model.step(&x, uu, &p, dt, integ);
+            let cols_u: [[f64; NX]; NU] = core::array::from_fn(|j| diff4(&g_u, &u, j));
+            // The differenced values are states (vx up to 50 m/s): their rounding, 1.5 eps
+            // |x| per value through the 4-point stencil over h >= 1e-4, is up to ~1e-10.
+            let abs = 4.0 * f64::EPSILON * x[0].abs() / 1e-4;
+            check_jacobian_abs("F", &s.f_x, &cols_x, 1e-6, abs);
+            check_jacobian_abs("G", &s.f_p, &cols_p, 1e-6, abs);
+            check_jacobian_abs("dx/du", &s.f_u, &cols_u, 1e-6, abs);
         }
     }
 }
@@ -164,6 +188,7 @@ fn euler_jacobian_is_identity_plus_dt_times_dfdx() {
     let expect = nalgebra::SMatrix::<f64, NX, NX>::identity() + lin.dfdx * 0.01;
     assert!((s.f_x - expect).abs().max() < 1e-15);
     assert!((s.f_p - lin.dfdp * 0.01).abs().max() < 1e-15);
+    assert!((s.f_u - lin.dfdu * 0.01).abs().max() < 1e-15);
 }
 
 fn rolling(vx: f64, steer: f64) -> ([f64; NX], [f64; NU]) {
@@ -250,6 +275,46 @@ fn signs_left_turn_driving_braking() {
     assert!(out.xdot[sx::VX] < -5.0, "a locked car decelerates: {}", out.xdot[sx::VX]);
     // Braking moves load to the front axle.
     assert!(out.fz[wheel::FL] > out.fz[wheel::RL]);
+}
+
+/// Quasi-static pitch (coupled form): the accelerometer's `ax` carries the gravity component of
+/// the pitch that the longitudinal forces cause. Reference: the hand formula of the module
+/// docs, `theta = -hs sum Fx / (k_theta - m g hs)`, `ax_sensor = ax cos(theta) - g
+/// sin(theta)` (no roll, so `a_z = 0`), evaluated here from the model's own tyre forces;
+/// the unladen van's pitch gradient must be 0.15 deg per m/s^2 (the simulator's documented
+/// figure for 350 kN m/rad).
+#[test]
+fn pitch_puts_gravity_into_the_longitudinal_specific_force() {
+    let model = FourDof::<f64>::thesis_van();
+    let p = Inertial::<f64>::unladen().to_array();
+    let (m, hs, g) = (p[px::MASS], p[px::HS], 9.81);
+    for factor in [1.04, 0.97] {
+        let (x, mut u) = rolling(20.0, 0.0);
+        u[ux::OMEGA_RL] *= factor;
+        u[ux::OMEGA_RR] *= factor;
+        let out = model.eval(&x, &u, &p);
+        let fx: f64 = out.fx_body.iter().sum();
+        let theta = -hs * fx / (350_000.0 - m * g * hs);
+        assert!((out.pitch - theta).abs() <= 1e-15, "{} vs {theta}", out.pitch);
+        let expect = out.ax * theta.cos() - g * theta.sin();
+        assert!((out.ax_sensor - expect).abs() <= 1e-12);
+        assert_eq!(out.y[yx::AX], out.ax_sensor);
+        // Accelerating pitches the nose up and the sensor reads more than ax; braking too.
+        assert!(out.ax_sensor.abs() > out.ax.abs());
+        let gradient_deg = (-theta / (fx / m)).to_degrees();
+        assert!((gradient_deg - 0.150).abs() < 0.005, "pitch gradient {gradient_deg} deg/(m/s^2)");
+    }
+    // An infinitely stiff suspension does not pitch; the thesis form has no pitch.
+    let (x, mut u) = rolling(20.0, 0.0);
+    u[ux::OMEGA_RL] *= 1.04;
+    let mut stiff = model.clone();
+    stiff.vehicle.pitch_stiffness = f64::INFINITY;
+    let out = stiff.eval(&x, &u, &p);
+    assert_eq!((out.pitch, out.ax_sensor), (0.0, out.ax));
+    let mut thesis = model.clone();
+    thesis.vehicle.form = ModelForm::Thesis;
+    let out = thesis.eval(&x, &u, &p);
+    assert_eq!((out.pitch, out.ax_sensor), (0.0, out.ax));
 }
 
 /// Runs the model at constant inputs until it settles (RK4, 1 ms).
@@ -380,7 +445,7 @@ fn dual_outputs_carry_derived_quantity_gradients() {
     let d_ay = out.ay.eps[sx::ROLL];
     let expect = -out.ay.re * phi.sin() + 9.81 * phi.cos() + phi.cos() * d_ay;
     assert!((out.ay_sensor.eps[sx::ROLL] - expect).abs() < 1e-9);
-    let _: Dual<f64, 10> = out.beta;
+    let _: Dual<f64, 15> = out.beta;
 }
 
 #[test]

@@ -261,12 +261,17 @@ fn lin_dict<'py>(
     e(d.set_item("x_next", out1(py, s.x.as_slice().to_vec())))?;
     e(d.set_item("F", mat(py, &s.f_x)?))?;
     e(d.set_item("G", mat(py, &s.f_p)?))?;
+    e(d.set_item("Gu", mat(py, &s.f_u)?))?;
     e(d.set_item("f", out1(py, lin.f.as_slice().to_vec())))?;
     e(d.set_item("dfdx", mat(py, &lin.dfdx)?))?;
     e(d.set_item("dfdp", mat(py, &lin.dfdp)?))?;
+    e(d.set_item("dfdu", mat(py, &lin.dfdu)?))?;
     e(d.set_item("h", out1(py, lin.h.as_slice().to_vec())))?;
     e(d.set_item("H", mat(py, &lin.dhdx)?))?;
     e(d.set_item("dhdp", mat(py, &lin.dhdp)?))?;
+    e(d.set_item("dhdu", mat(py, &lin.dhdu)?))?;
+    e(d.set_item("ax_sensor", out.ax_sensor.re))?;
+    e(d.set_item("pitch", out.pitch.re))?;
     e(d.set_item("ax", out.ax.re))?;
     e(d.set_item("ay", out.ay.re))?;
     e(d.set_item("ay_sensor", out.ay_sensor.re))?;
@@ -281,7 +286,7 @@ fn lin_dict<'py>(
 /// The model's one-step transition and measurement with their exact Jacobians at `(x, u, p)`
 /// over `dt` (see the type stubs for the keys).
 #[pyfunction]
-#[pyo3(signature = (x, u, p=None, dt=0.01, *, vehicle=None, tire=None, slip="pure", integrator="euler"))]
+#[pyo3(signature = (x, u, p=None, dt=0.01, *, vehicle=None, tire=None, slip=None, integrator="euler"))]
 pub fn linearize<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
@@ -290,12 +295,14 @@ pub fn linearize<'py>(
     dt: f64,
     vehicle: Option<PyRef<'py, PyVehicleParams>>,
     tire: Option<PyRef<'py, PyTire>>,
-    slip: &str,
+    slip: Option<&str>,
     integrator: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let v = vehicle.map(|v| v.clone()).unwrap_or_else(PyVehicleParams::thesis);
     let mut core = v.core();
-    core.slip_mode = slip_mode(slip)?;
+    if let Some(name) = slip {
+        core.slip_mode = slip_mode(name)?;
+    }
     let mf = tire.map(|t| t.mf.clone()).unwrap_or_else(dekf_core::tire::thesis_van);
     let model = FourDof { vehicle: core, tire: mf };
     let p = match p {

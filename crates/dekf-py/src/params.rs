@@ -40,6 +40,9 @@ pub struct PyVehicleParams {
     /// Steering ratio (steering-wheel angle / road-wheel angle) [-].
     #[pyo3(get, set)]
     pub steering_ratio: f64,
+    /// Pitch stiffness about the axle plane [N m/rad] (`float("inf")`: no pitch).
+    #[pyo3(get, set)]
+    pub pitch_stiffness: f64,
     /// Empty-vehicle mass [kg].
     #[pyo3(get, set)]
     pub mass: f64,
@@ -57,7 +60,7 @@ pub struct PyVehicleParams {
     pub ix: f64,
 }
 
-const VEHICLE_KEYS: [&str; 13] = [
+const VEHICLE_KEYS: [&str; 14] = [
     "wheelbase",
     "track_front",
     "track_rear",
@@ -66,6 +69,7 @@ const VEHICLE_KEYS: [&str; 13] = [
     "roll_stiffness",
     "roll_damping",
     "steering_ratio",
+    "pitch_stiffness",
     "mass",
     "b",
     "hs",
@@ -84,6 +88,9 @@ impl PyVehicleParams {
             roll_stiffness: v.roll_stiffness,
             roll_damping: v.roll_damping,
             steering_ratio: v.steering_ratio,
+            pitch_stiffness: v
+                .pitch_stiffness
+                .unwrap_or(dekf_core::vehicle::VehicleParams::<f64>::default().pitch_stiffness),
             mass: v.empty.mass,
             b: v.empty.b,
             hs: v.empty.hs,
@@ -102,6 +109,7 @@ impl PyVehicleParams {
             roll_stiffness: self.roll_stiffness,
             roll_damping: self.roll_damping,
             steering_ratio: self.steering_ratio,
+            pitch_stiffness: Some(self.pitch_stiffness),
             empty: InertialSection {
                 mass: self.mass,
                 b: self.b,
@@ -133,6 +141,7 @@ impl PyVehicleParams {
             roll_stiffness: self.roll_stiffness,
             roll_damping: self.roll_damping,
             steering_ratio: self.steering_ratio,
+            pitch_stiffness: self.pitch_stiffness,
             ..Default::default()
         }
     }
@@ -150,7 +159,7 @@ impl PyVehicleParams {
         Ok(())
     }
 
-    fn values(&self) -> [f64; 13] {
+    fn values(&self) -> [f64; 14] {
         [
             self.wheelbase,
             self.track_front,
@@ -160,6 +169,7 @@ impl PyVehicleParams {
             self.roll_stiffness,
             self.roll_damping,
             self.steering_ratio,
+            self.pitch_stiffness,
             self.mass,
             self.b,
             self.hs,
@@ -175,7 +185,7 @@ impl PyVehicleParams {
     #[new]
     #[pyo3(signature = (*, wheelbase=None, track_front=None, track_rear=None, wheel_radius=None,
         unsprung_mass=None, roll_stiffness=None, roll_damping=None, steering_ratio=None,
-        mass=None, b=None, hs=None, iz=None, ix=None))]
+        pitch_stiffness=None, mass=None, b=None, hs=None, iz=None, ix=None))]
     fn new(
         wheelbase: Option<f64>,
         track_front: Option<f64>,
@@ -185,6 +195,7 @@ impl PyVehicleParams {
         roll_stiffness: Option<f64>,
         roll_damping: Option<f64>,
         steering_ratio: Option<f64>,
+        pitch_stiffness: Option<f64>,
         mass: Option<f64>,
         b: Option<f64>,
         hs: Option<f64>,
@@ -201,6 +212,7 @@ impl PyVehicleParams {
             roll_stiffness: roll_stiffness.unwrap_or(d.roll_stiffness),
             roll_damping: roll_damping.unwrap_or(d.roll_damping),
             steering_ratio: steering_ratio.unwrap_or(d.steering_ratio),
+            pitch_stiffness: pitch_stiffness.unwrap_or(d.pitch_stiffness),
             mass: mass.unwrap_or(d.mass),
             b: b.unwrap_or(d.b),
             hs: hs.unwrap_or(d.hs),
@@ -286,6 +298,12 @@ pub struct PySettings {
     /// Longitudinal acceleration standard deviation [m/s^2].
     #[pyo3(get, set)]
     pub ax_std: f64,
+    /// Wheel-speed sensor noise [rad/s], carried into R and Q by the model (0: off).
+    #[pyo3(get, set)]
+    pub wheel_speed_std: f64,
+    /// Steering-wheel angle sensor noise [rad at the steering wheel] (0: off).
+    #[pyo3(get, set)]
+    pub steering_std: f64,
     /// Per-component chi-square gate (`float("inf")` disables it).
     #[pyo3(get, set)]
     pub gate: f64,
@@ -346,12 +364,14 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 24] = [
+const SETTINGS_KEYS: [&str; 26] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
     "roll_rate_std",
     "ax_std",
+    "wheel_speed_std",
+    "steering_std",
     "gate",
     "gate_max_consecutive",
     "param_jacobian",
@@ -385,9 +405,10 @@ pub fn integrator(v: &str) -> BindResult<Integrator> {
     choice("integrator", v, &[("euler", Integrator::Euler), ("rk4", Integrator::Rk4)])
 }
 
-/// Parses a slip mode name.
+/// Parses a slip mode name ([`SlipMode::name`]).
 pub fn slip_mode(v: &str) -> BindResult<SlipMode> {
-    choice("slip", v, &[("pure", SlipMode::Pure), ("combined", SlipMode::Combined)])
+    let options = SlipMode::ALL.map(|m| (m.name(), m));
+    choice("slip", v, &options)
 }
 
 impl PySettings {
@@ -409,6 +430,8 @@ impl PySettings {
             ay_std: s.noise.ay,
             roll_rate_std: s.noise.roll_rate,
             ax_std: s.noise.ax,
+            wheel_speed_std: s.noise.wheel_speed,
+            steering_std: s.noise.steering_wheel,
             gate: s.gate,
             gate_max_consecutive: s.gate_max_consecutive,
             param_jacobian: match s.param_jacobian {
@@ -430,11 +453,7 @@ impl PySettings {
                 Integrator::Rk4 => "rk4",
             }
             .into(),
-            slip: match slip {
-                SlipMode::Pure => "pure",
-                SlipMode::Combined => "combined",
-            }
-            .into(),
+            slip: slip.name().into(),
             initial: Some(s.initial.to_array()),
             qs: s.qs,
             state_std0: s.state_std0,
@@ -448,32 +467,13 @@ impl PySettings {
     }
 
     fn defaults() -> Self {
-        let s = VehicleSettings::<f64>::thesis_van();
+        let slip = dekf_core::vehicle::VehicleParams::<f64>::default().slip_mode;
+        // The bounds and the initial guess follow the vehicle (None: from its empty vehicle).
         Self {
-            coupling: "parallel-axis".into(),
-            yaw_rate_std: s.noise.yaw_rate,
-            ay_std: s.noise.ay,
-            roll_rate_std: s.noise.roll_rate,
-            ax_std: s.noise.ax,
-            gate: s.gate,
-            gate_max_consecutive: s.gate_max_consecutive,
-            param_jacobian: "recurrent".into(),
-            param_innovation: "with-state-covariance".into(),
-            param_r_scale: s.param_r_scale,
-            freeze: false,
-            freeze_rel_std: s.freeze_rel_std,
-            freeze_hold_steps: s.freeze_hold_steps,
-            integrator: "euler".into(),
-            slip: "pure".into(),
             initial: None,
-            qs: s.qs,
-            state_std0: s.state_std0,
-            param_std0: s.param_std0,
-            param_walk0: s.param_walk0,
-            param_lambda: s.lambda,
-            param_std_min: s.param_std_min,
             p_min: None,
             p_max: None,
+            ..Self::from_core(&VehicleSettings::thesis_van(), slip)
         }
     }
 
@@ -504,6 +504,9 @@ impl PySettings {
         s.noise.ay = self.ay_std;
         s.noise.roll_rate = self.roll_rate_std;
         s.noise.ax = self.ax_std;
+        s.noise.wheel_speed = self.wheel_speed_std;
+        s.noise.steering_wheel = self.steering_std;
+        s.noise.validate()?;
         s.gate = self.gate;
         s.gate_max_consecutive = self.gate_max_consecutive;
         s.param_r_scale = self.param_r_scale;
@@ -534,6 +537,8 @@ impl PySettings {
             "ay_std" => self.ay_std.into_pyobject(py)?.into_any(),
             "roll_rate_std" => self.roll_rate_std.into_pyobject(py)?.into_any(),
             "ax_std" => self.ax_std.into_pyobject(py)?.into_any(),
+            "wheel_speed_std" => self.wheel_speed_std.into_pyobject(py)?.into_any(),
+            "steering_std" => self.steering_std.into_pyobject(py)?.into_any(),
             "gate" => self.gate.into_pyobject(py)?.into_any(),
             "gate_max_consecutive" => self.gate_max_consecutive.into_pyobject(py)?.into_any(),
             "param_jacobian" => self.param_jacobian.clone().into_pyobject(py)?.into_any(),

@@ -49,6 +49,16 @@ pub struct Transition<T: Float, const NX: usize, const NP: usize> {
     pub f_x: SMatrix<T, NX, NX>,
     /// `df/dp` `(NX x NP)`.
     pub f_p: SMatrix<T, NX, NP>,
+    /// Process noise of this step in addition to the settings' `qs dt` `(NX x NX)`, e.g. the
+    /// noise of measured inputs mapped through `df/du`: `Gu Su Gu^T`. Zero if none.
+    pub q_input: SMatrix<T, NX, NX>,
+}
+
+impl<T: Float, const NX: usize, const NP: usize> Transition<T, NX, NP> {
+    /// A transition without additional process noise.
+    pub fn new(x: SVector<T, NX>, f_x: SMatrix<T, NX, NX>, f_p: SMatrix<T, NX, NP>) -> Self {
+        Self { x, f_x, f_p, q_input: SMatrix::zeros() }
+    }
 }
 
 /// A measurement prediction of a [`DualModel`] with its Jacobians.
@@ -60,6 +70,17 @@ pub struct Observation<T: Float, const NX: usize, const NY: usize, const NP: usi
     pub h_x: SMatrix<T, NY, NX>,
     /// `dh/dp` `(NY x NP)` (direct dependence).
     pub h_p: SMatrix<T, NY, NP>,
+    /// Measurement noise variances of this step in addition to the settings' `r` `(NY)`, e.g.
+    /// the noise of measured inputs mapped through `dh/du` (the diagonal of `Hu Su Hu^T`).
+    /// Zero if none.
+    pub r_input: SVector<T, NY>,
+}
+
+impl<T: Float, const NX: usize, const NY: usize, const NP: usize> Observation<T, NX, NY, NP> {
+    /// An observation without additional measurement noise.
+    pub fn new(y: SVector<T, NY>, h_x: SMatrix<T, NY, NX>, h_p: SMatrix<T, NY, NP>) -> Self {
+        Self { y, h_x, h_p, r_input: SVector::zeros() }
+    }
 }
 
 /// A system for dual estimation: state `x` `(NX)`, input `u` `(NU)`, measurement `y` `(NY)`,
@@ -478,7 +499,7 @@ where
         let u_hold = self.u_prev.as_ref().unwrap_or(u);
         let tr = self.model.transition(&self.x, u_hold, &p_pred, dt)?;
         let F = tr.f_x;
-        let mut Ps_pred = F * self.ps * F.transpose();
+        let mut Ps_pred = F * self.ps * F.transpose() + tr.q_input;
         for i in 0..NX {
             Ps_pred[(i, i)] += s.qs[i] * dt;
         }
@@ -490,8 +511,13 @@ where
 
         // 3. State correction (eq. 3.39-3.41).
         let obs = self.model.observation(&x_pred, u, &p_pred)?;
+        // The measurement noise of this step: the sensors' and the inputs' share.
+        let r = s.r + obs.r_input;
+        if !(all_finite(&r) && r.iter().all(|v| *v > T::ZERO)) {
+            return Err(Error::NonFinite { what: "measurement noise r + r_input" });
+        }
         let mut Hs = obs.h_x;
-        let mut S = innovation_cov(&Hs, &Ps_pred, &s.r);
+        let mut S = innovation_cov(&Hs, &Ps_pred, &r);
         let s_diag = S.diagonal();
         let (mut e, nis_each, mut decisions) = gate(z, &obs.y, &s_diag, s.gate);
         let mut rejected_run = self.rejected_run;
@@ -512,10 +538,10 @@ where
                 Decision::Missing => {}
             }
         }
-        mask(&mut Hs, &mut S, &s.r, &decisions);
+        mask(&mut Hs, &mut S, &r, &decisions);
         let (Ks, nis) = gain(&Ps_pred, &Hs, &S, &e, "state innovation covariance S")?;
         let x_new = x_pred + Ks * e;
-        let Ps_new = corrected_cov(&Ps_pred, &Ks, &Hs, &s.r, s.covariance);
+        let Ps_new = corrected_cov(&Ps_pred, &Ks, &Hs, &r, s.covariance);
         if !(all_finite(&x_new) && all_finite(&Ps_new)) {
             return Err(Error::NonFinite { what: "state correction" });
         }
@@ -539,14 +565,14 @@ where
             let excited = self.model.excitation(&self.x, &x_pred, &obs.y, dt);
             if excited.iter().any(|b| *b) {
                 let Hp = Hs * sens_pred + hp_direct;
-                let rp = s.r * s.param_r_scale;
+                let rp = r * s.param_r_scale;
                 let mut Sp = match s.param_innovation {
                     ParamInnovation::MeasurementNoise => innovation_cov(&Hp, &Pp_pred, &rp),
                     // S (masked, with R) holds Hs Ps- Hs^T + R.
                     ParamInnovation::WithStateCovariance => {
                         let mut sp = Hp * Pp_pred * Hp.transpose() + S;
                         for i in 0..NY {
-                            sp[(i, i)] += rp[i] - s.r[i];
+                            sp[(i, i)] += rp[i] - r[i];
                         }
                         sp
                     }

@@ -143,6 +143,32 @@ pub struct VehicleModel<T: Float, C> {
     pub map: C,
     /// Excitation gate.
     pub excitation: Excitation<T>,
+    /// Noise variances of the measured inputs `u` (layout [`crate::vehicle::state::ux`]),
+    /// mapped into the process and measurement noise through `df/du` and `dh/du`
+    /// ([`SensorNoise::input_var`]).
+    pub input_var: SVector<T, NU>,
+}
+
+impl<T: Float, C> VehicleModel<T, C> {
+    /// `Gu Su Gu^T`: the input noise's share of the process noise of one step.
+    fn input_process_noise(&self, f_u: &SMatrix<T, NX, NU>) -> SMatrix<T, NX, NX> {
+        let mut g = *f_u;
+        for (j, mut col) in g.column_iter_mut().enumerate() {
+            col *= Real::sqrt(self.input_var[j]);
+        }
+        g * g.transpose()
+    }
+
+    /// The diagonal of `Hu Su Hu^T`: the input noise's share of each measurement's variance.
+    fn input_measurement_noise(&self, h_u: &SMatrix<T, NY, NU>) -> SVector<T, NY> {
+        SVector::from_fn(|i, _| {
+            let mut v = T::ZERO;
+            for j in 0..NU {
+                v += h_u[(i, j)] * h_u[(i, j)] * self.input_var[j];
+            }
+            v
+        })
+    }
 }
 
 fn check<T: Float, const R: usize, const C: usize>(
@@ -178,7 +204,9 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NX, NU, NY, N
         check(&s.f_x, "model transition Jacobian")?;
         let f_p = s.f_p * j;
         check(&f_p, "model parameter Jacobian")?;
-        Ok(Transition { x: s.x, f_x: s.f_x, f_p })
+        let q_input = self.input_process_noise(&s.f_u);
+        check(&q_input, "model input Jacobian")?;
+        Ok(Transition { x: s.x, f_x: s.f_x, f_p, q_input })
     }
 
     fn observation(
@@ -193,7 +221,9 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NX, NU, NY, N
         check(&lin.dhdx, "measurement Jacobian")?;
         let h_p = lin.dhdp * j;
         check(&h_p, "measurement parameter Jacobian")?;
-        Ok(Observation { y: lin.h, h_x: lin.dhdx, h_p })
+        let r_input = self.input_measurement_noise(&lin.dhdu);
+        check(&r_input, "measurement input Jacobian")?;
+        Ok(Observation { y: lin.h, h_x: lin.dhdx, h_p, r_input })
     }
 
     fn excitation(
@@ -262,11 +292,29 @@ pub struct SensorNoise<T> {
     pub roll_rate: T,
     /// Longitudinal acceleration standard deviation [m/s^2]. Default 0.15.
     pub ax: T,
+    /// Wheel-speed sensor noise, standard deviation [rad/s]. Default 0.05 (an active
+    /// wheel-speed sensor with a 48-tooth tone wheel at 100 Hz; the truth simulator's figure).
+    /// The model's `ax` comes from the tyres' slip, `(omega r - Vcx) / Vcx`, so this noise is
+    /// amplified at low speed: 0.05 rad/s is a slip noise of 0.0035 at 5 m/s, about
+    /// 0.3 m/s^2 of predicted `ax`. The filter adds it to `R` and `Q` through `dh/du` and
+    /// `df/du` at every step. 0 switches it off.
+    pub wheel_speed: T,
+    /// Steering-wheel angle sensor noise, standard deviation at the steering wheel [rad].
+    /// Default 0.1 deg / sqrt(12) (the quantisation of a 0.1 deg sensor). Divided by the
+    /// steering ratio for the road-wheel angle. 0 switches it off.
+    pub steering_wheel: T,
 }
 
 impl<T: Float> Default for SensorNoise<T> {
     fn default() -> Self {
-        Self { yaw_rate: T::of(0.005), ay: T::of(0.05), roll_rate: T::of(0.005), ax: T::of(0.15) }
+        Self {
+            yaw_rate: T::of(0.005),
+            ay: T::of(0.05),
+            roll_rate: T::of(0.005),
+            ax: T::of(0.15),
+            wheel_speed: T::of(0.05),
+            steering_wheel: T::of(0.1_f64.to_radians() / 12.0_f64.sqrt()),
+        }
     }
 }
 
@@ -279,6 +327,36 @@ impl<T: Float> SensorNoise<T> {
         r[yx::ROLL_RATE] = self.roll_rate * self.roll_rate;
         r[yx::AX] = self.ax * self.ax;
         r
+    }
+
+    /// The noise variances of the inputs `[steer (road wheel), omega_fl, .., omega_rr]` for a
+    /// steering ratio `ratio`.
+    pub fn input_var(&self, ratio: T) -> SVector<T, NU> {
+        let sd = self.steering_wheel / ratio;
+        let w = self.wheel_speed * self.wheel_speed;
+        SVector::<T, NU>::from([sd * sd, w, w, w, w])
+    }
+
+    /// Checks that every standard deviation is finite, the sensors' `> 0`, the inputs' `>= 0`.
+    pub fn validate(&self) -> Result<(), Error> {
+        for (name, v, strict) in [
+            ("noise.yaw_rate", self.yaw_rate, true),
+            ("noise.ay", self.ay, true),
+            ("noise.roll_rate", self.roll_rate, true),
+            ("noise.ax", self.ax, true),
+            ("noise.wheel_speed", self.wheel_speed, false),
+            ("noise.steering_wheel", self.steering_wheel, false),
+        ] {
+            let ok = v.is_finite() && if strict { v > T::ZERO } else { v >= T::ZERO };
+            if !ok {
+                return Err(Error::InvalidParameter {
+                    name,
+                    value: v.as_f64(),
+                    rule: if strict { "finite and > 0" } else { "finite and >= 0" },
+                });
+            }
+        }
+        Ok(())
     }
 }
 
@@ -493,19 +571,21 @@ impl<T: Float> VehicleEstimator<T> {
         settings.empty.validate(&model.vehicle)?;
         let mut x0 = SVector::<T, NX>::zeros();
         x0[sx::VX] = vx0;
+        settings.noise.validate()?;
         let integrator = settings.integrator;
         let excitation = settings.excitation;
+        let input_var = settings.noise.input_var(model.vehicle.steering_ratio);
         Ok(match settings.coupling {
             Coupling::ParallelAxis => {
                 let map = Coupled { empty: settings.empty, shape: settings.load_shape };
-                let m = VehicleModel { model, integrator, map, excitation };
+                let m = VehicleModel { model, integrator, map, excitation, input_var };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS]);
                 let i = &settings.initial;
                 let p0 = SVector::<T, NP_COUPLED>::new(i.mass, i.b, i.hs);
                 VehicleEstimator::Coupled(DualEkf::new(m, s, x0, p0)?)
             }
             Coupling::Independent => {
-                let m = VehicleModel { model, integrator, map: Independent, excitation };
+                let m = VehicleModel { model, integrator, map: Independent, excitation, input_var };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS, px::IZ, px::IX]);
                 let p0 = SVector::<T, NP>::from_fn(|i, _| settings.initial.to_array()[i]);
                 VehicleEstimator::Independent(DualEkf::new(m, s, x0, p0)?)

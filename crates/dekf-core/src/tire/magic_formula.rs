@@ -61,6 +61,24 @@ pub enum SlipMode {
     Combined,
 }
 
+impl SlipMode {
+    /// Every mode, in the order of [`SlipMode::name`]'s list.
+    pub const ALL: [SlipMode; 2] = [SlipMode::Combined, SlipMode::Pure];
+
+    /// The name used in configuration files and the Python package.
+    pub fn name(self) -> &'static str {
+        match self {
+            SlipMode::Combined => "combined",
+            SlipMode::Pure => "pure",
+        }
+    }
+
+    /// The mode of a [`SlipMode::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
 /// Tyre inputs in the tyre's ISO-W axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TireInput<S> {

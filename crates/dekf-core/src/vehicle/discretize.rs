@@ -31,6 +31,8 @@ pub struct DiscreteStep<T: Float> {
     pub f_x: SMatrix<T, NX, NX>,
     /// `G = dx_k / dp` `(NX x NP)`.
     pub f_p: SMatrix<T, NX, NP>,
+    /// `dx_k / du` `(NX x NU)` (the input held over the step).
+    pub f_u: SMatrix<T, NX, NU>,
 }
 
 fn axpy<S: Real>(x: &[S; NX], k: S, d: &[S; NX]) -> [S; NX] {
@@ -51,15 +53,27 @@ impl<T: Float> FourDof<T> {
         dt: T,
         integrator: Integrator,
     ) -> [S; NX] {
+        self.step_full(x, &u.map(S::cst), p, dt, integrator)
+    }
+
+    /// [`Self::step`] with the inputs in the model's scalar (for input derivatives).
+    pub fn step_full<S: Real<Prim = T>>(
+        &self,
+        x: &[S; NX],
+        u: &[S; NU],
+        p: &[S; NP],
+        dt: T,
+        integrator: Integrator,
+    ) -> [S; NX] {
         let h = S::cst(dt);
         match integrator {
-            Integrator::Euler => axpy(x, h, &self.eval(x, u, p).xdot),
+            Integrator::Euler => axpy(x, h, &self.eval_full(x, u, p).xdot),
             Integrator::Rk4 => {
                 let half = S::cst(dt * T::of(0.5));
-                let k1 = self.eval(x, u, p).xdot;
-                let k2 = self.eval(&axpy(x, half, &k1), u, p).xdot;
-                let k3 = self.eval(&axpy(x, half, &k2), u, p).xdot;
-                let k4 = self.eval(&axpy(x, h, &k3), u, p).xdot;
+                let k1 = self.eval_full(x, u, p).xdot;
+                let k2 = self.eval_full(&axpy(x, half, &k1), u, p).xdot;
+                let k3 = self.eval_full(&axpy(x, half, &k2), u, p).xdot;
+                let k4 = self.eval_full(&axpy(x, h, &k3), u, p).xdot;
                 let mut out = *x;
                 let sixth = S::cst(dt / T::of(6.0));
                 for i in 0..NX {
@@ -70,7 +84,7 @@ impl<T: Float> FourDof<T> {
         }
     }
 
-    /// One step with its exact discrete Jacobians `F` and `G`.
+    /// One step with its exact discrete Jacobians `F`, `G` and `dx_k/du`.
     pub fn step_linearized(
         &self,
         x: &[T; NX],
@@ -79,9 +93,9 @@ impl<T: Float> FourDof<T> {
         dt: T,
         integrator: Integrator,
     ) -> DiscreteStep<T> {
-        let (xd, pd) = seed(x, p);
-        let next = self.step(&xd, u, &pd, dt, integrator);
-        let (x, f_x, f_p) = split(&next);
-        DiscreteStep { x, f_x, f_p }
+        let (xd, pd, ud) = seed(x, p, u);
+        let next = self.step_full(&xd, &ud, &pd, dt, integrator);
+        let (x, f_x, f_p, f_u) = split(&next);
+        DiscreteStep { x, f_x, f_p, f_u }
     }
 }

@@ -14,7 +14,7 @@
 //!   into the front wheels' own axes. Wheel positions: front `x = b`, rear `x = -c = b - l`,
 //!   left `y = +t/2`, right `y = -t/2`.
 //! - slips (4.14 and Pacejka 4.E1-4.E3): `kappa = (omega r - Vcx) / D`, `tan(alpha) = Vcy / D`
-//!   with `D = sqrt(Vcx^2 + v0^2)` (low-speed method, below). A left turn gives the front
+//!   with `D = (Vcx^4 + v0^4)^(1/4)` (low-speed method, below). A left turn gives the front
 //!   wheels `Vcy < 0`, `alpha < 0`, and so `Fy > 0` (to the left) with the ISO-W tyre data.
 //! - wheel forces to body axes (4.1, NOTES item 7): `Fx_b = Fx cos(delta) - Fy sin(delta)`,
 //!   `Fy_b = Fx sin(delta) + Fy cos(delta)` at the front; the rear wheels are not steered.
@@ -38,10 +38,23 @@
 //!   sum Fz` (4.23, positive when the left wheels carry more), and the accelerometer's lateral
 //!   specific force `ay_sensor = ay cos(phi) + g sin(phi)` (the sensor rolls with the body).
 //!
+//! # Pitch (coupled form; not in the thesis)
+//! The body pitches quasi-statically about the axle plane under the tyres' longitudinal
+//! forces: `theta = -hs sum Fx / (k_theta - m g hs)` (positive nose down; moment balance of
+//! the body about the pitch axis with the CoG `hs` above it, Gillespie 1992 ch. 2), with
+//! `k_theta` = [`VehicleParams::pitch_stiffness`]. The accelerometer rolls and pitches with
+//! the body, so it reads `ax_sensor = ax cos(theta) - (g + a_z) sin(theta)` and
+//! `ay_sensor = a_y cos(phi) + (ax sin(theta) + (g + a_z) cos(theta)) sin(phi)` (specific
+//! force in body axes, pitch then roll). Without this term a pitch gradient of
+//! 0.15 deg/(m/s^2) makes `ax_sensor` 2.6 % larger than `ax` whenever the van accelerates or
+//! brakes, which the longitudinal balance `m ax = sum Fx` turns into a 2.6 % mass bias.
+//!
 //! # Low speed and standstill
 //! The thesis notes slip is undefined at `v = 0`. Slip denominators are regularised,
-//! `D = sqrt(Vcx^2 + v0^2)` with `v0` = [`VehicleParams::low_speed`] (1 m/s): smooth, so the
-//! Jacobians exist everywhere, within 0.13 % of `|Vcx|` above 20 m/s, and at rest (all
+//! `D = (Vcx^4 + v0^4)^(1/4)` with `v0` = [`VehicleParams::low_speed`] (1 m/s): smooth, so
+//! the Jacobians exist everywhere, within 1.5 % of `|Vcx|` at 2 m/s and 0.04 % at 5 m/s (the
+//! quadratic form `sqrt(Vcx^2 + v0^2)` used before is 1.8 % off at 5 m/s, which biased the
+//! longitudinal force, and with it the mass, when the van pulls away), and at rest (all
 //! velocities and wheel speeds zero) every slip and force is exactly zero. The regularisation
 //! also bounds the tyre's lateral stiffness per unit speed, which keeps forward-Euler at
 //! 100 Hz stable down to standstill. Reverse driving is not modelled beyond forces that
@@ -79,6 +92,11 @@ pub struct Outputs<S> {
     pub ay: S,
     /// Lateral specific force as the body-fixed accelerometer reads it [m/s^2].
     pub ay_sensor: S,
+    /// Longitudinal specific force as the body-fixed accelerometer reads it [m/s^2] (with the
+    /// gravity component of pitch; equal to `ax` in the thesis form).
+    pub ax_sensor: S,
+    /// Quasi-static pitch angle, positive nose down [rad] (zero in the thesis form).
+    pub pitch: S,
     /// Vehicle sideslip angle `beta` [rad].
     pub beta: S,
     /// Lateral load transfer ratio [-], positive when the left wheels carry more.
@@ -114,6 +132,18 @@ impl<T: Float> FourDof<T> {
     /// The result is finite for finite inputs and parameters that pass
     /// [`super::params::Inertial::validate`]; callers check with [`Real::is_finite_all`].
     pub fn eval<S: Real<Prim = T>>(&self, x: &[S; NX], u: &[T; NU], p: &[S; NP]) -> Outputs<S> {
+        self.eval_full(x, &u.map(S::cst), p)
+    }
+
+    /// [`Self::eval`] with the inputs in the same scalar as the states and parameters, so that
+    /// dual numbers also give the derivatives with respect to the inputs (the input noise's
+    /// share of the filter's noise, [`super::jacobian`]).
+    pub fn eval_full<S: Real<Prim = T>>(
+        &self,
+        x: &[S; NX],
+        u: &[S; NU],
+        p: &[S; NP],
+    ) -> Outputs<S> {
         let v = &self.vehicle;
         let k = |c: T| S::cst(c);
         let half = T::of(0.5);
@@ -135,10 +165,11 @@ impl<T: Float> FourDof<T> {
             k(-v.track_rear * half),
         ];
         let delta = u[ux::STEER];
-        let (sd, cd) = (Real::sin(delta), Real::cos(delta));
-        let steer_sc = [(sd, cd), (sd, cd), (T::ZERO, T::ONE), (T::ZERO, T::ONE)];
+        // Steer angle of each wheel (the rear wheels are not steered): `Some((sin, cos))`.
+        let sc = (delta.sin(), delta.cos());
+        let steer_sc = [Some(sc), Some(sc), None, None];
         let omegas = [u[ux::OMEGA_FL], u[ux::OMEGA_FR], u[ux::OMEGA_RL], u[ux::OMEGA_RR]];
-        let v0sq = k(v.low_speed * v.low_speed);
+        let v0_4 = k(v.low_speed * v.low_speed * v.low_speed * v.low_speed);
 
         // Slips in each wheel's own axes (they do not depend on the loads).
         let mut kappa = [S::zero(); NW];
@@ -147,11 +178,12 @@ impl<T: Float> FourDof<T> {
         for i in 0..NW {
             let vxb = vx - r * ys[i];
             let vyb = vy + r * xs[i];
-            let (s, co) = steer_sc[i];
-            let vxw = vxb.scale(co) + vyb.scale(s);
-            let vyw = vyb.scale(co) - vxb.scale(s);
-            let inv_d = S::one() / (vxw.sq() + v0sq).sqrt();
-            kappa[i] = (k(omegas[i] * v.wheel_radius) - vxw) * inv_d;
+            let (vxw, vyw) = match steer_sc[i] {
+                Some((s, co)) => (vxb * co + vyb * s, vyb * co - vxb * s),
+                None => (vxb, vyb),
+            };
+            let inv_d = S::one() / (vxw.sq().sq() + v0_4).sqrt().sqrt();
+            kappa[i] = (omegas[i].scale(v.wheel_radius) - vxw) * inv_d;
             tan_alpha[i] = vyw * inv_d;
             vcx[i] = vxw;
         }
@@ -174,9 +206,10 @@ impl<T: Float> FourDof<T> {
                 };
                 let f = self.tire.eval(&inp, v.slip_mode);
                 let fy = f.fy * sign;
-                let (s, co) = steer_sc[i];
-                set.fx_body[i] = f.fx.scale(co) - fy.scale(s);
-                set.fy_body[i] = f.fx.scale(s) + fy.scale(co);
+                (set.fx_body[i], set.fy_body[i]) = match steer_sc[i] {
+                    Some((s, co)) => (f.fx * co - fy * s, f.fx * s + fy * co),
+                    None => (f.fx, fy),
+                };
                 set.mz[i] = f.mz * sign;
             }
             set
@@ -254,14 +287,14 @@ impl<T: Float> FourDof<T> {
         xdot[sx::VX] = ax + vy * r;
         xdot[sx::YAW_RATE] = yaw_moment / iz;
         xdot[sx::ROLL] = roll_rate;
-        let ay_sensor = match v.form {
+        let (ay_sensor, ax_sensor, pitch) = match v.form {
             ModelForm::Thesis => {
                 // Eq. 4.8 (ISO form): roll about the axle plane, sprung mass at hs.
                 let roll_moment = ms * hs * ay + (ms * g * hs - k(v.roll_stiffness)) * phi
                     - roll_rate.scale(v.roll_damping);
                 xdot[sx::VY] = ay - vx * r;
                 xdot[sx::ROLL_RATE] = roll_moment / (ix + ms * hs.sq());
-                ay * phi.cos() + g * phi.sin()
+                (ay * phi.cos() + g * phi.sin(), ax, S::zero())
             }
             ModelForm::Coupled => {
                 // The sprung body rolls about the axle plane with its CoG e above it; with the
@@ -278,17 +311,25 @@ impl<T: Float> FourDof<T> {
                 let p_dot = (c1 * f_lat + m * m_roll) / det;
                 xdot[sx::VY] = a_y - vx * r;
                 xdot[sx::ROLL_RATE] = p_dot;
-                // Specific force at the sprung CoG in the rolled body frame.
+                // Quasi-static pitch (module docs); an infinite stiffness gives exactly zero.
+                let theta = if v.pitch_stiffness.is_finite() {
+                    -(hs * fx_sum) / (k(v.pitch_stiffness) - m * g * hs)
+                } else {
+                    S::zero()
+                };
+                let (st, ct) = (theta.sin(), theta.cos());
+                // Specific force at the sprung CoG in the pitched and rolled body frame.
                 let a_sy = a_y - e * cp * p_dot + e * sp * (roll_rate.sq() + r.sq());
                 let a_sz = -e * (sp * p_dot + cp * roll_rate.sq());
-                a_sy * cp + (g + a_sz) * sp
+                let vert = (g + a_sz) * ct + ax * st;
+                (a_sy * cp + vert * sp, ax * ct - (g + a_sz) * st, theta)
             }
         };
         let mut y = [S::zero(); NY];
         y[super::state::yx::YAW_RATE] = r;
         y[super::state::yx::AY] = ay_sensor;
         y[super::state::yx::ROLL_RATE] = roll_rate;
-        y[super::state::yx::AX] = ax;
+        y[super::state::yx::AX] = ax_sensor;
 
         let fz_left = fz[wheel::FL] + fz[wheel::RL];
         let fz_right = fz[wheel::FR] + fz[wheel::RR];
@@ -302,6 +343,8 @@ impl<T: Float> FourDof<T> {
             ax,
             ay,
             ay_sensor,
+            ax_sensor,
+            pitch,
             beta: vy.atan2(vx.abs()),
             ltr: (fz_left - fz_right) / (fz_left + fz_right),
             fz,

@@ -1,8 +1,10 @@
 //! Exact Jacobians of the 4-DOF model by forward-mode automatic differentiation.
 //!
-//! One evaluation of [`FourDof::eval`] on [`Dual`] numbers seeded with the `NX` states and the
-//! `NP` parameters gives `f`, `h` and the four Jacobians `df/dx`, `df/dp`, `dh/dx`, `dh/dp`
-//! exactly (to rounding). The tests compare them with central finite differences.
+//! One evaluation of [`FourDof::eval_full`] on [`Dual`] numbers seeded with the `NX` states,
+//! the `NP` parameters and the `NU` inputs gives `f`, `h` and the six Jacobians `df/dx`,
+//! `df/dp`, `df/du`, `dh/dx`, `dh/dp`, `dh/du` exactly (to rounding). The tests compare them
+//! with central finite differences. The input Jacobians carry the noise of the measured
+//! inputs (wheel speeds, steering angle) into the filter's noise covariances.
 
 use super::four_dof::{FourDof, Outputs};
 use super::state::{NP, NU, NX, NY};
@@ -10,8 +12,8 @@ use crate::dual::Dual;
 use crate::real::Float;
 use nalgebra::{SMatrix, SVector};
 
-/// Number of derivative directions: the states, then the parameters.
-pub const ND: usize = NX + NP;
+/// Number of derivative directions: the states, the parameters, then the inputs.
+pub const ND: usize = NX + NP + NU;
 
 /// The model and its Jacobians at one point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,29 +30,35 @@ pub struct Linearization<T: Float> {
     pub dhdx: SMatrix<T, NY, NX>,
     /// `dh/dp` `(NY x NP)`.
     pub dhdp: SMatrix<T, NY, NP>,
+    /// `df/du` `(NX x NU)`.
+    pub dfdu: SMatrix<T, NX, NU>,
+    /// `dh/du` `(NY x NU)`.
+    pub dhdu: SMatrix<T, NY, NU>,
 }
 
-/// Seeds the states as directions `0..NX` and the parameters as `NX..NX+NP`.
-pub fn seed<T: Float>(x: &[T; NX], p: &[T; NP]) -> ([Dual<T, ND>; NX], [Dual<T, ND>; NP]) {
-    let mut xd = [Dual::constant(T::ZERO); NX];
-    let mut pd = [Dual::constant(T::ZERO); NP];
-    for i in 0..NX {
-        xd[i] = Dual::variable(x[i], i);
-    }
-    for j in 0..NP {
-        pd[j] = Dual::variable(p[j], NX + j);
-    }
-    (xd, pd)
+/// A dual vector's value and its `(R x NX)`, `(R x NP)`, `(R x NU)` Jacobians.
+pub type Split<T, const R: usize> =
+    (SVector<T, R>, SMatrix<T, R, NX>, SMatrix<T, R, NP>, SMatrix<T, R, NU>);
+
+/// Dual states, parameters and inputs.
+pub type Seeded<T> = ([Dual<T, ND>; NX], [Dual<T, ND>; NP], [Dual<T, ND>; NU]);
+
+/// Seeds the states as directions `0..NX`, the parameters as `NX..NX+NP` and the inputs as
+/// `NX+NP..ND`.
+pub fn seed<T: Float>(x: &[T; NX], p: &[T; NP], u: &[T; NU]) -> Seeded<T> {
+    let xd = core::array::from_fn(|i| Dual::variable(x[i], i));
+    let pd = core::array::from_fn(|j| Dual::variable(p[j], NX + j));
+    let ud = core::array::from_fn(|k| Dual::variable(u[k], NX + NP + k));
+    (xd, pd, ud)
 }
 
-/// Splits a dual vector of length `R` into its value and its `(R x NX)`, `(R x NP)` Jacobians.
-pub fn split<T: Float, const R: usize>(
-    v: &[Dual<T, ND>; R],
-) -> (SVector<T, R>, SMatrix<T, R, NX>, SMatrix<T, R, NP>) {
+/// Splits a dual vector of length `R` into its value and its Jacobians.
+pub fn split<T: Float, const R: usize>(v: &[Dual<T, ND>; R]) -> Split<T, R> {
     let val = SVector::<T, R>::from_fn(|i, _| v[i].re);
     let dx = SMatrix::<T, R, NX>::from_fn(|i, j| v[i].eps[j]);
     let dp = SMatrix::<T, R, NP>::from_fn(|i, j| v[i].eps[NX + j]);
-    (val, dx, dp)
+    let du = SMatrix::<T, R, NU>::from_fn(|i, j| v[i].eps[NX + NP + j]);
+    (val, dx, dp, du)
 }
 
 impl<T: Float> FourDof<T> {
@@ -62,10 +70,10 @@ impl<T: Float> FourDof<T> {
         u: &[T; NU],
         p: &[T; NP],
     ) -> (Linearization<T>, Outputs<Dual<T, ND>>) {
-        let (xd, pd) = seed(x, p);
-        let out = self.eval(&xd, u, &pd);
-        let (f, dfdx, dfdp) = split(&out.xdot);
-        let (h, dhdx, dhdp) = split(&out.y);
-        (Linearization { f, h, dfdx, dfdp, dhdx, dhdp }, out)
+        let (xd, pd, ud) = seed(x, p, u);
+        let out = self.eval_full(&xd, &ud, &pd);
+        let (f, dfdx, dfdp, dfdu) = split(&out.xdot);
+        let (h, dhdx, dhdp, dhdu) = split(&out.y);
+        (Linearization { f, h, dfdx, dfdp, dhdx, dhdp, dfdu, dhdu }, out)
     }
 }

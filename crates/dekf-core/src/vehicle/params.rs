@@ -45,14 +45,20 @@ pub struct VehicleParams<T> {
     /// Gravitational acceleration `g` [m/s^2]. Default 9.81.
     pub gravity: T,
     /// Low-speed regularisation speed `v0` [m/s]: slip denominators are
-    /// `sqrt(Vcx^2 + v0^2)` instead of `|Vcx|` (see [`super::four_dof`]). Default 1.0.
+    /// `(Vcx^4 + v0^4)^(1/4)` instead of `|Vcx|` (see [`super::four_dof`]). Default 1.0.
     pub low_speed: T,
     /// Fixed-point iterations of the load-transfer loop `Fz(ax, ay)` (0: kinematic guess only).
     /// Default 1.
     pub load_transfer_iterations: u8,
-    /// Pure or combined slip in the tyre. Default combined: against the truth simulator's
-    /// double lane change (load 1, true parameters) the model's `ax` is off by 0.48 m/s^2 RMS
-    /// with pure slip (the thesis' choice) and by 0.10 m/s^2 with combined slip.
+    /// Pure or combined slip in the tyre. Default pure (the thesis' choice). Measured on the
+    /// truth simulator (which uses combined slip), 4 seeds, with pitch and the input noise
+    /// in the filter: after the double lane change the worst mass error is 3.2 / 1.9 / 2.4 %
+    /// (unladen / load 1 / load 2) with pure slip and 4.2 / 1.7 / 1.3 % with combined slip,
+    /// the worst `b` 1.0 / 1.3 / 0.3 % against 0.7 / 5.7 / 0.7 %; constant radius: mass
+    /// -5.3 / -15.7 / -4.7 % against +12.6 / -7.9 / +10.7 % on average. Combined slip is the
+    /// better force model at the true state (the model's `ax` on the DLC with load 1: 0.04
+    /// against 0.41 m/s^2 RMS), but the estimates come out worse with it; the reason is not
+    /// known yet (issue 4's notes).
     pub slip_mode: SlipMode,
     /// The form of the equations. Default [`ModelForm::Coupled`].
     pub form: ModelForm,
@@ -63,6 +69,12 @@ pub struct VehicleParams<T> {
     pub drag_area: T,
     /// Air density `rho` [kg/m^3]. Default 1.2.
     pub air_density: T,
+    /// Pitch stiffness of the suspension about the axle plane `k_theta` [N m/rad] (coupled
+    /// form): the body pitches quasi-statically under the longitudinal tyre forces, and the
+    /// accelerometer's `ax` reads the gravity component of that pitch. Default 350 000 (a pitch
+    /// gradient of 0.15 deg per m/s^2 for the unladen van: `2 k_w (b^2 + c^2)` with the wheel
+    /// rate `k_w = 2 k_phi / t^2` that the roll stiffness implies). Infinity: no pitch.
+    pub pitch_stiffness: T,
 }
 
 impl<T: Float> Default for VehicleParams<T> {
@@ -79,11 +91,12 @@ impl<T: Float> Default for VehicleParams<T> {
             gravity: T::of(9.81),
             low_speed: T::of(1.0),
             load_transfer_iterations: 1,
-            slip_mode: SlipMode::Combined,
+            slip_mode: SlipMode::Pure,
             form: ModelForm::Coupled,
             front_roll_share: T::of(0.5),
             drag_area: T::of(1.0),
             air_density: T::of(1.2),
+            pitch_stiffness: T::of(350_000.0),
         }
     }
 }
@@ -130,6 +143,14 @@ impl<T: Float> VehicleParams<T> {
                 return Err(Error::InvalidParameter { name, value: v, rule: "finite and >= 0" });
             }
         }
+        let kt = self.pitch_stiffness.as_f64();
+        if kt.is_nan() || kt <= 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "pitch_stiffness",
+                value: kt,
+                rule: "> 0 (infinity: no pitch)",
+            });
+        }
         let cd = self.roll_damping.as_f64();
         if !(cd.is_finite() && cd >= 0.0) {
             return Err(Error::InvalidParameter {
@@ -158,6 +179,7 @@ impl<T: Float> VehicleParams<T> {
             slip_mode: self.slip_mode,
             form: self.form,
             front_roll_share: U::of(self.front_roll_share.as_f64()),
+            pitch_stiffness: U::of(self.pitch_stiffness.as_f64()),
             drag_area: U::of(self.drag_area.as_f64()),
             air_density: U::of(self.air_density.as_f64()),
         }
