@@ -11,7 +11,8 @@ import dekf
 
 VEHICLE_KEYS = [
     "wheelbase", "track_front", "track_rear", "wheel_radius", "unsprung_mass",
-    "roll_stiffness", "roll_damping", "steering_ratio", "mass", "b", "hs", "iz", "ix",
+    "roll_stiffness", "roll_damping", "steering_ratio", "pitch_stiffness", "mass", "b", "hs",
+    "iz", "ix",
 ]
 
 
@@ -19,7 +20,9 @@ def test_vehicle_defaults_are_the_thesis_van() -> None:
     v = dekf.VehicleParams()
     assert (v.wheelbase, v.track_front, v.wheel_radius, v.steering_ratio) == (2.7, 1.54, 0.35, 21.45)
     assert (v.mass, v.b, v.hs, v.iz, v.ix) == (2200.0, 1.3, 0.41, 3000.0, 950.0)
+    assert v.pitch_stiffness == 350000.0
     assert list(v.to_dict()) == VEHICLE_KEYS
+    assert math.isinf(dekf.VehicleParams(pitch_stiffness=math.inf).pitch_stiffness)
     assert "wheelbase=2.7" in repr(v)
 
 
@@ -84,6 +87,8 @@ def test_settings_defaults_and_kwargs() -> None:
     # Numbers are the core's defaults (VehicleSettings::thesis_van), which the tuning may change.
     assert s.gate > 0 and s.initial is None and s.p_min is None
     assert all(v > 0 for v in (s.yaw_rate_std, s.ay_std, s.roll_rate_std, s.ax_std))
+    assert s.wheel_speed_std > 0 and s.steering_std > 0
+    assert dekf.Settings(wheel_speed_std=0.0, steering_std=0.0).wheel_speed_std == 0.0
     assert len(s.qs) == 5 and len(s.state_std0) == 5
     t = dekf.Settings(coupling="independent", gate=math.inf, freeze=True, integrator="rk4",
                       slip="combined", param_jacobian="one-step", initial=[3000, 1.4, 0.6, 3500, 1300])
@@ -107,6 +112,10 @@ def test_settings_errors() -> None:
         dekf.Settings(gatee=3.0)
     with pytest.raises(ValueError, match="length 5"):
         dekf.Settings(qs=[1.0, 2.0])  # five values needed
+    with pytest.raises(dekf.InvalidParameterError, match="wheel_speed"):
+        dekf.Settings(wheel_speed_std=-0.1)
+    with pytest.raises(dekf.InvalidParameterError, match="pitch_stiffness"):
+        dekf.VehicleParams(pitch_stiffness=0.0)
     s = dekf.Settings()
     s.param_innovation = "nope"
     with pytest.raises(ValueError, match="param_innovation"):
