@@ -25,6 +25,9 @@ cargo clippy --workspace --all-targets --locked -- -D warnings
 step "cargo test --workspace"
 cargo test --workspace --locked
 
+step "validation against the truth simulator (issue 4's targets; release build)"
+cargo test --release --locked -p dekf-core --features sim --test validation -- --nocapture
+
 step "no_std proof: nostd-check (#![no_std] staticlib, own panic handler, dekf-core without std)"
 CARGO_TARGET_DIR="$PWD/target/nostd" cargo build --release --locked --manifest-path nostd-check/Cargo.toml
 

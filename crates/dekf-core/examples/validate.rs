@@ -43,7 +43,13 @@ pub fn sim(
     load: LoadCase,
     seed: u64,
 ) -> Result<SimRun, Box<dyn std::error::Error>> {
-    Ok(simulate(&SimConfig::new(Maneuver::from_name(maneuver)?, load, seed))?)
+    let mut cfg = SimConfig::new(Maneuver::from_name(maneuver)?, load, seed);
+    // Diagnostics: NOBIAS=1 removes the IMU's per-run biases (white noise stays).
+    if std::env::var("NOBIAS").is_ok() {
+        cfg.sensors.gyro_bias = 0.0;
+        cfg.sensors.accel_bias = 0.0;
+    }
+    Ok(simulate(&cfg)?)
 }
 
 /// Runs the filter over a simulated log; `update = false` freezes the parameters at the
@@ -234,6 +240,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 for seed in 1..=seeds {
                     let run = sim(man, load, seed)?;
                     let r = run_filter(&run, &settings, update)?;
+                    if update && std::env::var("PERSEED").is_ok() {
+                        eprintln!(
+                            "SEED {man} {lname} {seed}: {:+.2?} std {:.2?}",
+                            r.param_err_pct, r.param_std_pct
+                        );
+                    }
                     for i in 0..NP {
                         err_sum[i] += r.param_err_pct[i];
                         err_max[i] = err_max[i].max(r.param_err_pct[i].abs());

@@ -421,13 +421,17 @@ pub struct VehicleSettings<T: Float> {
     pub param_jacobian: ParamJacobian,
     /// Innovation covariance of the parameter filter.
     pub param_innovation: ParamInnovation,
-    /// Scale of `R` in the parameter filter. Default 4.
+    /// Scale of `R` in the parameter filter. Default 16.
     ///
     /// The recurrent parameter Jacobian neglects the Kalman gain's own dependence on the
     /// parameters (as Wan & Nelson do); Ljung (1979, IEEE TAC 24(1)) showed this biases EKF
     /// parameter estimates, the more so the higher the state filter's gain. Measured on the
     /// 4-DOF smoke data (one DLC, 12 seeds x 3 loads, `R` at the true sensor noise): scale 1
-    /// gives a worst mass error of 3.8 %, scale 4 gives 1.7 %.
+    /// gives a worst mass error of 3.8 %, scale 4 gives 1.7 %. On the truth simulator's DLC
+    /// (5 seeds x 3 loads), whose model error is larger: scale 4 gives worst errors of
+    /// 3.2 % (mass), 1.3 % (`b`), 3.3 % (`hs`) and 2-sigma coverage down to 0 % (`ix`, load
+    /// 1); scale 16 gives 2.7 %, 1.3 %, 2.5 % and 100 % coverage everywhere (the parameter
+    /// covariance then also holds the model error).
     pub param_r_scale: T,
     /// Automatic freeze: relative standard deviation below which each parameter counts as
     /// converged, `None` to never freeze by itself. Default `None`.
@@ -475,7 +479,7 @@ impl<T: Float> VehicleSettings<T> {
             gate_max_consecutive: 10,
             param_jacobian: ParamJacobian::default(),
             param_innovation: ParamInnovation::default(),
-            param_r_scale: f(4.0),
+            param_r_scale: f(16.0),
             freeze_rel_std: None,
             freeze_hold_steps: 200,
             excitation: Excitation::default(),

@@ -16,6 +16,8 @@
 //! - slips (4.14 and Pacejka 4.E1-4.E3): `kappa = (omega r - Vcx) / D`, `tan(alpha) = Vcy / D`
 //!   with `D = (Vcx^4 + v0^4)^(1/4)` (low-speed method, below). A left turn gives the front
 //!   wheels `Vcy < 0`, `alpha < 0`, and so `Fy > 0` (to the left) with the ISO-W tyre data.
+//! - steering: the thesis' parallel steer (both front wheels at `delta`), or, in the coupled
+//!   form, Ackermann geometry ([`VehicleParams::ackermann`]);
 //! - wheel forces to body axes (4.1, NOTES item 7): `Fx_b = Fx cos(delta) - Fy sin(delta)`,
 //!   `Fy_b = Fx sin(delta) + Fy cos(delta)` at the front; the rear wheels are not steered.
 //! - accelerations (4.1-4.2): `ax = sum Fx_b / m`, `ay = sum Fy_b / m`;
@@ -166,8 +168,24 @@ impl<T: Float> FourDof<T> {
         ];
         let delta = u[ux::STEER];
         // Steer angle of each wheel (the rear wheels are not steered): `Some((sin, cos))`.
-        let sc = (delta.sin(), delta.cos());
-        let steer_sc = [Some(sc), Some(sc), None, None];
+        let steer_sc = match v.form {
+            ModelForm::Thesis => {
+                let sc = (delta.sin(), delta.cos());
+                [Some(sc), Some(sc), None, None]
+            }
+            ModelForm::Coupled => {
+                // Ackermann geometry (Gillespie 1992 ch. 6): `tan(delta_L) = l tan(delta) /
+                // (l - A t/2 tan(delta))`, `tan(delta_R) = l tan(delta) / (l + A t/2
+                // tan(delta))`, `delta` the bicycle (mean) angle, `A` the Ackermann fraction.
+                let lt = l * delta.tan();
+                let at = delta.tan().scale(v.ackermann * v.track_front * half);
+                let angle = |den: S| -> (S, S) {
+                    let d = (lt / den).atan();
+                    (d.sin(), d.cos())
+                };
+                [Some(angle(l - at)), Some(angle(l + at)), None, None]
+            }
+        };
         let omegas = [u[ux::OMEGA_FL], u[ux::OMEGA_FR], u[ux::OMEGA_RL], u[ux::OMEGA_RR]];
         let v0_4 = k(v.low_speed * v.low_speed * v.low_speed * v.low_speed);
 

@@ -75,6 +75,11 @@ pub struct VehicleParams<T> {
     /// gradient of 0.15 deg per m/s^2 for the unladen van: `2 k_w (b^2 + c^2)` with the wheel
     /// rate `k_w = 2 k_phi / t^2` that the roll stiffness implies). Infinity: no pitch.
     pub pitch_stiffness: T,
+    /// Ackermann fraction of the steering linkage [-] (coupled form): 1 full Ackermann (the
+    /// front wheels steer about a common centre on the rear-axle line), 0 parallel steer (the
+    /// thesis). Default 1. In a tight turn the difference matters: at a 25 m radius the inner
+    /// wheel steers 0.0067 rad more than the outer, a third of the slip angle at 2 m/s^2.
+    pub ackermann: T,
 }
 
 impl<T: Float> Default for VehicleParams<T> {
@@ -97,6 +102,7 @@ impl<T: Float> Default for VehicleParams<T> {
             drag_area: T::of(1.0),
             air_density: T::of(1.2),
             pitch_stiffness: T::of(350_000.0),
+            ackermann: T::ONE,
         }
     }
 }
@@ -128,13 +134,13 @@ impl<T: Float> VehicleParams<T> {
                 rule: "finite and >= 0",
             });
         }
-        let sf = self.front_roll_share.as_f64();
-        if !(sf.is_finite() && (0.0..=1.0).contains(&sf)) {
-            return Err(Error::InvalidParameter {
-                name: "front_roll_share",
-                value: sf,
-                rule: "in [0, 1]",
-            });
+        for (name, v) in [
+            ("front_roll_share", self.front_roll_share.as_f64()),
+            ("ackermann", self.ackermann.as_f64()),
+        ] {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                return Err(Error::InvalidParameter { name, value: v, rule: "in [0, 1]" });
+            }
         }
         for (name, v) in
             [("drag_area", self.drag_area.as_f64()), ("air_density", self.air_density.as_f64())]
@@ -180,6 +186,7 @@ impl<T: Float> VehicleParams<T> {
             form: self.form,
             front_roll_share: U::of(self.front_roll_share.as_f64()),
             pitch_stiffness: U::of(self.pitch_stiffness.as_f64()),
+            ackermann: U::of(self.ackermann.as_f64()),
             drag_area: U::of(self.drag_area.as_f64()),
             air_density: U::of(self.air_density.as_f64()),
         }
