@@ -30,6 +30,7 @@ from ._dekf import (
     read_log,
     replay,
     simulate,
+    validate,
 )
 
 __version__: str = _dekf.__version__
@@ -59,4 +60,5 @@ __all__ = [
     "read_log",
     "replay",
     "simulate",
+    "validate",
 ]

@@ -30,6 +30,7 @@ __all__ = [
     "read_log",
     "replay",
     "simulate",
+    "validate",
 ]
 
 __version__: str
@@ -268,6 +269,22 @@ def simulate(
     output: Optional[_Path] = None,
     format: str = "json",
 ) -> Dict[str, Any]: ...
+def validate(
+    maneuver: str,
+    load: str,
+    seed: int = 1,
+    *,
+    vehicle: Optional[VehicleParams] = None,
+    tire: Optional[Tire] = None,
+    settings: Optional[Settings] = None,
+) -> Dict[str, Dict[str, Any]]:
+    """One validation case scored as the Rust validation does (``with`` / ``without`` update).
+
+    Each of ``with`` and ``without``: ``param_err_pct`` (5,), ``param_std_pct`` (5,),
+    ``inside_2sigma`` (list of 5 bools), ``rms`` (dict ax, ay, roll_rate, roll, yaw_rate,
+    sideslip), ``nees``, ``failed``, ``steps``.
+    """
+
 def read_log(
     path: _Path,
     *,

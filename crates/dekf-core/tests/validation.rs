@@ -13,21 +13,21 @@
 //!
 //! The targets that the estimator does not meet yet are `#[ignore]`d with the measured numbers
 //! in the reason, not loosened: `cargo test --release -p dekf-core --features sim --test
-//! validation -- --include-ignored` runs them all and prints every number. The harness is
-//! `examples/validate.rs` (also the printed validation report).
+//! validation -- --include-ignored` runs them all and prints every number. The scoring is
+//! [`dekf_core::sim::validation::run_case`], as in the printed report (`examples/validate.rs`)
+//! and the Python package.
 //!
 //! Release-optimised only: `scripts/test.sh` runs this file with `--release`, and a debug
 //! build (about 30 x slower) compiles it to nothing.
 #![cfg(all(feature = "sim", not(debug_assertions)))]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::cast_precision_loss)]
 
-#[path = "../examples/validate.rs"]
-mod validate;
-
 use dekf_core::filter::VehicleSettings;
+use dekf_core::sim::validation::{run_case, CaseResult, LOADS, RMS_NAMES};
+use dekf_core::sim::{simulate, Maneuver, SimConfig};
 use dekf_core::vehicle::state::NP;
+use dekf_core::vehicle::FourDof;
 use std::sync::OnceLock;
-use validate::{loads, run_filter, sim, CaseResult, RMS_NAMES};
 
 /// Noise seeds per loading case.
 const SEEDS: u64 = 10;
@@ -43,12 +43,14 @@ struct Runs {
 fn runs(maneuver: &str, seeds: u64) -> Runs {
     let settings = VehicleSettings::<f64>::thesis_van();
     let mut cases = Vec::new();
-    for (name, load) in loads() {
+    let model = FourDof::<f64>::thesis_van();
+    for (name, load) in LOADS {
         let mut per_seed = Vec::new();
         for seed in 1..=seeds {
-            let run = sim(maneuver, load, seed).unwrap();
-            let with = run_filter(&run, &settings, true).unwrap();
-            let without = run_filter(&run, &settings, false).unwrap();
+            let cfg = SimConfig::new(Maneuver::from_name(maneuver).unwrap(), load, seed);
+            let run = simulate(&cfg).unwrap();
+            let with = run_case(&run, model.clone(), &settings, true, None).unwrap();
+            let without = run_case(&run, model.clone(), &settings, false, None).unwrap();
             assert_eq!(
                 with.failed + without.failed,
                 0,

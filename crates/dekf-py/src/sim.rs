@@ -147,3 +147,65 @@ pub fn simulate<'py>(
     d.set_item("rate", run.config.rate_hz)?;
     Ok(d)
 }
+
+/// One scored filter run as a dict (`dekf_core::sim::validation::CaseResult`).
+fn case_dict<'py>(
+    py: Python<'py>,
+    r: &dekf_core::sim::validation::CaseResult,
+) -> PyResult<Bound<'py, PyDict>> {
+    use dekf_core::sim::validation::RMS_NAMES;
+    let d = PyDict::new(py);
+    d.set_item("param_err_pct", out1(py, r.param_err_pct.to_vec()))?;
+    d.set_item("param_std_pct", out1(py, r.param_std_pct.to_vec()))?;
+    d.set_item("inside_2sigma", r.inside_2sigma.to_vec())?;
+    let rms = PyDict::new(py);
+    for (k, v) in RMS_NAMES.iter().zip(r.rms) {
+        rms.set_item(k, v)?;
+    }
+    d.set_item("rms", rms)?;
+    d.set_item("nees", r.nees)?;
+    d.set_item("failed", r.failed)?;
+    d.set_item("steps", r.steps)?;
+    Ok(d)
+}
+
+/// The validation of one case, scored exactly as the Rust validation
+/// (`dekf_core::sim::validation::run_case`, used by `examples/validate.rs` and the CI
+/// targets): simulates `maneuver` with `load` and noise `seed`, runs the estimator
+/// (`vehicle`, `tire`, `settings`: defaults as `DualEkf`) with and without the parameter
+/// update. Returns `{"with": case, "without": case}`, each with `param_err_pct` (5,),
+/// `param_std_pct` (5,), `inside_2sigma` (5 bools), `rms` (dict: ax, ay, roll_rate, roll,
+/// yaw_rate, sideslip; SI), `nees`, `failed`, `steps`.
+#[pyfunction]
+#[pyo3(signature = (maneuver, load, seed=1, *, vehicle=None, tire=None, settings=None))]
+pub fn validate<'py>(
+    py: Python<'py>,
+    maneuver: &str,
+    load: &str,
+    seed: u64,
+    vehicle: Option<PyRef<'py, crate::params::PyVehicleParams>>,
+    tire: Option<PyRef<'py, crate::tire::PyTire>>,
+    settings: Option<PyRef<'py, crate::params::PySettings>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use dekf_core::sim::validation::run_case;
+    let m: ManeuverArg = parse_enum("maneuver", maneuver)?;
+    let l: LoadArg = parse_enum("load", load)?;
+    let vehicle = vehicle.map(|v| v.clone()).unwrap_or_else(crate::params::PyVehicleParams::thesis);
+    let tire = tire.map(|t| t.mf.clone()).unwrap_or_else(dekf_core::tire::thesis_van);
+    let settings =
+        settings.map(|s| s.clone()).unwrap_or_else(crate::params::PySettings::default_settings);
+    let mut v = vehicle.core();
+    v.slip_mode = crate::params::slip_mode(&settings.slip)?;
+    let core_settings = settings.core(&vehicle)?;
+    let model = dekf_core::vehicle::FourDof { vehicle: v, tire };
+    let (with, without) = py.detach(|| -> BindResult<_> {
+        let run = run_sim(m, l, seed, 100.0)?;
+        let with = run_case(&run, model.clone(), &core_settings, true, None)?;
+        let without = run_case(&run, model, &core_settings, false, None)?;
+        Ok((with, without))
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("with", case_dict(py, &with)?)?;
+    d.set_item("without", case_dict(py, &without)?)?;
+    Ok(d)
+}

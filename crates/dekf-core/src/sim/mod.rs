@@ -31,6 +31,7 @@ pub mod path;
 pub mod plant;
 pub mod rng;
 pub mod sensors;
+pub mod validation;
 
 use core::fmt;
 

@@ -1,0 +1,161 @@
+//! The validation of the estimator against the truth simulator (issue 4; the thesis'
+//! chapter 6): one filter run over one simulated log, scored against the truth.
+//!
+//! This is the one scoring used by the validation report (`examples/validate.rs`), the CI
+//! targets (`tests/validation.rs`) and the Python package (`dekf.validate`, whose figures
+//! script writes its tables from it), so their numbers agree by construction.
+//!
+//! Conventions:
+//! - the filter starts at the speed of the first record's wheels and is stepped from the
+//!   second record on (the first only sets the time); input: steering-wheel angle divided by
+//!   the model's steering ratio, the four wheel speeds; measurement `[yaw_rate, ay,
+//!   roll_rate, ax]` from the IMU;
+//! - "without update" freezes the parameter filter at the initial guess (the thesis'
+//!   "without update");
+//! - RMS errors over every stepped record, in the order of [`RMS_NAMES`] (thesis Tables 6-1 /
+//!   6-2): `ax`, `ay` of the CoG without gravity, roll rate, roll, yaw rate, and the sideslip,
+//!   which is undefined at standstill and compared only above [`SIDESLIP_MIN_SPEED`];
+//! - NEES: `e^T Ps^-1 e` of the state filter against the true state, averaged over the run
+//!   (5 for a consistent filter);
+//! - final parameter errors in % of the truth, and whether the truth lies within the final
+//!   +-2 sigma bound.
+
+use super::{LoadCase, SimRecord, SimRun};
+use crate::filter::{Estimate, VehicleEstimator, VehicleReport, VehicleSettings};
+use crate::vehicle::state::{sx, NP, NU, NX, NY};
+use crate::vehicle::FourDof;
+use crate::Error;
+use nalgebra::{SMatrix, SVector};
+
+/// The state quantities compared with the truth, in the order of thesis Tables 6-1 / 6-2.
+pub const RMS_NAMES: [&str; 6] = ["ax", "ay", "roll_rate", "roll", "yaw_rate", "sideslip"];
+
+/// Speed above which the sideslip is compared [m/s].
+pub const SIDESLIP_MIN_SPEED: f64 = 2.0;
+
+/// The loading cases of thesis Table 5-1, with their report names.
+pub const LOADS: [(&str, LoadCase); 3] =
+    [("unladen", LoadCase::Unladen), ("load 1", LoadCase::Load1), ("load 2", LoadCase::Load2)];
+
+/// The manoeuvres of the validation (by [`super::Maneuver::from_name`]).
+pub const MANEUVERS: [&str; 3] = ["dlc", "constant-radius", "route"];
+
+/// One filter run on one simulated log, scored.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseResult {
+    /// Final parameter errors [%] `[m, b, hs, iz, ix]`.
+    pub param_err_pct: [f64; NP],
+    /// Whether the truth is inside the final +-2 sigma bound, per parameter.
+    pub inside_2sigma: [bool; NP],
+    /// Final standard deviations in % of the truth.
+    pub param_std_pct: [f64; NP],
+    /// RMS errors in the order of [`RMS_NAMES`] (SI).
+    pub rms: [f64; 6],
+    /// Mean NEES of the state filter over the run.
+    pub nees: f64,
+    /// Steps that failed (the filter unchanged, the sample skipped).
+    pub failed: u64,
+    /// Steps taken.
+    pub steps: u64,
+}
+
+/// What a per-step observer sees: the record, the estimate after the step and the report.
+pub type StepObserver<'a> = dyn FnMut(&SimRecord, &Estimate<f64>, &VehicleReport<f64>) + 'a;
+
+/// Runs the estimator (`model`, `settings`) over `run` and scores it; `update = false` freezes
+/// the parameters at the initial guess. `observe` is called after every successful step.
+pub fn run_case(
+    run: &SimRun,
+    model: FourDof<f64>,
+    settings: &VehicleSettings<f64>,
+    update: bool,
+    mut observe: Option<&mut StepObserver<'_>>,
+) -> Result<CaseResult, Error> {
+    let ratio = model.vehicle.steering_ratio;
+    let r = model.vehicle.wheel_radius;
+    let Some(first) = run.records.first() else {
+        return Err(Error::InvalidParameter {
+            name: "run.records",
+            value: 0.0,
+            rule: "at least one record",
+        });
+    };
+    let vx0 = first.wheel_speeds.iter().sum::<f64>() * 0.25 * r;
+    let mut f = VehicleEstimator::new(model, settings, vx0)?;
+    if !update {
+        f.freeze(true);
+    }
+    let mut sq = [0.0f64; 6];
+    let (mut n, mut n_beta, mut nees) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut failed, mut steps) = (0u64, 0u64);
+    let mut prev_t = first.t;
+    for rec in run.records.iter().skip(1) {
+        let dt = rec.t - prev_t;
+        prev_t = rec.t;
+        let w = rec.wheel_speeds;
+        let u =
+            SVector::<f64, NU>::from([rec.steering_wheel_angle / ratio, w[0], w[1], w[2], w[3]]);
+        let z =
+            SVector::<f64, NY>::from([rec.imu.yaw_rate, rec.imu.ay, rec.imu.roll_rate, rec.imu.ax]);
+        let Ok(rep) = f.step(dt, &u, &z) else {
+            failed += 1;
+            continue;
+        };
+        steps += 1;
+        let e = f.estimate();
+        if let Some(obs) = observe.as_mut() {
+            obs(rec, &e, &rep);
+        }
+        let x: [f64; NX] = core::array::from_fn(|i| e.state[i]);
+        let p: [f64; NP] = core::array::from_fn(|i| e.params[i]);
+        let uu: [f64; NU] = core::array::from_fn(|i| u[i]);
+        let out = f.model().eval(&x, &uu, &p);
+        let t = &rec.truth;
+        let est = [
+            out.ax,
+            out.ay,
+            x[sx::ROLL_RATE],
+            x[sx::ROLL],
+            x[sx::YAW_RATE],
+            x[sx::VY].atan2(x[sx::VX].abs()),
+        ];
+        let tru = [t.ax, t.ay, t.roll_rate, t.roll, t.yaw_rate, t.sideslip];
+        let n_cmp = if t.vx.abs() > SIDESLIP_MIN_SPEED { 6 } else { 5 };
+        for i in 0..n_cmp {
+            sq[i] += (est[i] - tru[i]).powi(2);
+        }
+        if n_cmp == 6 {
+            n_beta += 1.0;
+        }
+        let xt = SVector::<f64, NX>::from([t.vx, t.vy, t.yaw_rate, t.roll, t.roll_rate]);
+        let err = e.state - xt;
+        let pcov: SMatrix<f64, NX, NX> = match &f {
+            VehicleEstimator::Coupled(g) => *g.state_cov(),
+            VehicleEstimator::Independent(g) => *g.state_cov(),
+        };
+        if let Some(inv) = pcov.try_inverse() {
+            nees += (err.transpose() * inv * err)[(0, 0)];
+        }
+        n += 1.0;
+    }
+    let e = f.estimate();
+    let truth = run.truth_params.to_array();
+    let mut param_err_pct = [0.0; NP];
+    let mut inside_2sigma = [false; NP];
+    let mut param_std_pct = [0.0; NP];
+    for i in 0..NP {
+        param_err_pct[i] = 100.0 * (e.params[i] - truth[i]) / truth[i];
+        inside_2sigma[i] = (e.params[i] - truth[i]).abs() <= 2.0 * e.params_std[i];
+        param_std_pct[i] = 100.0 * e.params_std[i] / truth[i];
+    }
+    let rms = core::array::from_fn(|i| (sq[i] / if i == 5 { n_beta } else { n }.max(1.0)).sqrt());
+    Ok(CaseResult {
+        param_err_pct,
+        inside_2sigma,
+        param_std_pct,
+        rms,
+        nees: nees / n.max(1.0),
+        failed,
+        steps,
+    })
+}

@@ -1,0 +1,46 @@
+"""``dekf.validate``: the Rust validation's scoring, and the same numbers from ``DualEkf.run``.
+
+The figures of ``python/validation/reproduce_thesis.py`` come from ``DualEkf.run`` over
+``dekf.simulate`` arrays; its tables from ``dekf.validate``. These tests show that both give
+the Rust validation's numbers (``dekf_core::sim::validation::run_case``, used by
+``examples/validate.rs`` and the CI targets).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import dekf
+from conftest import vx0_of
+
+
+def test_validate_equals_a_python_run_of_the_same_case(dlc: dict) -> None:
+    v = dekf.validate("dlc", "load1", seed=3)  # the `dlc` fixture's case
+    assert set(v) == {"with", "without"}
+    f = dekf.DualEkf(vx0=vx0_of(dlc))
+    out = f.run(dlc["t"], dlc["u"], dlc["z"])
+    truth = np.array([dlc["truth_params"][k] for k in dekf.PARAM_NAMES])
+    final = out["params"][-1]
+    np.testing.assert_allclose(v["with"]["param_err_pct"], 100 * (final - truth) / truth,
+                               rtol=0, atol=1e-9)
+    sd = out["params_std"][-1]
+    assert v["with"]["inside_2sigma"] == [bool(x) for x in np.abs(final - truth) <= 2 * sd]
+    np.testing.assert_allclose(v["with"]["param_std_pct"], 100 * sd / truth, rtol=0, atol=1e-9)
+    # The yaw-rate RMS over the stepped rows (row 0 only sets the time).
+    yaw = out["state"][1:, 2] - dlc["truth_state"][1:, 2]
+    assert v["with"]["rms"]["yaw_rate"] == pytest.approx(np.sqrt(np.mean(yaw**2)), rel=1e-9)
+    assert v["with"]["steps"] == len(dlc["t"]) - 1 and v["with"]["failed"] == 0
+    # Without update the parameters stay at the empty van: load 1 is 68 % heavier.
+    assert v["without"]["param_err_pct"][0] == pytest.approx(100 * (2200 / 3700 - 1), abs=1e-9)
+    assert set(v["with"]["rms"]) == {"ax", "ay", "roll_rate", "roll", "yaw_rate", "sideslip"}
+    assert v["with"]["nees"] > 0
+
+
+def test_validate_errors() -> None:
+    with pytest.raises(ValueError, match="maneuver"):
+        dekf.validate("slalom", "load1")
+    with pytest.raises(ValueError, match="load"):
+        dekf.validate("dlc", "load9")
+    with pytest.raises(ValueError, match="slip"):
+        dekf.validate("dlc", "load1", settings=dekf.Settings(slip="mixed"))
