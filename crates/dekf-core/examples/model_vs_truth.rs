@@ -67,6 +67,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     r.t, out.xdot[1], vyd, out.xdot[4], pd, out.ay_sensor, t.ay_sensor, out.ay, t.ay, t.road_wheel_angle
                 );
             }
+            // WIN=t0:t1 prints every 0.5 s in that window.
+            if let Ok(w) = std::env::var("WIN") {
+                let v: Vec<f64> = w.split(':').filter_map(|x| x.parse().ok()).collect();
+                if v.len() == 2 && r.t >= v[0] && r.t < v[1] && k % 50 == 0 {
+                    println!(
+                        "WIN t {:.2} vx {:.2} delta {:+.4} | ay_s {:+.4} vs {:+.4} | vy_dot {:+.4} vs {:+.4} | r_dot {:+.4} vs {:+.4} | p_dot {:+.4} vs {:+.4} | roll {:+.4}",
+                        r.t, t.vx, t.road_wheel_angle, out.ay_sensor, t.ay_sensor, out.xdot[1], vyd, out.xdot[2], rd, out.xdot[4], pd, t.roll
+                    );
+                }
+            }
             if std::env::var("AXERR").is_ok() && (out.ax_sensor - t.ax_sensor).abs() > 0.3 {
                 println!(
                     "AXERR t {:.2} vx {:.2} ax model {:+.3} sim {:+.3} drive {:.0} brake {:.0}",

@@ -13,7 +13,7 @@
 //!
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
 //! `FRS` (front roll share), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
-//! (scales `qs`), `PRS` (param_r_scale), `INDEP`; the simulator `NOBIAS` (no IMU biases);
+//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`; the simulator `NOBIAS` (no IMU biases);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
 //! update in the window).
 #![allow(clippy::cast_precision_loss)]
@@ -118,6 +118,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(v) = std::env::var("RAY").ok().and_then(|v| v.parse::<f64>().ok()) {
         settings.noise.ay = v;
+    }
+    if let Some(v) = std::env::var("MINSPEED").ok().and_then(|v| v.parse::<f64>().ok()) {
+        settings.excitation.min_speed = v;
     }
     if let Some(v) = std::env::var("AYMIN").ok().and_then(|v| v.parse::<f64>().ok()) {
         settings.excitation.ay_min = v;
