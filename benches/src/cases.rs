@@ -29,7 +29,7 @@ pub trait Case {
 pub enum ModelOp {
     /// `FourDof::eval` in plain floats: `f`, `h` and the outputs.
     Eval,
-    /// `FourDof::linearize`: `f`, `h` and the four Jacobians (one 10-direction dual pass).
+    /// `FourDof::linearize`: `f`, `h` and the six Jacobians (one 15-direction dual pass).
     Linearize,
     /// `FourDof::step_linearized` (Euler): `x_k`, `F`, `G`.
     StepLinearized,

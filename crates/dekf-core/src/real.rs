@@ -117,7 +117,7 @@ pub trait Real:
     /// number, the primitive itself for a plain float.
     ///
     /// A costly function of few inputs inside a model differentiated in many directions (the
-    /// tyre: 4 inputs, inside a model seeded with 10 directions) is cheaper evaluated on `K`
+    /// tyre: 4 inputs, inside a model seeded with 15 directions) is cheaper evaluated on `K`
     /// local directions and mapped back by the chain rule: [`Real::seed_local`], evaluate,
     /// [`Real::chain_local`]. For a plain float both steps are the identity.
     type Local<const K: usize>: Real<Prim = Self::Prim>;
