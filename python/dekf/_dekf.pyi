@@ -186,8 +186,8 @@ class DualEkf:
     ``params_std (n,5)``, ``nis (n,)``, ``nis_each (n,4)``, ``innovation (n,4)``,
     ``used (n,)`` int64, ``decisions (n,4)`` int8 (0 used, 1 missing, 2 rejected, -1 no
     step), ``params_updated (n,5)`` bool, ``ok (n,)`` bool, ``sideslip (n,)``; with
-    ``outputs=True`` also ``ax``, ``ay``, ``ay_sensor``, ``ltr (n,)`` and ``fz (n,4)`` of the
-    model at the estimate.
+    ``outputs=True`` also ``ax``, ``ay``, ``ay_sensor``, ``ax_sensor``, ``pitch``,
+    ``ltr (n,)`` and ``fz (n,4)`` of the model at the estimate.
     """
 
     def __new__(

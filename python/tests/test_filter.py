@@ -52,7 +52,7 @@ def test_run_shapes_and_convergence(dlc: dict) -> None:
 def test_run_outputs(dlc: dict) -> None:
     r = dekf.DualEkf(vx0=vx0_of(dlc)).run(dlc["t"], dlc["u"], dlc["z"], outputs=True)
     n = len(dlc["t"])
-    for k in ("ax", "ay", "ay_sensor", "ltr"):
+    for k in ("ax", "ay", "ay_sensor", "ax_sensor", "pitch", "ltr"):
         assert r[k].shape == (n,)
     assert r["fz"].shape == (n, 4)
     assert np.sqrt(np.mean((r["ay"] - dlc["truth_ay"]) ** 2)) < 0.5

@@ -93,6 +93,8 @@ struct Derived {
     ax: Vec<f64>,
     ay: Vec<f64>,
     ay_sensor: Vec<f64>,
+    ax_sensor: Vec<f64>,
+    pitch: Vec<f64>,
     ltr: Vec<f64>,
     fz: Vec<f64>,
 }
@@ -117,6 +119,8 @@ impl Rows {
                 ax: c(1),
                 ay: c(1),
                 ay_sensor: c(1),
+                ax_sensor: c(1),
+                pitch: c(1),
                 ltr: c(1),
                 fz: c(NW),
             }),
@@ -165,6 +169,8 @@ impl Rows {
             d.ax.push(o.ax);
             d.ay.push(o.ay);
             d.ay_sensor.push(o.ay_sensor);
+            d.ax_sensor.push(o.ax_sensor);
+            d.pitch.push(o.pitch);
             d.ltr.push(o.ltr);
             d.fz.extend_from_slice(&o.fz);
         }
@@ -436,6 +442,8 @@ impl PyDualEkf {
             d.set_item("ax", out1(py, o.ax))?;
             d.set_item("ay", out1(py, o.ay))?;
             d.set_item("ay_sensor", out1(py, o.ay_sensor))?;
+            d.set_item("ax_sensor", out1(py, o.ax_sensor))?;
+            d.set_item("pitch", out1(py, o.pitch))?;
             d.set_item("ltr", out1(py, o.ltr))?;
             d.set_item("fz", out2(py, o.fz, NW)?)?;
         }

@@ -525,6 +525,8 @@ impl ReplayState {
                 ax: derived.ax,
                 ay: derived.ay,
                 ay_sensor: derived.ay_sensor,
+                ax_sensor: derived.ax_sensor,
+                pitch: derived.pitch,
                 fz_fl: derived.fz[0],
                 fz_fr: derived.fz[1],
                 fz_rl: derived.fz[2],

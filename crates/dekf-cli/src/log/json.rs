@@ -142,6 +142,11 @@ pub struct StateMsg {
     pub ay: f64,
     /// As the accelerometer reads it [m/s^2]
     pub ay_sensor: f64,
+    /// Longitudinal specific force as the accelerometer reads it (pitch gravity included)
+    /// [m/s^2]
+    pub ax_sensor: f64,
+    /// Quasi-static pitch, positive nose down [rad]
+    pub pitch: f64,
     /// [N]
     pub fz_fl: f64,
     /// [N]
@@ -325,6 +330,8 @@ pub fn schema(name: &str) -> Option<Value> {
                 ("ax", num("m/s^2, CoG, without gravity")),
                 ("ay", num("m/s^2, CoG, without gravity")),
                 ("ay_sensor", num("m/s^2, lateral specific force as the accelerometer reads it")),
+                ("ax_sensor", num("m/s^2, longitudinal specific force as the accelerometer reads it")),
+                ("pitch", num("rad, quasi-static pitch, positive nose down")),
                 ("fz_fl", num("N")),
                 ("fz_fr", num("N")),
                 ("fz_rl", num("N")),
