@@ -168,11 +168,18 @@ impl<T: Float, const N: usize> Real for Dual<T, N> {
     }
     #[inline]
     fn sin(self) -> Self {
-        self.chain(Real::sin(self.re), Real::cos(self.re))
+        let (s, c) = Real::sin_cos(self.re);
+        self.chain(s, c)
     }
     #[inline]
     fn cos(self) -> Self {
-        self.chain(Real::cos(self.re), -Real::sin(self.re))
+        let (s, c) = Real::sin_cos(self.re);
+        self.chain(c, -s)
+    }
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = Real::sin_cos(self.re);
+        (self.chain(s, c), self.chain(c, -s))
     }
     #[inline]
     fn tan(self) -> Self {

@@ -62,6 +62,11 @@ pub trait Real:
     fn sin(self) -> Self;
     /// Cosine.
     fn cos(self) -> Self;
+    /// Sine and cosine together (one range reduction; bit-identical to `sin`, `cos`).
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        (self.sin(), self.cos())
+    }
     /// Tangent.
     fn tan(self) -> Self;
     /// Arc tangent, in `(-pi/2, pi/2)`.
@@ -147,7 +152,7 @@ pub trait Float: Real<Prim = Self> + PartialOrd + Default + nalgebra::RealField 
 }
 
 macro_rules! impl_float {
-    ($t:ty, $sin:path, $cos:path, $tan:path, $atan:path, $atan2:path, $exp:path, $sqrt:path, $fabs:path) => {
+    ($t:ty, $sin:path, $cos:path, $sincos:path, $tan:path, $atan:path, $atan2:path, $exp:path, $sqrt:path, $fabs:path) => {
         impl Real for $t {
             type Prim = $t;
             type Local<const K: usize> = $t;
@@ -182,6 +187,10 @@ macro_rules! impl_float {
             #[inline(always)]
             fn cos(self) -> Self {
                 $cos(self)
+            }
+            #[inline(always)]
+            fn sin_cos(self) -> (Self, Self) {
+                $sincos(self)
             }
             #[inline(always)]
             fn tan(self) -> Self {
@@ -239,6 +248,7 @@ impl_float!(
     f64,
     libm::sin,
     libm::cos,
+    libm::sincos,
     libm::tan,
     libm::atan,
     libm::atan2,
@@ -250,6 +260,7 @@ impl_float!(
     f32,
     libm::sinf,
     libm::cosf,
+    libm::sincosf,
     libm::tanf,
     libm::atanf,
     libm::atan2f,
@@ -275,9 +286,14 @@ mod tests {
     fn libm_functions_match_std_to_rounding() {
         for &x in &[-2.0_f64, -0.3, 0.0, 0.7, 1.9] {
             assert!((Real::sin(x) - x.sin()).abs() <= 1e-15);
+            // sin_cos is the same computation as sin and cos, bit for bit.
+            assert_eq!(Real::sin_cos(x), (Real::sin(x), Real::cos(x)));
             assert!((Real::atan(x) - x.atan()).abs() <= 1e-15);
             assert!((Real::exp(x) - x.exp()).abs() <= 1e-14 * x.exp());
         }
         assert_eq!(<f32 as Real>::lit(0.1), 0.1_f32);
+        for &x in &[-2.0_f32, -0.3, 0.0, 0.7, 1.9] {
+            assert_eq!(Real::sin_cos(x), (Real::sin(x), Real::cos(x)));
+        }
     }
 }

@@ -170,7 +170,7 @@ impl<T: Float> FourDof<T> {
         // Steer angle of each wheel (the rear wheels are not steered): `Some((sin, cos))`.
         let steer_sc = match v.form {
             ModelForm::Thesis => {
-                let sc = (delta.sin(), delta.cos());
+                let sc = delta.sin_cos();
                 [Some(sc), Some(sc), None, None]
             }
             ModelForm::Coupled => {
@@ -179,10 +179,7 @@ impl<T: Float> FourDof<T> {
                 // tan(delta))`, `delta` the bicycle (mean) angle, `A` the Ackermann fraction.
                 let lt = l * delta.tan();
                 let at = delta.tan().scale(v.ackermann * v.track_front * half);
-                let angle = |den: S| -> (S, S) {
-                    let d = (lt / den).atan();
-                    (d.sin(), d.cos())
-                };
+                let angle = |den: S| -> (S, S) { (lt / den).atan().sin_cos() };
                 [Some(angle(l - at)), Some(angle(l + at)), None, None]
             }
         };
@@ -318,7 +315,7 @@ impl<T: Float> FourDof<T> {
                 // The sprung body rolls about the axle plane with its CoG e above it; with the
                 // unsprung mass at the axle height, ms e = m hs (hs: total CoG).
                 let e = m * hs / ms;
-                let (sp, cp) = (phi.sin(), phi.cos());
+                let (sp, cp) = phi.sin_cos();
                 let c1 = m * hs * cp;
                 let i_roll = ix + ms * e.sq();
                 let f_lat = fy_sum - m * hs * sp * (roll_rate.sq() + r.sq());
@@ -335,7 +332,7 @@ impl<T: Float> FourDof<T> {
                 } else {
                     S::zero()
                 };
-                let (st, ct) = (theta.sin(), theta.cos());
+                let (st, ct) = theta.sin_cos();
                 // Specific force at the sprung CoG in the pitched and rolled body frame.
                 let a_sy = a_y - e * cp * p_dot + e * sp * (roll_rate.sq() + r.sq());
                 let a_sz = -e * (sp * p_dot + cp * roll_rate.sq());
