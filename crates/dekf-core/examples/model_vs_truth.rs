@@ -2,6 +2,11 @@
 //! inputs, with the true parameters; prints how far its outputs are from the simulator's.
 //!
 //! `cargo run --release -p dekf-core --features sim --example model_vs_truth -- dlc load1`
+//!
+//! Knobs: `SLIP`, `TRACE`, `TRACE2`, `TRACE3`, `AXERR` (samples with an ax error over 0.3),
+//! `WIN=t0:t1` (every 0.5 s in a window), `LAG=sigma` (the steering through a lag of
+//! sigma / vx: a steering-only stand-in for tyre relaxation; it does not explain the
+//! low-speed transients, which need relaxation at every wheel).
 use dekf_core::sim::{simulate, LoadCase, Maneuver, SimConfig};
 use dekf_core::vehicle::FourDof;
 
@@ -22,17 +27,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut acc = [[0.0f64; 3]; 6]; // per quantity: sum err, sum err^2, sum truth^2
     let names = ["ay_sensor", "ax", "vy_dot", "r_dot", "p_dot", "fz_fl"];
     let mut prev: Option<dekf_core::sim::SimRecord> = None;
+    // LAG=sigma [m]: the steering angle through a first-order lag of sigma / vx (experiment).
+    let lag: Option<f64> = std::env::var("LAG").ok().and_then(|v| v.parse().ok());
+    let mut delta_f: Option<f64> = None;
     let mut n = 0.0;
     for (k, r) in run.records.iter().enumerate() {
         let t = &r.truth;
         let x = [t.vx, t.vy, t.yaw_rate, t.roll, t.roll_rate];
-        let u = [
-            t.road_wheel_angle,
-            t.wheel_speeds[0],
-            t.wheel_speeds[1],
-            t.wheel_speeds[2],
-            t.wheel_speeds[3],
-        ];
+        let d = match (lag, delta_f) {
+            (Some(sigma), Some(df)) => {
+                let tau = sigma / t.vx.abs().max(1.0);
+                df + 0.01 / (tau + 0.01) * (t.road_wheel_angle - df)
+            }
+            _ => t.road_wheel_angle,
+        };
+        delta_f = Some(d);
+        let u = [d, t.wheel_speeds[0], t.wheel_speeds[1], t.wheel_speeds[2], t.wheel_speeds[3]];
         let out = model.eval(&x, &u, &p);
         if let Some(pr) = prev {
             let dt = r.t - pr.t;
