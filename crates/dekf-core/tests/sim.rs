@@ -302,3 +302,31 @@ fn invalid_settings_are_errors_not_panics() {
     let e = simulate(&cfg).unwrap_err();
     assert!(e.to_string().contains("pitch_stiffness"), "{e}");
 }
+
+/// The validation scoring: step count, the frozen filter's parameter error equals the initial
+/// guess against the truth, and an empty run is an error that names it.
+#[test]
+fn validation_scoring_counts_steps_and_refuses_an_empty_run() {
+    use dekf_core::filter::VehicleSettings;
+    use dekf_core::sim::validation::run_case;
+    use dekf_core::vehicle::FourDof;
+    let mut cfg = SimConfig::new(Maneuver::from_name("dlc").unwrap(), LoadCase::Load1, 2);
+    cfg.duration = Some(2.0);
+    let run = simulate(&cfg).unwrap();
+    let settings = VehicleSettings::<f64>::thesis_van();
+    let model = FourDof::<f64>::thesis_van();
+    let frozen = run_case(&run, model.clone(), &settings, false, None).unwrap();
+    assert_eq!(frozen.steps, run.records.len() as u64 - 1);
+    assert_eq!(frozen.failed, 0);
+    let expect = 100.0 * (settings.initial.mass - run.truth_params.mass) / run.truth_params.mass;
+    assert!((frozen.param_err_pct[0] - expect).abs() < 1e-12);
+    assert!(frozen.rms.iter().all(|v| v.is_finite() && *v >= 0.0));
+    let mut steps = 0;
+    let mut count = |_: &_, _: &_, _: &_| steps += 1;
+    let with = run_case(&run, model.clone(), &settings, true, Some(&mut count)).unwrap();
+    assert_eq!(steps, with.steps);
+    let mut empty = run.clone();
+    empty.records.clear();
+    let e = run_case(&empty, model, &settings, true, None).unwrap_err();
+    assert!(e.to_string().contains("run.records"), "{e}");
+}
