@@ -133,6 +133,17 @@ impl<T: Float> Excitation<T> {
 }
 
 /// The 4-DOF vehicle as a [`DualModel`] with parameter map `C`.
+///
+/// # Input noise
+/// The inputs are measurements too: `u = u_true + w_u` with `w_u ~ N(0, Su)`,
+/// `Su = diag(input_var)`. To first order, `x_k = f(x, u) = f(x, u_true) + Gu w_u` with
+/// `Gu = dx_k/du` (exact, from the dual evaluation), so the step's process noise grows by
+/// `Gu Su Gu^T` ([`Transition::q_input`]); likewise `h(x, u) = h(x, u_true) + Hu w_u` adds
+/// `Hu Su Hu^T` to the measurement noise, of which the filter keeps the diagonal
+/// ([`Observation::r_input`]; `R` stays diagonal, so the per-channel gate and the masking of
+/// missing channels keep working). Neglected: the off-diagonal terms (the shared wheel speeds
+/// correlate the `ax` and `ay` channels slightly), and the correlation between this step's
+/// measurement noise and the next step's process noise (the prediction holds the same `u`).
 #[derive(Clone, Debug)]
 pub struct VehicleModel<T: Float, C> {
     /// The 4-DOF model.
