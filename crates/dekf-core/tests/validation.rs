@@ -177,20 +177,22 @@ fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): route mass -10 % (unladen, at the lower bound) to -17 % \
-            (load 1), hs +9 to +18 %, ix up to +90 %"]
+#[ignore = "target not met (issue 4): 3 seeds, worst mass 10.0 % (unladen, at the lower \
+            bound), 17.5 % (load 1), 14.6 % (load 2); hs up to 18.6 %, ix up to 90 %"]
 fn route_parameters_within_targets() {
     check_params("route", route(), &[0, 1, 2, 3, 4], ROUTE_LIMITS);
 }
 
 #[test]
-#[ignore = "runs the route (slow); prints the RMS table"]
+#[ignore = "target not met (issue 4): load 2 sideslip RMS 0.00213 with vs 0.00168 without, \
+            ax 0.2469 vs 0.2466; load 1 and every other state better with the update"]
 fn route_update_never_worsens_a_state() {
     check_update_not_worse("route", route(), &["load 1", "load 2"]);
 }
 
 #[test]
-#[ignore = "target not met (issue 4): route 2-sigma coverage 0 % for several parameters"]
+#[ignore = "target not met (issue 4): route 2-sigma coverage 0 % for every parameter with \
+            load 1, 0-33 % for mass, b, iz with load 2"]
 fn route_two_sigma_bounds_hold_in_90_percent_of_runs() {
     check_coverage("route", route());
 }
