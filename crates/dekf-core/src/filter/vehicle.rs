@@ -84,10 +84,14 @@ pub struct Excitation<T> {
     /// Minimum speed [m/s]. Default 5.
     pub min_speed: T,
     /// Minimum longitudinal acceleration for the mass [m/s^2]. Default 0.5. Measured on the
-    /// truth simulator (20 seeds): infinity (mass from cornering only) improves the DLC with
-    /// load 2 (worst mass error 5.5 % -> 2.8 %) but worsens the constant-radius and route runs
-    /// (route unladen: `hs` +21 % -> +48 %); the longitudinal information is biased by
-    /// drive-torque transients and wheel-speed noise at low speed, yet still needed there.
+    /// truth simulator (20 seeds, before the model had pitch and the filter input noise):
+    /// infinity (mass from cornering only) improved the DLC with load 2 (worst mass error
+    /// 5.5 % -> 2.8 %) but worsened the constant-radius and route runs (route unladen: `hs`
+    /// +21 % -> +48 %). With pitch and input noise (10 seeds), infinity changes the DLC's worst
+    /// mass errors from 5.5 / 2.1 / 4.5 % to 5.3 / 1.6 / 2.9 % (unladen / load 1 / load 2),
+    /// and takes the route's mass from -17 / -13 % to -5 % (loads 1, 2; 3 seeds), but the
+    /// unladen route diverges without it (`hs` +80 %, `ix` up to +2200 %): kept at 0.5 until
+    /// the route's cornering bias is understood (issue 4's notes).
     pub ax_min: T,
     /// Minimum lateral acceleration [m/s^2]. Default 1.0.
     pub ay_min: T,
@@ -296,8 +300,8 @@ pub struct SensorNoise<T> {
     /// Yaw-rate standard deviation [rad/s]. Default 0.005.
     pub yaw_rate: T,
     /// Lateral specific-force standard deviation [m/s^2]. Default 0.05 (sensor noise 0.03 and
-    /// bias 0.02 of a MEMS IMU; measured on the truth simulator's DLC: 0.15 left the unladen
-    /// mass at -10 %, 0.05 at +2.6 %).
+    /// bias 0.02 of a MEMS IMU; measured on the truth simulator's DLC in session 1, before
+    /// pitch and input noise: 0.15 left the unladen mass at -10 %, 0.05 at +2.6 %).
     pub ay: T,
     /// Roll-rate standard deviation [rad/s]. Default 0.005.
     pub roll_rate: T,
