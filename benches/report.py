@@ -151,6 +151,11 @@ if py is not None:
                 filterpy_ns = ns
                 break
 
+floor_ns = None
+mf = re.search(r"filterpy floor[^\n]*?([\d.]+)\s*us/step", py_raw or "")
+if mf:
+    floor_ns = float(mf.group(1)) * 1e3
+
 w("## Targets")
 w("")
 w("| target | measured | status |")
@@ -170,8 +175,11 @@ w(f"| dekf state-EKF step >= typed-kalman speed (verdict on instructions, which 
   f"{ratio(tk32, ekf32)} (f32), reused {ratio(tkr64, ekf64)} (f64) | {status(tk_ok)} (against "
   f"the straightforward use) |")
 if filterpy_ns is not None and dual64:
+    floor = ("" if floor_ns is None else
+             f"; filterpy's own floor (the same EKF with a free model): {floor_ns / dual64:.1f}x")
     w(f"| >= 100x filterpy | filterpy state-EKF step (python/bench/speed.py) / dekf Dual-EKF "
-      f"step (f64, criterion): {filterpy_ns / dual64:.1f}x | {status(filterpy_ns / dual64 >= 100)} |")
+      f"step (f64, criterion): {filterpy_ns / dual64:.1f}x{floor} | "
+      f"{status(filterpy_ns / dual64 >= 100)} |")
 else:
     w("| >= 100x filterpy | not measured (python/bench/speed.py or .venv missing, or no "
       "filterpy per-step time found in its output) | n/a |")

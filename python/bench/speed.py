@@ -9,8 +9,11 @@ Prints, per sample:
    copy of the filter, timed with ``std::time::Instant``, no Python in between, no output
    arrays), and the ratio Python / Rust, i.e. the binding's overhead;
 3. the same state filter (parameters frozen) stepped from Python through filterpy's
-   ``ExtendedKalmanFilter`` with dekf's model and Jacobians (``dekf.linearize``), timed on
-   a few thousand steps and extrapolated to N, and the ratio filterpy / ``DualEkf.run``.
+   ``ExtendedKalmanFilter`` with dekf's model and Jacobians (``dekf.linearize``) and the
+   input noise in Q and R as dekf adds it, timed on a few thousand steps and extrapolated to
+   N, and the ratio filterpy / ``DualEkf.run``;
+4. filterpy's own floor: the same EKF steps with a free model (constant matrices, no model
+   call), i.e. the Python overhead that no model speed can remove.
 
 ``--json PATH`` also writes the numbers as JSON.
 """
@@ -65,21 +68,46 @@ def time_filterpy(settings: dekf.Settings, t, u, z, vx0, steps: int) -> float:
     ekf = ExtendedKalmanFilter(dim_x=5, dim_z=4)
     ekf.x = np.array([[vx0, 0.0, 0.0, 0.0, 0.0]]).T
     ekf.P = np.diag(np.square(settings.state_std0))
-    ekf.R = np.diag(np.square([settings.yaw_rate_std, settings.ay_std,
-                               settings.roll_rate_std, settings.ax_std]))
+    r0 = np.square([settings.yaw_rate_std, settings.ay_std, settings.roll_rate_std,
+                    settings.ax_std])
+    su = np.square([settings.steering_std / dekf.VehicleParams().steering_ratio]
+                   + [settings.wheel_speed_std] * 4)
     qs = np.asarray(settings.qs)
     start = time.perf_counter()
     for k in range(1, steps + 1):
         dt = t[k] - t[k - 1]
         lin = dekf.linearize(ekf.x.ravel(), u[k - 1] if k >= 2 else u[k], p, dt)
         ekf.F = lin["F"]
-        ekf.Q = np.diag(qs * dt)
+        gu = lin["Gu"]
+        ekf.Q = np.diag(qs * dt) + gu @ np.diag(su) @ gu.T
         x_next = lin["x_next"].reshape(5, 1)
         ekf.predict_x = lambda _u=0, x_next=x_next: setattr(ekf, "x", x_next)
         ekf.predict()
         obs = dekf.linearize(ekf.x.ravel(), u[k], p, dt)
+        ekf.R = np.diag(r0 + np.square(obs["dhdu"]) @ su)
         ekf.update(z[k].reshape(4, 1), lambda _x, H=obs["H"]: H,
                    lambda _x, h=obs["h"]: h.reshape(4, 1))
+    return (time.perf_counter() - start) / steps
+
+
+def time_filterpy_floor(steps: int) -> float:
+    """filterpy's EKF with a free model: constant F, H, Q, R and no model call."""
+    ekf = ExtendedKalmanFilter(dim_x=5, dim_z=4)
+    ekf.x = np.zeros((5, 1))
+    ekf.P = np.eye(5)
+    ekf.R = np.eye(4) * 0.01
+    f_mat = np.eye(5)
+    h_mat = np.zeros((4, 5))
+    h_mat[0, 2] = h_mat[1, 1] = h_mat[2, 4] = h_mat[3, 0] = 1.0
+    zero = np.zeros((4, 1))
+    start = time.perf_counter()
+    for _ in range(steps):
+        x_next = ekf.x.copy()
+        ekf.predict_x = lambda _u=0, x_next=x_next: setattr(ekf, "x", x_next)
+        ekf.F = f_mat
+        ekf.Q = np.eye(5) * 1e-4
+        ekf.predict()
+        ekf.update(zero, lambda _x: h_mat, lambda x: h_mat @ x)
     return (time.perf_counter() - start) / steps
 
 
@@ -109,6 +137,11 @@ def main() -> None:
         "us_per_step": 1e6 * fp, "extrapolated_s": fp * n,
         "ratio_filterpy_over_dekf_run": fp * n / res["state_only"]["python_run_s"],
     }
+    floor = time_filterpy_floor(min(args.filterpy_steps, n - 1))
+    res["filterpy_floor"] = {
+        "us_per_step": 1e6 * floor,
+        "ratio_floor_over_dekf_run": floor * n / res["state_only"]["python_run_s"],
+    }
     print(f"dekf {dekf.__version__}, Python {res['python']}, {n} samples")
     for name in ("dual", "state_only"):
         r = res[name]
@@ -121,6 +154,9 @@ def main() -> None:
     print(f"filterpy EKF stepped from Python (state only, {f['steps_timed']} steps): "
           f"{f['us_per_step']:.1f} us/step, {f['extrapolated_s']:.1f} s for {n} (extrapolated); "
           f"ratio filterpy/DualEkf.run {f['ratio_filterpy_over_dekf_run']:.0f}x")
+    fl = res["filterpy_floor"]
+    print(f"filterpy floor (same EKF, free model, no model call): {fl['us_per_step']:.1f} us/step; "
+          f"ratio floor/DualEkf.run {fl['ratio_floor_over_dekf_run']:.1f}x")
     if args.json_path:
         with open(args.json_path, "w") as fh:
             json.dump(res, fh, indent=2)
