@@ -161,6 +161,27 @@ fn check_inertial(section: &str, i: &InertialSection, wheelbase: f64) -> Result<
     check_range(section, "ix", i.ix, 10.0, 200_000.0, "kg m^2")
 }
 
+impl VehicleSection {
+    /// The core's fixed vehicle data of this section: the section's keys, the core's defaults
+    /// for the rest (an absent `pitch_stiffness` included). Not range-checked: see
+    /// [`ConfigFile::build`].
+    pub fn vehicle_params(&self) -> VehicleParams<f64> {
+        let defaults = VehicleParams::<f64>::default();
+        VehicleParams {
+            wheelbase: self.wheelbase,
+            track_front: self.track_front,
+            track_rear: self.track_rear,
+            wheel_radius: self.wheel_radius,
+            unsprung_mass: self.unsprung_mass,
+            roll_stiffness: self.roll_stiffness,
+            roll_damping: self.roll_damping,
+            steering_ratio: self.steering_ratio,
+            pitch_stiffness: self.pitch_stiffness.unwrap_or(defaults.pitch_stiffness),
+            ..defaults
+        }
+    }
+}
+
 impl ConfigFile {
     /// The thesis van.
     pub fn default_van() -> Self {
@@ -230,9 +251,8 @@ impl ConfigFile {
             }
             (None, None) => (dekf_core::tire::thesis_van(), "built-in thesis tyre".to_string()),
         };
-        let defaults = VehicleParams::<f64>::default();
         let slip_mode = match tire_sect.slip.as_deref() {
-            None => defaults.slip_mode,
+            None => VehicleParams::<f64>::default().slip_mode,
             Some(name) => match SlipMode::from_name(name) {
                 Some(m) => m,
                 None => {
@@ -242,19 +262,7 @@ impl ConfigFile {
                 }
             },
         };
-        let vehicle = VehicleParams {
-            wheelbase: v.wheelbase,
-            track_front: v.track_front,
-            track_rear: v.track_rear,
-            wheel_radius: v.wheel_radius,
-            unsprung_mass: v.unsprung_mass,
-            roll_stiffness: v.roll_stiffness,
-            roll_damping: v.roll_damping,
-            steering_ratio: v.steering_ratio,
-            slip_mode,
-            pitch_stiffness: v.pitch_stiffness.unwrap_or(defaults.pitch_stiffness),
-            ..defaults
-        };
+        let vehicle = VehicleParams { slip_mode, ..v.vehicle_params() };
         vehicle.validate().map_err(|e| anyhow::anyhow!("[vehicle] {e}"))?;
         let to_inertial =
             |i: &InertialSection| Inertial { mass: i.mass, b: i.b, hs: i.hs, iz: i.iz, ix: i.ix };

@@ -6,7 +6,7 @@ use crate::error::{BindError, BindResult};
 use crate::params::{slip_mode, PySettings, PyVehicleParams};
 use crate::tire::PyTire;
 use dekf_core::filter::vehicle::ParamMap;
-use dekf_core::filter::{Decision, Freeze, VehicleEstimator, VehicleReport};
+use dekf_core::filter::{Decision, Freeze, VehicleEstimator, VehicleReport, VehicleSettings};
 use dekf_core::vehicle::state::{NP, NU, NW, NX, NY};
 use dekf_core::vehicle::{FourDof, Inertial, Integrator};
 use dekf_core::Error;
@@ -42,6 +42,18 @@ fn freeze_name(f: Freeze) -> &'static str {
     }
 }
 
+/// The core model and estimator settings of the given vehicle, tyre and settings (the slip
+/// mode is a setting on the Python side, a model field in the core).
+pub fn model_and_settings(
+    vehicle: &PyVehicleParams,
+    tire: &PyTire,
+    settings: &PySettings,
+) -> BindResult<(FourDof<f64>, VehicleSettings<f64>)> {
+    let mut v = vehicle.core();
+    v.slip_mode = slip_mode(&settings.slip)?;
+    Ok((FourDof { vehicle: v, tire: tire.mf.clone() }, settings.core(vehicle)?))
+}
+
 /// The estimator of the given vehicle, tyre and settings, at speed `vx0`.
 fn build(
     vehicle: &PyVehicleParams,
@@ -49,13 +61,11 @@ fn build(
     settings: &PySettings,
     vx0: f64,
 ) -> BindResult<VehicleEstimator<f64>> {
-    let mut v = vehicle.core();
-    v.slip_mode = slip_mode(&settings.slip)?;
-    let s = settings.core(vehicle)?;
+    let (model, s) = model_and_settings(vehicle, tire, settings)?;
     if !vx0.is_finite() {
         return Err(Error::NonFinite { what: "initial speed vx0" }.into());
     }
-    let mut est = VehicleEstimator::new(FourDof { vehicle: v, tire: tire.mf.clone() }, &s, vx0)?;
+    let mut est = VehicleEstimator::new(model, &s, vx0)?;
     if settings.freeze {
         est.freeze(true);
     }

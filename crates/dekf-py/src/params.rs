@@ -88,9 +88,7 @@ impl PyVehicleParams {
             roll_stiffness: v.roll_stiffness,
             roll_damping: v.roll_damping,
             steering_ratio: v.steering_ratio,
-            pitch_stiffness: v
-                .pitch_stiffness
-                .unwrap_or(dekf_core::vehicle::VehicleParams::<f64>::default().pitch_stiffness),
+            pitch_stiffness: v.vehicle_params().pitch_stiffness,
             mass: v.empty.mass,
             b: v.empty.b,
             hs: v.empty.hs,
@@ -130,20 +128,10 @@ impl PyVehicleParams {
         Self::from_section(&ConfigFile::default_van().vehicle)
     }
 
-    /// The core's fixed data (estimator-only fields at their defaults).
+    /// The core's fixed data (estimator-only fields at their defaults), mapped as
+    /// `dekf replay --vehicle` maps the TOML section.
     pub fn core(&self) -> dekf_core::vehicle::VehicleParams<f64> {
-        dekf_core::vehicle::VehicleParams {
-            wheelbase: self.wheelbase,
-            track_front: self.track_front,
-            track_rear: self.track_rear,
-            wheel_radius: self.wheel_radius,
-            unsprung_mass: self.unsprung_mass,
-            roll_stiffness: self.roll_stiffness,
-            roll_damping: self.roll_damping,
-            steering_ratio: self.steering_ratio,
-            pitch_stiffness: self.pitch_stiffness,
-            ..Default::default()
-        }
+        self.section().vehicle_params()
     }
 
     /// The empty vehicle.

@@ -191,13 +191,10 @@ pub fn validate<'py>(
     let m: ManeuverArg = parse_enum("maneuver", maneuver)?;
     let l: LoadArg = parse_enum("load", load)?;
     let vehicle = vehicle.map(|v| v.clone()).unwrap_or_else(crate::params::PyVehicleParams::thesis);
-    let tire = tire.map(|t| t.mf.clone()).unwrap_or_else(dekf_core::tire::thesis_van);
+    let tire = tire.map(|t| t.clone()).unwrap_or_else(crate::tire::PyTire::thesis_tire);
     let settings =
         settings.map(|s| s.clone()).unwrap_or_else(crate::params::PySettings::default_settings);
-    let mut v = vehicle.core();
-    v.slip_mode = crate::params::slip_mode(&settings.slip)?;
-    let core_settings = settings.core(&vehicle)?;
-    let model = dekf_core::vehicle::FourDof { vehicle: v, tire };
+    let (model, core_settings) = crate::filter::model_and_settings(&vehicle, &tire, &settings)?;
     let (with, without) = py.detach(|| -> BindResult<_> {
         let run = run_sim(m, l, seed, 100.0)?;
         let with = run_case(&run, model.clone(), &core_settings, true, None)?;
