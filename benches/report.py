@@ -102,59 +102,24 @@ for line in read("replay.tsv").splitlines():
                          duration=s["duration_s"], inner=s["wall_s"], params=s.get("params", {}),
                          err=s.get("param_error_pct"))
 
-# python peer
+# python peer: python/bench/speed.py's printed output (shown as is) and its --json numbers
 py_raw = read("python_speed.txt").strip()
 py = None
-if py_raw:
-    try:
-        py = json.loads(py_raw)
-    except ValueError:
-        for l in reversed(py_raw.splitlines()):
-            try:
-                py = json.loads(l)
-                break
-            except ValueError:
-                continue
+try:
+    py = json.loads(read("python_speed.json"))
+except ValueError:
+    py = None
 
 
-def flatten(v, path=()):
-    if isinstance(v, dict):
-        for k, x in v.items():
-            yield from flatten(x, path + (str(k),))
-    elif isinstance(v, list):
-        for i, x in enumerate(v):
-            yield from flatten(x, path + (str(i),))
-    elif isinstance(v, (int, float)) and not isinstance(v, bool):
-        yield path, float(v)
+def py_us(key):
+    """A per-step time of speed.py's JSON in ns, or None."""
+    v = (py or {}).get(key, {}).get("us_per_step")
+    return None if v is None else float(v) * 1e3
 
 
-def per_step_ns(path, v):
-    last = path[-1].lower()
-    for suf, k in (("_ns", 1), ("ns", 1), ("_us", 1e3), ("us", 1e3), ("_ms", 1e6), ("_s", 1e9)):
-        if last.endswith(suf):
-            return v * k
-    return None
-
-
-filterpy_ns = None
-if py is None and py_raw:
-    # Plain-text output: "filterpy ... 93.7 us/step".
-    m = re.search(r"filterpy[^\n]*?([\d.]+)\s*us/step", py_raw)
-    if m:
-        filterpy_ns = float(m.group(1)) * 1e3
-if py is not None:
-    for path, v in flatten(py):
-        joined = "/".join(path).lower()
-        if "filterpy" in joined and ("step" in joined or "per" in joined):
-            ns = per_step_ns(path, v)
-            if ns is not None:
-                filterpy_ns = ns
-                break
-
-floor_ns = None
-mf = re.search(r"filterpy floor[^\n]*?([\d.]+)\s*us/step", py_raw or "")
-if mf:
-    floor_ns = float(mf.group(1)) * 1e3
+filterpy_np_ns = py_us("filterpy_numpy_model")
+filterpy_ns = py_us("filterpy_state_only")
+floor_ns = py_us("filterpy_floor")
 
 w("## Targets")
 w("")
@@ -174,15 +139,18 @@ w(f"| dekf state-EKF step >= typed-kalman speed (verdict on instructions, which 
   f"{ratio(ik['f32'][1], ik['f32'][2], 3)} (f32); time: {ratio(tk64, ekf64)} (f64), "
   f"{ratio(tk32, ekf32)} (f32), reused {ratio(tkr64, ekf64)} (f64) | {status(tk_ok)} (against "
   f"the straightforward use) |")
-if filterpy_ns is not None and dual64:
-    floor = ("" if floor_ns is None else
-             f"; filterpy's own floor (the same EKF with a free model): {floor_ns / dual64:.1f}x")
-    w(f"| >= 100x filterpy | filterpy state-EKF step (python/bench/speed.py) / dekf Dual-EKF "
-      f"step (f64, criterion): {filterpy_ns / dual64:.1f}x{floor} | "
-      f"{status(filterpy_ns / dual64 >= 100)} |")
+if filterpy_np_ns is not None and dual64:
+    extra = "".join(
+        f"; {what}: {ns / dual64:.1f}x" for what, ns in (
+            ("the same filterpy loop with dekf's compiled model (a lower bound)", filterpy_ns),
+            ("filterpy's own floor (the same EKF with a free model)", floor_ns))
+        if ns is not None)
+    w(f"| >= 100x filterpy | filterpy state-EKF step with the model in NumPy (complex-step "
+      f"Jacobians; python/bench/speed.py) / dekf Dual-EKF step (f64, criterion): "
+      f"{filterpy_np_ns / dual64:.0f}x{extra} | {status(filterpy_np_ns / dual64 >= 100)} |")
 else:
-    w("| >= 100x filterpy | not measured (python/bench/speed.py or .venv missing, or no "
-      "filterpy per-step time found in its output) | n/a |")
+    w("| >= 100x filterpy | not measured (python/bench/speed.py or .venv missing, or its JSON "
+      "has no filterpy_numpy_model) | n/a |")
 h = replay.get("hour")
 if h and h["wall"]:
     sps = h["steps"] / h["wall"]

@@ -133,8 +133,8 @@ fi
 step "Python peer (python/bench/speed.py)"
 rm -f "$OUT/python_speed.json" "$OUT/python_speed.txt"
 if [ -x "$ROOT/.venv/bin/python" ] && [ -f "$ROOT/python/bench/speed.py" ]; then
-  if "$ROOT/.venv/bin/python" "$ROOT/python/bench/speed.py" >"$OUT/python_speed.txt" \
-    2>"$OUT/python_speed.log"; then
+  if "$ROOT/.venv/bin/python" "$ROOT/python/bench/speed.py" --json "$OUT/python_speed.json" \
+    >"$OUT/python_speed.txt" 2>"$OUT/python_speed.log"; then
     echo "python speed script done" >&2
   else
     echo "python speed script failed (see $OUT/python_speed.log)" >&2

@@ -8,12 +8,19 @@ Prints, per sample:
 2. the same loop timed inside Rust (``DualEkf._bench_run_rust``: the identical loop on a
    copy of the filter, timed with ``std::time::Instant``, no Python in between, no output
    arrays), and the ratio Python / Rust, i.e. the binding's overhead;
-3. the same state filter (parameters frozen) stepped from Python through filterpy's
-   ``ExtendedKalmanFilter`` with dekf's model and Jacobians (``dekf.linearize``) and the
-   input noise in Q and R as dekf adds it, timed on a few thousand steps and extrapolated to
-   N, and the ratio filterpy / ``DualEkf.run``;
-4. filterpy's own floor: the same EKF steps with a free model (constant matrices, no model
+3. the peer: the same state filter (parameters frozen) stepped from Python through
+   filterpy's ``ExtendedKalmanFilter`` with the model written in NumPy
+   (``tools/vehicle_reference.py``: the same 4-DOF model and tyre, Jacobians by vectorised
+   complex step), which is what a user who picks filterpy instead of dekf writes;
+   python/tests/test_vehicle_reference.py shows that this loop gives dekf's state estimates
+   (1e-8), so it is the same filter. Timed on a few hundred steps, extrapolated to N;
+4. the same filterpy loop with dekf's compiled model and Jacobians (``dekf.linearize``, Rust)
+   in place of the NumPy model: a lower bound, filterpy's overhead with a model as fast as
+   dekf's;
+5. filterpy's own floor: the same EKF steps with a free model (constant matrices, no model
    call), i.e. the Python overhead that no model speed can remove.
+
+Every filterpy loop puts the input noise in Q and R as dekf adds it.
 
 ``--json PATH`` also writes the numbers as JSON.
 """
@@ -22,13 +29,19 @@ from __future__ import annotations
 
 import argparse
 import json
+import pathlib
 import platform
+import sys
 import time
 
 import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter
 
 import dekf
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "tools"))
+import vehicle_reference  # noqa: E402
 
 
 def inputs(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
@@ -63,7 +76,17 @@ def time_rust_run(settings: dekf.Settings, t, u, z, vx0) -> float:
     return best_of(3, lambda: f._bench_run_rust(t, u, z))
 
 
-def time_filterpy(settings: dekf.Settings, t, u, z, vx0, steps: int) -> float:
+def numpy_model() -> vehicle_reference.FourDof:
+    tir = REPO / "data" / "tires" / "thesis_van_205_60R15_MF62.tir"
+    return vehicle_reference.FourDof(dekf.VehicleParams().to_dict(),
+                                     vehicle_reference.PureTyre(str(tir)),
+                                     dekf.Tire.thesis().side)
+
+
+def time_filterpy(settings: dekf.Settings, t, u, z, vx0, steps: int, linearize=None) -> float:
+    """filterpy's EKF stepped from Python; the model's values and Jacobians come from
+    ``linearize(x, u, p, dt)`` (default: dekf's compiled model)."""
+    linearize = linearize or dekf.linearize
     p = dekf.DualEkf(settings=settings, vx0=vx0).params
     ekf = ExtendedKalmanFilter(dim_x=5, dim_z=4)
     ekf.x = np.array([[vx0, 0.0, 0.0, 0.0, 0.0]]).T
@@ -76,14 +99,14 @@ def time_filterpy(settings: dekf.Settings, t, u, z, vx0, steps: int) -> float:
     start = time.perf_counter()
     for k in range(1, steps + 1):
         dt = t[k] - t[k - 1]
-        lin = dekf.linearize(ekf.x.ravel(), u[k - 1] if k >= 2 else u[k], p, dt)
+        lin = linearize(ekf.x.ravel(), u[k - 1] if k >= 2 else u[k], p, dt)
         ekf.F = lin["F"]
         gu = lin["Gu"]
         ekf.Q = np.diag(qs * dt) + gu @ np.diag(su) @ gu.T
         x_next = lin["x_next"].reshape(5, 1)
         ekf.predict_x = lambda _u=0, x_next=x_next: setattr(ekf, "x", x_next)
         ekf.predict()
-        obs = dekf.linearize(ekf.x.ravel(), u[k], p, dt)
+        obs = linearize(ekf.x.ravel(), u[k], p, dt)
         ekf.R = np.diag(r0 + np.square(obs["dhdu"]) @ su)
         ekf.update(z[k].reshape(4, 1), lambda _x, H=obs["H"]: H,
                    lambda _x, h=obs["h"]: h.reshape(4, 1))
@@ -115,6 +138,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--samples", type=int, default=100_000)
     ap.add_argument("--filterpy-steps", type=int, default=3000)
+    ap.add_argument("--numpy-steps", type=int, default=500,
+                    help="steps of the filterpy loop with the NumPy model (about 1.3 ms each)")
     ap.add_argument("--json", dest="json_path", default=None)
     args = ap.parse_args()
     n = args.samples
@@ -137,6 +162,13 @@ def main() -> None:
         "us_per_step": 1e6 * fp, "extrapolated_s": fp * n,
         "ratio_filterpy_over_dekf_run": fp * n / res["state_only"]["python_run_s"],
     }
+    steps_np = min(args.numpy_steps, n - 1)
+    fp_np = time_filterpy(frozen, t, u, z, vx0, steps_np, numpy_model().linearize)
+    res["filterpy_numpy_model"] = {
+        "steps_timed": steps_np,
+        "us_per_step": 1e6 * fp_np, "extrapolated_s": fp_np * n,
+        "ratio_over_dekf_run": fp_np * n / res["state_only"]["python_run_s"],
+    }
     floor = time_filterpy_floor(min(args.filterpy_steps, n - 1))
     res["filterpy_floor"] = {
         "us_per_step": 1e6 * floor,
@@ -150,8 +182,13 @@ def main() -> None:
         print(f"same loop in Rust    ({name:10s}):     {r['rust_loop_s']:.3f} s, "
               f"{r['rust_loop_us_per_sample']:.2f} us/sample; "
               f"ratio Python/Rust {r['ratio_python_over_rust']:.3f}")
+    f = res["filterpy_numpy_model"]
+    print(f"filterpy EKF with the NumPy model, stepped from Python (state only, "
+          f"{f['steps_timed']} steps): {f['us_per_step']:.1f} us/step, "
+          f"{f['extrapolated_s']:.1f} s for {n} (extrapolated); "
+          f"ratio over DualEkf.run {f['ratio_over_dekf_run']:.0f}x")
     f = res["filterpy_state_only"]
-    print(f"filterpy EKF stepped from Python (state only, {f['steps_timed']} steps): "
+    print(f"filterpy EKF with dekf's compiled model (state only, {f['steps_timed']} steps): "
           f"{f['us_per_step']:.1f} us/step, {f['extrapolated_s']:.1f} s for {n} (extrapolated); "
           f"ratio filterpy/DualEkf.run {f['ratio_filterpy_over_dekf_run']:.0f}x")
     fl = res["filterpy_floor"]

@@ -1,0 +1,120 @@
+"""dekf's 4-DOF model against an independent NumPy implementation (tools/vehicle_reference.py,
+written from the four_dof.rs module docs and shared/tires/MF_EQUATIONS.md, Jacobians by complex
+step): values and every Jacobian a state EKF uses agree to 1e-9 relative; and filterpy driving
+that NumPy model (the peer of python/bench/speed.py) gives dekf's state estimates.
+
+Provenance of the tolerance: both sides are exact to rounding (dekf: dual numbers; the
+reference: complex step), so they differ by rounding only, amplified by the model's
+conditioning; 1e-9 relative to each quantity's scale leaves room for that and nothing else.
+"""
+
+from __future__ import annotations
+
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+from filterpy.kalman import ExtendedKalmanFilter
+
+import dekf
+from conftest import vx0_of
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "tools"))
+import vehicle_reference as ref  # noqa: E402
+
+TIR = REPO / "data" / "tires" / "thesis_van_205_60R15_MF62.tir"
+
+
+@pytest.fixture(scope="module")
+def model() -> ref.FourDof:
+    return ref.FourDof(dekf.VehicleParams().to_dict(), ref.PureTyre(str(TIR)),
+                       dekf.Tire.thesis().side)
+
+
+def omegas(vx: float, slip: tuple[float, float, float, float]) -> list[float]:
+    r = dekf.VehicleParams().wheel_radius
+    return [vx * (1.0 + s) / r for s in slip]
+
+
+# (x, u, p): straight cruise, a left turn with roll, braking in a right turn, pulling away at
+# 3 m/s (below the slip regularisation's knee and the tyre's VXLOW fade), a loaded van.
+LOADED = [3700.0, 1.45, 0.52, 4100.0, 1300.0]
+EMPTY = [2200.0, 1.3, 0.41, 3000.0, 950.0]
+POINTS = [
+    ([20.0, 0.0, 0.0, 0.0, 0.0], [0.0] + omegas(20.0, (0.0, 0.0, 0.002, 0.002)), EMPTY),
+    ([22.0, -0.3, 0.25, 0.03, 0.02], [0.03] + omegas(22.0, (0.001, -0.002, 0.01, 0.012)), LOADED),
+    ([15.0, 0.2, -0.2, -0.02, 0.05], [-0.04] + omegas(15.0, (-0.05, -0.04, -0.06, -0.05)), LOADED),
+    ([3.0, 0.05, 0.1, 0.004, -0.01], [0.2] + omegas(3.0, (0.02, 0.02, 0.08, 0.09)), EMPTY),
+]
+KEYS = ["f", "x_next", "dfdx", "dfdu", "F", "Gu", "h", "H", "dhdu"]
+
+
+@pytest.mark.parametrize("point", range(len(POINTS)))
+def test_model_and_jacobians_match(model: ref.FourDof, point: int) -> None:
+    x, u, p = POINTS[point]
+    dt = 0.01
+    want = dekf.linearize(x, u, p, dt)
+    got = model.linearize(x, u, p, dt)
+    for key in KEYS:
+        w, g = np.asarray(want[key]), got[key]
+        assert g.shape == w.shape, key
+        scale = max(float(np.max(np.abs(w))), 1e-12)
+        np.testing.assert_allclose(g, w, rtol=1e-9, atol=1e-9 * scale, err_msg=key)
+    # Not trivially equal: the point exercises the tyres and the roll coupling.
+    assert np.max(np.abs(want["dfdx"])) > 1.0 and np.max(np.abs(want["dhdu"])) > 0.1
+
+
+def test_reference_detects_a_wrong_constant(model: ref.FourDof) -> None:
+    """The comparison can fail: a 2 % change of one fixed constant is seen."""
+    x, u, p = POINTS[1]
+    wrong = ref.FourDof({**dekf.VehicleParams().to_dict(), "air_density": 1.2 * 1.02,
+                         "roll_damping": 8000.0 * 1.02}, model.tyre, dekf.Tire.thesis().side)
+    want = dekf.linearize(x, u, p, 0.01)
+    assert not np.allclose(wrong.linearize(x, u, p, 0.01)["f"], want["f"], rtol=1e-6, atol=0)
+
+
+def filterpy_with_reference(model: ref.FourDof, settings: dekf.Settings, t: np.ndarray,
+                            u: np.ndarray, z: np.ndarray, p: np.ndarray,
+                            vx0: float) -> tuple[np.ndarray, np.ndarray]:
+    """The frozen-parameter state EKF of dekf (see test_filterpy_crosscheck.py) in filterpy,
+    every model value and Jacobian from the NumPy model: the peer of python/bench/speed.py."""
+    ekf = ExtendedKalmanFilter(dim_x=5, dim_z=4)
+    ekf.x = np.array([[vx0, 0.0, 0.0, 0.0, 0.0]]).T
+    ekf.P = np.diag(np.square(settings.state_std0))
+    qs = np.asarray(settings.qs)
+    r0 = np.square([settings.yaw_rate_std, settings.ay_std, settings.roll_rate_std,
+                    settings.ax_std])
+    su = np.square([settings.steering_std / dekf.VehicleParams().steering_ratio]
+                   + [settings.wheel_speed_std] * 4)
+    states, stds = [ekf.x.ravel().copy()], [np.sqrt(np.diag(ekf.P))]
+    for k in range(1, len(t)):
+        dt = t[k] - t[k - 1]
+        lin = model.linearize(ekf.x.ravel(), u[k - 1] if k >= 2 else u[k], p, dt)
+        x_next = lin["x_next"].reshape(5, 1)
+        ekf.predict_x = lambda _u=0, x_next=x_next: setattr(ekf, "x", x_next)
+        ekf.F = lin["F"]
+        ekf.Q = np.diag(qs * dt) + lin["Gu"] @ np.diag(su) @ lin["Gu"].T
+        ekf.predict()
+        obs = model.linearize(ekf.x.ravel(), u[k], p, dt)
+        ekf.R = np.diag(r0 + np.square(obs["dhdu"]) @ su)
+        ekf.update(z[k].reshape(4, 1), lambda _x, H=obs["H"]: H,
+                   lambda _x, h=obs["h"]: h.reshape(4, 1))
+        states.append(ekf.x.ravel().copy())
+        stds.append(np.sqrt(np.diag(ekf.P)))
+    return np.array(states), np.array(stds)
+
+
+def test_filterpy_on_the_reference_model_matches_dekf(model: ref.FourDof, dlc: dict) -> None:
+    n = 400
+    t, u, z = dlc["t"][:n], dlc["u"][:n], dlc["z"][:n]
+    settings = dekf.Settings(freeze=True, gate=float("inf"))
+    vx0 = vx0_of(dlc)
+    f = dekf.DualEkf(settings=settings, vx0=vx0)
+    out = f.run(t, u, z)
+    assert out["ok"].all()
+    states, stds = filterpy_with_reference(model, settings, t, u, z, f.params, vx0)
+    np.testing.assert_allclose(states, out["state"], rtol=0.0, atol=1e-8)
+    np.testing.assert_allclose(stds, out["state_std"], rtol=1e-7, atol=1e-12)
+    assert np.ptp(out["state"][:, 2]) > 0.02
