@@ -18,7 +18,7 @@ use crate::cli::ReplayArgs;
 use crate::config::{self, Config};
 use crate::log::json::{self as schema, Stamp};
 use crate::log::read::{Event, InputHold, InputReader, Payload, Topics};
-use crate::log::write::{AtomicFile, McapOut};
+use crate::log::write::{AtomicFile, McapOut, ThreadedMcapOut};
 use anyhow::{Context, Result};
 use dekf_core::filter::{Decision, Freeze, VehicleEstimator, VehicleReport};
 use dekf_core::vehicle::state::{px, sx, NP, NX, NY};
@@ -139,6 +139,16 @@ pub struct NisSummary {
     pub mean_each: [f64; NY],
 }
 
+/// The output messages of one filter step (serialised as the inner message).
+#[derive(Serialize)]
+#[serde(untagged)]
+enum OutMsg {
+    State(schema::StateMsg),
+    Params(schema::ParamsMsg),
+    Innovation(schema::InnovationMsg),
+    Status(schema::StatusMsg),
+}
+
 struct OutChannels {
     state: u16,
     params: u16,
@@ -209,6 +219,8 @@ pub fn run(args: &ReplayArgs, quiet: bool) -> Result<Summary> {
         )?,
     };
     out.metadata("dekf.config", config_metadata(&cfg, args))?;
+    // From here on the output is encoded and written on its own thread.
+    let mut out = ThreadedMcapOut::spawn(out)?;
     let mut csv = match &args.csv {
         Some(p) => {
             let mut f = AtomicFile::create(p)?;
@@ -363,7 +375,7 @@ impl ReplayState {
     fn handle(
         &mut self,
         ev: &Event,
-        out: &mut McapOut,
+        out: &mut ThreadedMcapOut<OutMsg>,
         ch: &OutChannels,
         csv: Option<&mut AtomicFile>,
     ) -> Result<()> {
@@ -417,7 +429,7 @@ impl ReplayState {
         index: u64,
         topic: &str,
         z: &SVector<f64, NY>,
-        out: &mut McapOut,
+        out: &mut ThreadedMcapOut<OutMsg>,
         ch: &OutChannels,
         csv: Option<&mut AtomicFile>,
     ) -> Result<()> {
@@ -514,7 +526,7 @@ impl ReplayState {
         out.write_json(
             ch.state,
             t,
-            &schema::StateMsg {
+            OutMsg::State(schema::StateMsg {
                 timestamp: stamp,
                 vx: e.state[sx::VX],
                 vy: e.state[sx::VY],
@@ -538,12 +550,12 @@ impl ReplayState {
                 roll_std: e.state_std[sx::ROLL],
                 roll_rate_std: e.state_std[sx::ROLL_RATE],
                 covariance: flat(&xs),
-            },
+            }),
         )?;
         out.write_json(
             ch.params,
             t,
-            &schema::ParamsMsg {
+            OutMsg::Params(schema::ParamsMsg {
                 timestamp: stamp,
                 mass: e.params[px::MASS],
                 b: e.params[px::B],
@@ -557,12 +569,12 @@ impl ReplayState {
                 ix_std: e.params_std[px::IX],
                 covariance: flat(&ps),
                 updated: rep.params_updated,
-            },
+            }),
         )?;
         out.write_json(
             ch.innovation,
             t,
-            &schema::InnovationMsg {
+            OutMsg::Innovation(schema::InnovationMsg {
                 timestamp: stamp,
                 residual: core::array::from_fn(|i| rep.innovation[i]),
                 residual_std: core::array::from_fn(|i| rep.innovation_var[i].max(0.0).sqrt()),
@@ -570,13 +582,13 @@ impl ReplayState {
                 nis: rep.nis,
                 used: rep.used,
                 decisions: core::array::from_fn(|i| decision_str(rep.decisions[i])),
-            },
+            }),
         )?;
         let counts = est.measurement_counts();
         out.write_json(
             ch.status,
             t,
-            &schema::StatusMsg {
+            OutMsg::Status(schema::StatusMsg {
                 timestamp: stamp,
                 step: est.steps(),
                 param_filter: freeze_str(rep.freeze),
@@ -585,7 +597,7 @@ impl ReplayState {
                 rejected: core::array::from_fn(|i| counts[i].2),
                 failed_steps: self.failed,
                 state_resets: self.resets,
-            },
+            }),
         )?;
         if let Some(f) = csv {
             write_csv_row(f, t_rel, &e, &rep)?;

@@ -4,10 +4,15 @@
 
 use anyhow::{anyhow, Context, Result};
 use mcap::records::{MessageHeader, Metadata};
+use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
 use std::io::{BufWriter, Write};
+use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
+use std::sync::Arc;
+use std::thread::JoinHandle;
 
 /// A temporary file that becomes `dest` on commit.
 #[derive(Debug)]
@@ -98,6 +103,9 @@ impl McapOut {
             // zstd level 1: about half the CPU time of the default level 3 for a few percent
             // larger files (JSON logs compress ~10x either way).
             .compression_level(1)
+            // Compression runs on the caller's thread: the replay writes from a thread of its
+            // own (ThreadedMcapOut), and zstd's worker pool only added locking on 2 cores.
+            .compression_threads(0)
             .create(BufWriter::new(f))
             .map_err(|e| anyhow!("{}: cannot start MCAP output: {e}", dest.display()))?;
         Ok(Self { pending, writer, copied: HashMap::new(), seq: HashMap::new() })
@@ -212,5 +220,250 @@ impl McapOut {
         inner.flush().with_context(|| format!("{}: write failed", pending.dest().display()))?;
         drop(inner);
         pending.commit()
+    }
+}
+
+/// One queued write. Jobs own no heap memory of the queueing thread: a copied message's bytes
+/// live in its batch's arena, so nothing allocated on one thread is freed on the other (glibc's
+/// malloc serialises such frees on an arena lock, which cost more than the thread gained).
+enum Job<M> {
+    Json {
+        channel: u16,
+        time_ns: u64,
+        msg: M,
+    },
+    Copy {
+        channel: Arc<mcap::Channel<'static>>,
+        sequence: u32,
+        log_time: u64,
+        publish_time: u64,
+        bytes: Range<usize>,
+    },
+}
+
+/// The jobs of one hand-over and the bytes of their copied messages. Batches go back to the
+/// queueing thread for reuse.
+struct Batch<M> {
+    jobs: Vec<Job<M>>,
+    bytes: Vec<u8>,
+}
+
+impl<M> Batch<M> {
+    fn new() -> Self {
+        Self { jobs: Vec::with_capacity(BATCH), bytes: Vec::new() }
+    }
+}
+
+/// Jobs per hand-over to the writer thread: enough to make the channel's cost negligible
+/// against the JSON encoding and compression of one filter step's four messages.
+const BATCH: usize = 256;
+
+/// Batches in flight: bounds the memory between the threads (about 1 MB).
+const QUEUE: usize = 4;
+
+/// An [`McapOut`] on its own thread: the caller queues JSON messages of type `M` and copies of
+/// input messages; serialisation, chunking and compression happen on the writer thread, so a
+/// replay's filter and its output's encoding use both cores. Writes keep their order. The first
+/// write error stops the writer; the next queueing call or [`Self::commit`] returns it.
+/// Dropped without commit, the thread is joined and the temporary file removed, as with
+/// [`McapOut`].
+pub struct ThreadedMcapOut<M: serde::Serialize + Send + 'static> {
+    tx: Option<SyncSender<Batch<M>>>,
+    back: Receiver<Batch<M>>,
+    batch: Batch<M>,
+    handle: Option<JoinHandle<(McapOut, Result<()>)>>,
+}
+
+impl<M: serde::Serialize + Send + 'static> std::fmt::Debug for ThreadedMcapOut<M> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ThreadedMcapOut").field("queued", &self.batch.jobs.len()).finish()
+    }
+}
+
+impl<M: serde::Serialize + Send + 'static> ThreadedMcapOut<M> {
+    /// Moves `out` (its channels already registered) to a writer thread.
+    pub fn spawn(out: McapOut) -> Result<Self> {
+        let (tx, rx) = sync_channel::<Batch<M>>(QUEUE);
+        let (back_tx, back) = sync_channel::<Batch<M>>(QUEUE + 2);
+        let handle = std::thread::Builder::new()
+            .name("dekf-writer".into())
+            .spawn(move || {
+                let mut out = out;
+                for mut batch in rx {
+                    for job in batch.jobs.drain(..) {
+                        let r = match job {
+                            Job::Json { channel, time_ns, msg } => {
+                                out.write_json(channel, time_ns, &msg)
+                            }
+                            Job::Copy { channel, sequence, log_time, publish_time, bytes } => out
+                                .copy(&mcap::Message {
+                                    channel,
+                                    sequence,
+                                    log_time,
+                                    publish_time,
+                                    data: Cow::Borrowed(&batch.bytes[bytes]),
+                                }),
+                        };
+                        if let Err(e) = r {
+                            return (out, Err(e));
+                        }
+                    }
+                    batch.bytes.clear();
+                    // The queueing side may be gone (error path): then the batch is dropped.
+                    let _ = back_tx.try_send(batch);
+                }
+                (out, Ok(()))
+            })
+            .context("cannot start the output writer thread")?;
+        Ok(Self { tx: Some(tx), back, batch: Batch::new(), handle: Some(handle) })
+    }
+
+    fn push(&mut self, job: Job<M>) -> Result<()> {
+        self.batch.jobs.push(job);
+        if self.batch.jobs.len() >= BATCH {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Queues a JSON message (serialised on the writer thread).
+    pub fn write_json(&mut self, channel: u16, time_ns: u64, msg: M) -> Result<()> {
+        self.push(Job::Json { channel, time_ns, msg })
+    }
+
+    /// Queues a copy of an input message (its bytes are copied into the queue).
+    pub fn copy(&mut self, msg: &mcap::Message<'static>) -> Result<()> {
+        let start = self.batch.bytes.len();
+        self.batch.bytes.extend_from_slice(&msg.data);
+        let job = Job::Copy {
+            channel: msg.channel.clone(),
+            sequence: msg.sequence,
+            log_time: msg.log_time,
+            publish_time: msg.publish_time,
+            bytes: start..self.batch.bytes.len(),
+        };
+        self.push(job)
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        let next = self.back.try_recv().unwrap_or_else(|_| Batch::new());
+        let batch = std::mem::replace(&mut self.batch, next);
+        let sent = self.tx.as_ref().is_some_and(|tx| tx.send(batch).is_ok());
+        if sent {
+            Ok(())
+        } else {
+            // The writer stopped: its error explains why.
+            Err(self.join().err().unwrap_or_else(|| anyhow!("the output writer stopped")))
+        }
+    }
+
+    /// Stops the thread; returns the writer and its result.
+    fn join(&mut self) -> Result<McapOut> {
+        self.tx = None;
+        let handle = self.handle.take().ok_or_else(|| anyhow!("the output writer stopped"))?;
+        match handle.join() {
+            Ok((out, Ok(()))) => Ok(out),
+            Ok((_out, Err(e))) => Err(e),
+            Err(_) => Err(anyhow!("the output writer thread panicked")),
+        }
+    }
+
+    /// Writes what is queued, finishes the file and renames it into place.
+    pub fn commit(mut self) -> Result<()> {
+        self.flush()?;
+        self.join()?.commit()
+    }
+}
+
+impl<M: serde::Serialize + Send + 'static> Drop for ThreadedMcapOut<M> {
+    fn drop(&mut self) {
+        // Without commit: stop the writer (what was sent is written, but the file is never
+        // finished), and McapOut's Pending removes the temporary file.
+        self.batch.jobs.clear();
+        if self.handle.is_some() {
+            let _ = self.join();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tmp_dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("dekf-write-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn files_in(d: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    fn one_channel(dest: &Path) -> (McapOut, u16) {
+        let mut out = McapOut::create(dest).unwrap();
+        let ch = out
+            .json_channel("/x", "X", &serde_json::json!({"type": "object"}), BTreeMap::new())
+            .unwrap();
+        (out, ch)
+    }
+
+    #[test]
+    fn threaded_writes_keep_order_and_commit() {
+        let d = tmp_dir("ok");
+        let dest = d.join("out.mcap");
+        let (out, ch) = one_channel(&dest);
+        let mut t = ThreadedMcapOut::<serde_json::Value>::spawn(out).unwrap();
+        let n = 3 * BATCH as u64 + 7; // several hand-overs and a partial last batch
+        for i in 0..n {
+            t.write_json(ch, i, serde_json::json!({ "i": i })).unwrap();
+        }
+        t.commit().unwrap();
+        assert_eq!(files_in(&d), ["out.mcap"]);
+        let bytes = std::fs::read(&dest).unwrap();
+        let got: Vec<u64> = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|m| {
+                let m = m.unwrap();
+                let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+                assert_eq!(v["i"].as_u64(), Some(m.log_time));
+                m.log_time
+            })
+            .collect();
+        assert_eq!(got, (0..n).collect::<Vec<_>>());
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn threaded_write_error_is_returned_and_nothing_is_left() {
+        let d = tmp_dir("err");
+        let dest = d.join("out.mcap");
+        let (out, ch) = one_channel(&dest);
+        let mut t = ThreadedMcapOut::<serde_json::Value>::spawn(out).unwrap();
+        t.write_json(ch, 0, serde_json::json!({})).unwrap();
+        // An unknown channel: the writer thread fails on this job.
+        t.write_json(ch + 100, 1, serde_json::json!({})).unwrap();
+        let err = t.commit().unwrap_err().to_string();
+        assert!(err.contains("out.mcap") && err.contains("MCAP write failed"), "{err}");
+        assert!(files_in(&d).is_empty(), "{:?}", files_in(&d));
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn threaded_drop_without_commit_leaves_nothing() {
+        let d = tmp_dir("drop");
+        let (out, ch) = one_channel(&d.join("out.mcap"));
+        let mut t = ThreadedMcapOut::<serde_json::Value>::spawn(out).unwrap();
+        for i in 0..(BATCH as u64 + 1) {
+            t.write_json(ch, i, serde_json::json!({})).unwrap();
+        }
+        drop(t);
+        assert!(files_in(&d).is_empty(), "{:?}", files_in(&d));
+        std::fs::remove_dir_all(&d).unwrap();
     }
 }
