@@ -13,7 +13,8 @@
 //!
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
 //! `FRS` (front roll share), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
-//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`; the simulator `NOBIAS` (no IMU biases);
+//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ONESTEP` (the thesis' one-step
+//! parameter Jacobian); the simulator `NOBIAS` (no IMU biases);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
 //! update in the window).
 #![allow(clippy::cast_precision_loss)]
@@ -132,6 +133,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(v) = std::env::var("PRS").ok().and_then(|v| v.parse::<f64>().ok()) {
         settings.param_r_scale = v;
+    }
+    if std::env::var("ONESTEP").is_ok() {
+        settings.param_jacobian = dekf_core::filter::ParamJacobian::OneStep;
     }
     if std::env::var("INDEP").is_ok() {
         settings.coupling = dekf_core::filter::Coupling::Independent;
