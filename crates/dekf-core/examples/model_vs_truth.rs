@@ -3,10 +3,12 @@
 //!
 //! `cargo run --release -p dekf-core --features sim --example model_vs_truth -- dlc load1`
 //!
-//! Knobs: `SLIP`, `TRACE`, `TRACE2`, `TRACE3`, `AXERR` (samples with an ax error over 0.3),
-//! `WIN=t0:t1` (every 0.5 s in a window), `LAG=sigma` (the steering through a lag of
-//! sigma / vx: a steering-only stand-in for tyre relaxation; it does not explain the
-//! low-speed transients, which need relaxation at every wheel).
+//! Model knobs: `SLIP`, `FRS` (the model's front roll share), `LAG=sigma` (the steering
+//! through a lag of sigma / vx: a steering-only stand-in for tyre relaxation). Truth knobs:
+//! `P_FRS` (the plant's front roll share), `RELAX=k` (the plant's relaxation lengths times k),
+//! `NOLAG`, `NOBIAS`. Output: `TRACE`, `TRACE2`, `TRACE3`, `AXERR` (samples with an ax error
+//! over 0.3), `WIN=t0:t1` (every 0.5 s in a window). docs/validation.md's diagnosis section
+//! was measured with these.
 use dekf_core::sim::{simulate, LoadCase, Maneuver, SimConfig};
 use dekf_core::vehicle::FourDof;
 
@@ -15,8 +17,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let man = args.get(1).map(String::as_str).unwrap_or("dlc");
     let load =
         LoadCase::from_name(args.get(2).map(String::as_str).unwrap_or("load1")).ok_or("load")?;
-    let run = simulate(&SimConfig::new(Maneuver::from_name(man)?, load, 1))?;
+    let mut cfg = SimConfig::new(Maneuver::from_name(man)?, load, 1);
+    // Truth-side knobs: `P_FRS` (the plant's front roll share), `RELAX=k` (relaxation lengths
+    // times k), `NOLAG` (no steering lag, 1 ms load-transfer lag), `NOBIAS`. The model sees the true
+    // inputs (road-wheel angle, wheel speeds), so sensor noise does not enter.
+    if let Some(v) = std::env::var("P_FRS").ok().and_then(|v| v.parse::<f64>().ok()) {
+        cfg.vehicle.front_roll_share = v;
+    }
+    if let Some(k) = std::env::var("RELAX").ok().and_then(|v| v.parse::<f64>().ok()) {
+        let v = &mut cfg.vehicle;
+        v.tire.coeffs.longitudinal_stiffness /= k;
+        v.tire.coeffs.lateral_stiffness /= k;
+        v.relaxation_fallback = v.relaxation_fallback.map(|l| l * k);
+        v.min_relaxation_length = v.min_relaxation_length.min(0.05 * k);
+    }
+    if std::env::var("NOLAG").is_ok() {
+        cfg.vehicle.steering_lag = 0.0;
+        cfg.vehicle.load_transfer_lag = 0.001;
+    }
+    if std::env::var("NOBIAS").is_ok() {
+        cfg.sensors.gyro_bias = 0.0;
+        cfg.sensors.accel_bias = 0.0;
+    }
+    let run = simulate(&cfg)?;
     let mut model = FourDof::<f64>::thesis_van();
+    if let Some(v) = std::env::var("FRS").ok().and_then(|v| v.parse::<f64>().ok()) {
+        model.vehicle.front_roll_share = v;
+    }
     // SLIP=pure|combined (default: the model's default).
     if let Some(m) =
         std::env::var("SLIP").ok().and_then(|s| dekf_core::tire::SlipMode::from_name(&s))

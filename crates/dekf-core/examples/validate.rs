@@ -14,7 +14,8 @@
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
 //! `FRS` (front roll share), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
 //! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ONESTEP` (the thesis' one-step
-//! parameter Jacobian); the simulator `NOBIAS` (no IMU biases);
+//! parameter Jacobian); the simulator `NOBIAS` (no IMU biases),
+//! `RELAX=k` (scales the tyre relaxation lengths), `NOLAG` (no steering and load-transfer lags);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
 //! update in the window).
 #![allow(clippy::cast_precision_loss)]
@@ -31,6 +32,18 @@ fn sim(maneuver: &str, load: LoadCase, seed: u64) -> Result<SimRun, Box<dyn std:
     if std::env::var("NOBIAS").is_ok() {
         cfg.sensors.gyro_bias = 0.0;
         cfg.sensors.accel_bias = 0.0;
+    }
+    if let Some(k) = std::env::var("RELAX").ok().and_then(|v| v.parse::<f64>().ok()) {
+        // sigma = K_slip / C_carcass: scale the .tir's carcass stiffnesses (or the fallback).
+        let v = &mut cfg.vehicle;
+        v.tire.coeffs.longitudinal_stiffness /= k;
+        v.tire.coeffs.lateral_stiffness /= k;
+        v.relaxation_fallback = v.relaxation_fallback.map(|l| l * k);
+        v.min_relaxation_length = v.min_relaxation_length.min(0.05 * k);
+    }
+    if std::env::var("NOLAG").is_ok() {
+        cfg.vehicle.steering_lag = 0.0;
+        cfg.vehicle.load_transfer_lag = 0.001; // must be > 0; 1 ms is still stable with RK4 at 1 kHz
     }
     Ok(simulate(&cfg)?)
 }
