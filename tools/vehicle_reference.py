@@ -45,7 +45,6 @@ MODEL_CONSTANTS = {
     "gravity": 9.81,  # m/s^2
     "low_speed": 1.0,  # v0 of the slip denominator (Vcx^4 + v0^4)^(1/4), m/s
     "load_transfer_iterations": 1,
-    "front_roll_share": 0.5,  # front axle's share of the roll stiffness and damping
     "drag_area": 1.0,  # Cd A, m^2
     "air_density": 1.2,  # kg/m^3
     "ackermann": 1.0,  # Ackermann fraction (1: full Ackermann)

@@ -56,6 +56,7 @@ class VehicleParams:
     roll_damping: float
     steering_ratio: float
     pitch_stiffness: float
+    front_roll_share: float
     mass: float
     b: float
     hs: float
@@ -73,6 +74,7 @@ class VehicleParams:
         roll_damping: Optional[float] = None,
         steering_ratio: Optional[float] = None,
         pitch_stiffness: Optional[float] = None,
+        front_roll_share: Optional[float] = None,
         mass: Optional[float] = None,
         b: Optional[float] = None,
         hs: Optional[float] = None,

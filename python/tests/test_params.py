@@ -11,8 +11,8 @@ import dekf
 
 VEHICLE_KEYS = [
     "wheelbase", "track_front", "track_rear", "wheel_radius", "unsprung_mass",
-    "roll_stiffness", "roll_damping", "steering_ratio", "pitch_stiffness", "mass", "b", "hs",
-    "iz", "ix",
+    "roll_stiffness", "roll_damping", "steering_ratio", "pitch_stiffness", "front_roll_share",
+    "mass", "b", "hs", "iz", "ix",
 ]
 
 
@@ -21,6 +21,7 @@ def test_vehicle_defaults_are_the_thesis_van() -> None:
     assert (v.wheelbase, v.track_front, v.wheel_radius, v.steering_ratio) == (2.7, 1.54, 0.35, 21.45)
     assert (v.mass, v.b, v.hs, v.iz, v.ix) == (2200.0, 1.3, 0.41, 3000.0, 950.0)
     assert v.pitch_stiffness == 350000.0
+    assert v.front_roll_share == 0.5
     assert list(v.to_dict()) == VEHICLE_KEYS
     assert math.isinf(dekf.VehicleParams(pitch_stiffness=math.inf).pitch_stiffness)
     assert "wheelbase=2.7" in repr(v)
@@ -116,6 +117,8 @@ def test_settings_errors() -> None:
         dekf.Settings(wheel_speed_std=-0.1)
     with pytest.raises(dekf.InvalidParameterError, match="pitch_stiffness"):
         dekf.VehicleParams(pitch_stiffness=0.0)
+    with pytest.raises(dekf.InvalidParameterError, match="front_roll_share"):
+        dekf.VehicleParams(front_roll_share=1.5)
     s = dekf.Settings()
     s.param_innovation = "nope"
     with pytest.raises(ValueError, match="param_innovation"):

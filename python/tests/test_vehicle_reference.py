@@ -53,6 +53,7 @@ KEYS = ["f", "x_next", "dfdx", "dfdu", "F", "Gu", "h", "H", "dhdu"]
 
 @pytest.mark.parametrize("point", range(len(POINTS)))
 def test_model_and_jacobians_match(model: ref.FourDof, point: int) -> None:
+    assert "front_roll_share" in dekf.VehicleParams().to_dict()  # read by the reference
     x, u, p = POINTS[point]
     dt = 0.01
     want = dekf.linearize(x, u, p, dt)
@@ -64,6 +65,19 @@ def test_model_and_jacobians_match(model: ref.FourDof, point: int) -> None:
         np.testing.assert_allclose(g, w, rtol=1e-9, atol=1e-9 * scale, err_msg=key)
     # Not trivially equal: the point exercises the tyres and the roll coupling.
     assert np.max(np.abs(want["dfdx"])) > 1.0 and np.max(np.abs(want["dhdu"])) > 0.1
+
+
+def test_front_roll_share_reaches_the_model() -> None:
+    """A non-default roll-stiffness share set in Python is the one the Rust model uses."""
+    x, u, p = POINTS[1]
+    veh = dekf.VehicleParams(front_roll_share=0.62)
+    ref_model = ref.FourDof(veh.to_dict(), ref.PureTyre(str(TIR)), dekf.Tire.thesis().side)
+    want = dekf.linearize(x, u, p, 0.01, vehicle=veh)
+    got = ref_model.linearize(x, u, p, 0.01)
+    for key in ("f", "dfdx", "h", "H"):
+        scale = float(np.max(np.abs(want[key])))
+        np.testing.assert_allclose(got[key], want[key], rtol=1e-9, atol=1e-9 * scale, err_msg=key)
+    assert not np.allclose(want["f"], dekf.linearize(x, u, p, 0.01)["f"], rtol=1e-6, atol=0)
 
 
 def test_reference_detects_a_wrong_constant(model: ref.FourDof) -> None:

@@ -54,6 +54,12 @@ pub struct VehicleSection {
     /// the pitch the longitudinal forces cause.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pitch_stiffness: Option<f64>,
+    /// Front axle's share of the roll stiffness and roll damping [-] (optional; default: the
+    /// core's, 0.5). It splits the lateral load transfer between the axles, which through the
+    /// tyres' load sensitivity sets the balance of front and rear side force (docs/diagnosis.md:
+    /// 0.5 against 0.55 moves the yaw acceleration by 0.07 rad/s^2 with a 1500 kg load).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front_roll_share: Option<f64>,
     /// The empty vehicle.
     pub empty: InertialSection,
 }
@@ -163,7 +169,8 @@ fn check_inertial(section: &str, i: &InertialSection, wheelbase: f64) -> Result<
 
 impl VehicleSection {
     /// The core's fixed vehicle data of this section: the section's keys, the core's defaults
-    /// for the rest (an absent `pitch_stiffness` included). Not range-checked: see
+    /// for the rest (an absent `pitch_stiffness` or `front_roll_share` included). Not
+    /// range-checked: see
     /// [`ConfigFile::build`].
     pub fn vehicle_params(&self) -> VehicleParams<f64> {
         let defaults = VehicleParams::<f64>::default();
@@ -177,6 +184,7 @@ impl VehicleSection {
             roll_damping: self.roll_damping,
             steering_ratio: self.steering_ratio,
             pitch_stiffness: self.pitch_stiffness.unwrap_or(defaults.pitch_stiffness),
+            front_roll_share: self.front_roll_share.unwrap_or(defaults.front_roll_share),
             ..defaults
         }
     }
@@ -199,6 +207,7 @@ impl ConfigFile {
                 roll_damping: v.roll_damping,
                 steering_ratio: v.steering_ratio,
                 pitch_stiffness: Some(v.pitch_stiffness),
+                front_roll_share: Some(v.front_roll_share),
                 empty: sect,
             },
             initial: Some(sect),
@@ -229,6 +238,9 @@ impl ConfigFile {
             if k != f64::INFINITY {
                 check_range("vehicle", "pitch_stiffness", k, 1e4, 1e8, "N m/rad (or inf)")?;
             }
+        }
+        if let Some(s) = v.front_roll_share {
+            check_range("vehicle", "front_roll_share", s, 0.0, 1.0, "")?;
         }
         check_inertial("vehicle.empty", &v.empty, v.wheelbase)?;
         let initial = self.initial.unwrap_or(v.empty);
@@ -343,7 +355,7 @@ pub fn default_toml() -> String {
     format!(
         r#"# dekf vehicle configuration. SI units throughout. Defaults: the thesis van
 # (thesis Appendix B and Table 5-1). Every key of [vehicle] and [vehicle.empty] is required,
-# except pitch_stiffness.
+# except pitch_stiffness and front_roll_share.
 
 [vehicle]
 wheelbase = {wb:?}          # m, front to rear axle
@@ -355,6 +367,7 @@ roll_stiffness = {k:?}   # N m/rad, total
 roll_damping = {c:?}      # N m s/rad, total
 steering_ratio = {sr:?}     # steering-wheel angle / road-wheel angle
 pitch_stiffness = {kt:?} # N m/rad, about the axle plane (optional; inf: no pitch)
+front_roll_share = {frs:?}   # front axle's share of roll stiffness and damping (optional)
 
 [vehicle.empty]            # the empty vehicle: reference for the parallel-axis coupling
 mass = {m:?}               # kg
@@ -399,6 +412,7 @@ truth = "/truth"
         c = v.roll_damping,
         sr = v.steering_ratio,
         kt = core.pitch_stiffness,
+        frs = core.front_roll_share,
         slip = core.slip_mode.name(),
         nyr = noise.yaw_rate,
         nay = noise.ay,
@@ -430,7 +444,11 @@ mod tests {
         // A file without the optional keys gives the same.
         let bare = ConfigFile::default_van();
         let b = ConfigFile {
-            vehicle: VehicleSection { pitch_stiffness: None, ..bare.vehicle },
+            vehicle: VehicleSection {
+                pitch_stiffness: None,
+                front_roll_share: None,
+                ..bare.vehicle
+            },
             ..bare
         };
         let cb = b.build(Path::new("."), None).unwrap();
@@ -438,6 +456,22 @@ mod tests {
         assert_eq!(c.settings.initial.mass, 2200.0);
         assert_eq!(c.max_gap, 0.5);
         assert_eq!(c.topics.imu.as_deref(), Some("/imu"));
+    }
+
+    #[test]
+    fn front_roll_share_key() {
+        let c = ConfigFile::parse(&with("front_roll_share = 0.5", "front_roll_share = 0.55"), "v")
+            .unwrap()
+            .build(Path::new("."), None)
+            .unwrap();
+        assert_eq!(c.model.vehicle.front_roll_share, 0.55);
+        for bad in ["front_roll_share = 1.2", "front_roll_share = -0.1", "front_roll_share = nan"] {
+            let e = build_err(&with("front_roll_share = 0.5", bad));
+            assert!(
+                e.contains("[vehicle] front_roll_share") && e.contains("between 0 and 1"),
+                "{e}"
+            );
+        }
     }
 
     #[test]

@@ -43,6 +43,9 @@ pub struct PyVehicleParams {
     /// Pitch stiffness about the axle plane [N m/rad] (`float("inf")`: no pitch).
     #[pyo3(get, set)]
     pub pitch_stiffness: f64,
+    /// Front axle's share of the roll stiffness and roll damping [-], in [0, 1].
+    #[pyo3(get, set)]
+    pub front_roll_share: f64,
     /// Empty-vehicle mass [kg].
     #[pyo3(get, set)]
     pub mass: f64,
@@ -60,7 +63,7 @@ pub struct PyVehicleParams {
     pub ix: f64,
 }
 
-const VEHICLE_KEYS: [&str; 14] = [
+const VEHICLE_KEYS: [&str; 15] = [
     "wheelbase",
     "track_front",
     "track_rear",
@@ -70,6 +73,7 @@ const VEHICLE_KEYS: [&str; 14] = [
     "roll_damping",
     "steering_ratio",
     "pitch_stiffness",
+    "front_roll_share",
     "mass",
     "b",
     "hs",
@@ -89,6 +93,7 @@ impl PyVehicleParams {
             roll_damping: v.roll_damping,
             steering_ratio: v.steering_ratio,
             pitch_stiffness: v.vehicle_params().pitch_stiffness,
+            front_roll_share: v.vehicle_params().front_roll_share,
             mass: v.empty.mass,
             b: v.empty.b,
             hs: v.empty.hs,
@@ -108,6 +113,7 @@ impl PyVehicleParams {
             roll_damping: self.roll_damping,
             steering_ratio: self.steering_ratio,
             pitch_stiffness: Some(self.pitch_stiffness),
+            front_roll_share: Some(self.front_roll_share),
             empty: InertialSection {
                 mass: self.mass,
                 b: self.b,
@@ -147,7 +153,7 @@ impl PyVehicleParams {
         Ok(())
     }
 
-    fn values(&self) -> [f64; 14] {
+    fn values(&self) -> [f64; 15] {
         [
             self.wheelbase,
             self.track_front,
@@ -158,6 +164,7 @@ impl PyVehicleParams {
             self.roll_damping,
             self.steering_ratio,
             self.pitch_stiffness,
+            self.front_roll_share,
             self.mass,
             self.b,
             self.hs,
@@ -173,7 +180,7 @@ impl PyVehicleParams {
     #[new]
     #[pyo3(signature = (*, wheelbase=None, track_front=None, track_rear=None, wheel_radius=None,
         unsprung_mass=None, roll_stiffness=None, roll_damping=None, steering_ratio=None,
-        pitch_stiffness=None, mass=None, b=None, hs=None, iz=None, ix=None))]
+        pitch_stiffness=None, front_roll_share=None, mass=None, b=None, hs=None, iz=None, ix=None))]
     fn new(
         wheelbase: Option<f64>,
         track_front: Option<f64>,
@@ -184,6 +191,7 @@ impl PyVehicleParams {
         roll_damping: Option<f64>,
         steering_ratio: Option<f64>,
         pitch_stiffness: Option<f64>,
+        front_roll_share: Option<f64>,
         mass: Option<f64>,
         b: Option<f64>,
         hs: Option<f64>,
@@ -201,6 +209,7 @@ impl PyVehicleParams {
             roll_damping: roll_damping.unwrap_or(d.roll_damping),
             steering_ratio: steering_ratio.unwrap_or(d.steering_ratio),
             pitch_stiffness: pitch_stiffness.unwrap_or(d.pitch_stiffness),
+            front_roll_share: front_roll_share.unwrap_or(d.front_roll_share),
             mass: mass.unwrap_or(d.mass),
             b: b.unwrap_or(d.b),
             hs: hs.unwrap_or(d.hs),
