@@ -14,7 +14,7 @@
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
 //! `FRS` (front roll share), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
 //! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ONESTEP` (the thesis' one-step
-//! parameter Jacobian); the simulator `NOBIAS` (no IMU biases),
+//! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator `NOBIAS` (no IMU biases),
 //! `RELAX=k` (scales the tyre relaxation lengths), `NOLAG` (no steering and load-transfer lags);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
 //! update in the window).
@@ -146,6 +146,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(v) = std::env::var("PRS").ok().and_then(|v| v.parse::<f64>().ok()) {
         settings.param_r_scale = v;
+    }
+    if let Some(f) = std::env::var("WALKMIN").ok().and_then(|v| v.parse::<f64>().ok()) {
+        settings.param_walk_min = settings.param_walk0.map(|w| w * f);
     }
     if std::env::var("ONESTEP").is_ok() {
         settings.param_jacobian = dekf_core::filter::ParamJacobian::OneStep;

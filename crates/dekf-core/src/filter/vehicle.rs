@@ -405,6 +405,10 @@ pub struct VehicleSettings<T: Float> {
     /// Default `[10 kg, 2e-4 m, 3e-4 m, 2 kg m^2, 1 kg m^2]` (mass: 2 kg left load 1 at -1.8 %
     /// on average after one DLC of the smoke data, 10 kg at -0.6 %).
     pub param_walk0: [T; NP],
+    /// Floor of the decayed random-walk standard deviation per step `[m, b, hs, iz, ix]`
+    /// (`Qp` never decays below its square). Default zero (the thesis' eq. 4.62: the walk
+    /// decays away).
+    pub param_walk_min: [T; NP],
     /// Decay of the random-walk variance per step (eq. 4.62). Default 0.999 (time constant
     /// 10 s at 100 Hz).
     pub lambda: T,
@@ -471,6 +475,7 @@ impl<T: Float> VehicleSettings<T> {
             coupling: Coupling::default(),
             param_std0: [f(1000.0), f(0.15), f(0.2), f(800.0), f(400.0)],
             param_walk0: [f(10.0), f(2e-4), f(3e-4), f(2.0), f(1.0)],
+            param_walk_min: [T::ZERO; NP],
             lambda: f(0.999),
             param_std_min: [f(5.0), f(0.003), f(0.005), f(20.0), f(10.0)],
             p_min: [
@@ -522,7 +527,7 @@ impl<T: Float> VehicleSettings<T> {
             pp0: pick(&self.param_std0, true),
             qp0: pick(&self.param_walk0, true),
             lambda: self.lambda,
-            qp_min: SVector::zeros(),
+            qp_min: pick(&self.param_walk_min, true),
             p_min: pick(&self.p_min, false),
             p_max: pick(&self.p_max, false),
             var_min: pick(&self.param_std_min, true),
