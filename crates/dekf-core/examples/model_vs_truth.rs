@@ -5,7 +5,8 @@
 //!
 //! Model knobs: `SLIP`, `FRS` (the model's front roll share), `LAG=sigma` (the steering
 //! through a lag of sigma / vx: a steering-only stand-in for tyre relaxation). Truth knobs:
-//! `P_FRS` (the plant's front roll share), `RELAX=k` (the plant's relaxation lengths times k),
+//! `P_FRS` (the plant's front roll share), `RELAX=k` (the plant's relaxation lengths times k;
+//! `RELAX_LAT_ONLY`: the lateral one only),
 //! `NOLAG`, `NOBIAS`. Output: `TRACE`, `TRACE2`, `TRACE3`, `AXERR` (samples with an ax error
 //! over 0.3), `WIN=t0:t1` (every 0.5 s in a window). docs/validation.md's diagnosis section
 //! was measured with these.
@@ -26,7 +27,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(k) = std::env::var("RELAX").ok().and_then(|v| v.parse::<f64>().ok()) {
         let v = &mut cfg.vehicle;
-        v.tire.coeffs.longitudinal_stiffness /= k;
+        if std::env::var("RELAX_LAT_ONLY").is_err() {
+            v.tire.coeffs.longitudinal_stiffness /= k;
+        }
         v.tire.coeffs.lateral_stiffness /= k;
         v.relaxation_fallback = v.relaxation_fallback.map(|l| l * k);
         v.min_relaxation_length = v.min_relaxation_length.min(0.05 * k);

@@ -15,7 +15,8 @@
 //! `FRS` (front roll share), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
 //! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ONESTEP` (the thesis' one-step
 //! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator `NOBIAS` (no IMU biases),
-//! `RELAX=k` (scales the tyre relaxation lengths), `NOLAG` (no steering and load-transfer lags);
+//! `RELAX=k` (scales the tyre relaxation lengths;
+//! `RELAX_LAT_ONLY`: the lateral one only), `NOLAG` (no steering and load-transfer lags);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
 //! update in the window).
 #![allow(clippy::cast_precision_loss)]
@@ -36,7 +37,9 @@ fn sim(maneuver: &str, load: LoadCase, seed: u64) -> Result<SimRun, Box<dyn std:
     if let Some(k) = std::env::var("RELAX").ok().and_then(|v| v.parse::<f64>().ok()) {
         // sigma = K_slip / C_carcass: scale the .tir's carcass stiffnesses (or the fallback).
         let v = &mut cfg.vehicle;
-        v.tire.coeffs.longitudinal_stiffness /= k;
+        if std::env::var("RELAX_LAT_ONLY").is_err() {
+            v.tire.coeffs.longitudinal_stiffness /= k;
+        }
         v.tire.coeffs.lateral_stiffness /= k;
         v.relaxation_fallback = v.relaxation_fallback.map(|l| l * k);
         v.min_relaxation_length = v.min_relaxation_length.min(0.05 * k);
