@@ -57,12 +57,17 @@ pub struct VehicleParams<T> {
     /// the worst `b` 1.0 / 1.3 / 0.3 % against 0.7 / 5.7 / 0.7 %; constant radius: mass
     /// -5.3 / -15.7 / -4.7 % against +12.6 / -7.9 / +10.7 % on average. Combined slip is the
     /// better force model at the true state (the model's `ax` on the DLC with load 1: 0.04
-    /// against 0.41 m/s^2 RMS), but the estimates come out worse with it; the reason is not
-    /// known yet (issue 4's notes).
+    /// against 0.41 m/s^2 RMS), but the estimates come out worse with it. The reason
+    /// (docs/diagnosis.md): pure slip's yaw-moment error cancels most of the one from
+    /// [`Self::front_roll_share`] (0.5 here, 0.55 in the simulator), and with both corrected the
+    /// DLC's remaining error is the tyres' lateral relaxation, which this model lacks.
     pub slip_mode: SlipMode,
     /// The form of the equations. Default [`ModelForm::Coupled`].
     pub form: ModelForm,
     /// Front axle's share of the roll stiffness and damping [-] (coupled form). Default 0.5.
+    /// Known vehicle data (the anti-roll bars), like [`Self::roll_stiffness`]: through the
+    /// tyres' load sensitivity it sets the yaw balance (docs/diagnosis.md: 0.5 against the
+    /// truth's 0.55 biases the yaw acceleration by about 0.07 rad/s^2 with a 1500 kg load).
     pub front_roll_share: T,
     /// Aerodynamic drag area `Cd A` [m^2], drag `0.5 rho Cd A vx |vx|` on the body (coupled
     /// form; the thesis model has none). Default 1.0 (a van: `Cd` ~0.35, `A` ~2.9 m^2).
