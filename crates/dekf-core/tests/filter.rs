@@ -759,3 +759,47 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
     let ratio_5_20 = r_ax[0] / r_ax[1];
     assert!((8.0..32.0).contains(&ratio_5_20), "variance ratio 5 vs 20 m/s: {ratio_5_20}");
 }
+
+/// `VehicleSettings::param_walk_min` reaches the parameter filter: the random walk decays to
+/// its floor and stays there; without a floor it decays as eq. 4.62 says.
+#[test]
+fn the_random_walk_decays_to_its_floor() {
+    let run = |floor: f64| {
+        let mut s = VehicleSettings::<f64>::thesis_van();
+        s.lambda = 0.9;
+        s.param_walk_min = s.param_walk0.map(|w| w * floor);
+        let mut f = VehicleEstimator::new(FourDof::thesis_van(), &s, 20.0).unwrap();
+        let w = 20.0 / FourDof::<f64>::thesis_van().vehicle.wheel_radius;
+        let u = SVector::from([0.0, w, w, w, w]);
+        for _ in 0..200 {
+            f.step(0.01, &u, &SVector::from([0.0, 0.0, 0.0, 0.0])).unwrap();
+        }
+        let VehicleEstimator::Coupled(d) = &f else { panic!("the default is the coupled form") };
+        (s.param_walk0, *d.param_noise())
+    };
+    let (w0, q) = run(0.5);
+    for i in 0..3 {
+        let want = (0.5 * w0[i]).powi(2);
+        assert!((q[i] - want).abs() <= 1e-12 * want, "{i}: {} vs {want}", q[i]);
+    }
+    let (w0, q) = run(0.0);
+    assert!(q[px::MASS] < 1e-6 * w0[px::MASS].powi(2), "{}", q[px::MASS]);
+}
+
+#[test]
+fn negative_parameter_standard_deviations_are_refused() {
+    for field in 0..4 {
+        let mut s = VehicleSettings::<f64>::thesis_van();
+        let (name, a) = match field {
+            0 => ("param_std0", &mut s.param_std0),
+            1 => ("param_walk0", &mut s.param_walk0),
+            2 => ("param_walk_min", &mut s.param_walk_min),
+            _ => ("param_std_min", &mut s.param_std_min),
+        };
+        a[px::HS] = -1e-3;
+        match VehicleEstimator::new(FourDof::thesis_van(), &s, 20.0) {
+            Err(Error::InvalidParameter { name: n, .. }) => assert_eq!(n, name),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+}

@@ -596,6 +596,21 @@ impl<T: Float> VehicleEstimator<T> {
         let mut x0 = SVector::<T, NX>::zeros();
         x0[sx::VX] = vx0;
         settings.noise.validate()?;
+        // Standard deviations are squared into variances below: a negative one must not pass.
+        for (name, a) in [
+            ("param_std0", &settings.param_std0),
+            ("param_walk0", &settings.param_walk0),
+            ("param_walk_min", &settings.param_walk_min),
+            ("param_std_min", &settings.param_std_min),
+        ] {
+            if let Some(v) = a.iter().find(|v| !(v.is_finite() && **v >= T::ZERO)) {
+                return Err(Error::InvalidParameter {
+                    name,
+                    value: v.as_f64(),
+                    rule: "finite and >= 0",
+                });
+            }
+        }
         let integrator = settings.integrator;
         let excitation = settings.excitation;
         let input_var = settings.noise.input_var(model.vehicle.steering_ratio);
