@@ -58,9 +58,10 @@ pub struct VehicleParams<T> {
     /// -5.3 / -15.7 / -4.7 % against +12.6 / -7.9 / +10.7 % on average. Combined slip is the
     /// better force model at the true state (the model's `ax` on the DLC with load 1: 0.04
     /// against 0.41 m/s^2 RMS), but the estimates come out worse with it. The reason
-    /// (docs/diagnosis.md): pure slip's yaw-moment error cancels most of the one from
-    /// [`Self::front_roll_share`] (0.5 here, 0.55 in the simulator), and with both corrected the
-    /// DLC's remaining error is the tyres' lateral relaxation, which this model lacks.
+    /// (docs/diagnosis.md): while [`Self::front_roll_share`] is wrong (0.5 here, 0.55 in the
+    /// simulator), combined slip alone makes the yaw balance worse (DLC, load 1: `r'` RMS
+    /// error 0.216 against 0.145 rad/s^2; with both corrected 0.045). The DLC's remaining error
+    /// is then the tyres' lateral relaxation, which this model lacks.
     pub slip_mode: SlipMode,
     /// The form of the equations. Default [`ModelForm::Coupled`].
     pub form: ModelForm,
