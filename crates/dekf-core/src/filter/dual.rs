@@ -203,19 +203,7 @@ pub struct DualSettings<T: Float, const NX: usize, const NY: usize, const NP: us
 impl<T: Float, const NX: usize, const NY: usize, const NP: usize> DualSettings<T, NX, NY, NP> {
     /// Checks shapes of the ranges, positivity of variances and `0 < lambda <= 1`.
     pub fn validate(&self) -> Result<(), Error> {
-        let pos = |v: &[T], name: &'static str, strict: bool| -> Result<(), Error> {
-            for x in v {
-                let ok = x.is_finite() && if strict { *x > T::ZERO } else { *x >= T::ZERO };
-                if !ok {
-                    return Err(Error::InvalidParameter {
-                        name,
-                        value: x.as_f64(),
-                        rule: if strict { "finite and > 0" } else { "finite and >= 0" },
-                    });
-                }
-            }
-            Ok(())
-        };
+        let pos = super::check_sign::<T>;
         pos(self.ps0.as_slice(), "ps0", true)?;
         pos(self.qs.as_slice(), "qs", false)?;
         pos(self.r.as_slice(), "r", true)?;

@@ -362,14 +362,7 @@ impl<T: Float> SensorNoise<T> {
             ("noise.wheel_speed", self.wheel_speed, false),
             ("noise.steering_wheel", self.steering_wheel, false),
         ] {
-            let ok = v.is_finite() && if strict { v > T::ZERO } else { v >= T::ZERO };
-            if !ok {
-                return Err(Error::InvalidParameter {
-                    name,
-                    value: v.as_f64(),
-                    rule: if strict { "finite and > 0" } else { "finite and >= 0" },
-                });
-            }
+            super::check_sign(&[v], name, strict)?;
         }
         Ok(())
     }
@@ -603,13 +596,7 @@ impl<T: Float> VehicleEstimator<T> {
             ("param_walk_min", &settings.param_walk_min),
             ("param_std_min", &settings.param_std_min),
         ] {
-            if let Some(v) = a.iter().find(|v| !(v.is_finite() && **v >= T::ZERO)) {
-                return Err(Error::InvalidParameter {
-                    name,
-                    value: v.as_f64(),
-                    rule: "finite and >= 0",
-                });
-            }
+            super::check_sign(a, name, false)?;
         }
         let integrator = settings.integrator;
         let excitation = settings.excitation;
