@@ -5,13 +5,15 @@
 //!
 //! Model knobs: `SLIP`, `FRS` (the model's front roll share), `LAG=sigma` (the steering
 //! through a lag of sigma / vx: a steering-only stand-in for tyre relaxation). Truth knobs:
-//! `P_FRS` (the plant's front roll share), `RELAX=k` (the plant's relaxation lengths times k;
-//! `RELAX_LAT_ONLY`: the lateral one only),
-//! `NOLAG`, `NOBIAS`. Output: `TRACE`, `TRACE2`, `TRACE3`, `AXERR` (samples with an ax error
-//! over 0.3), `WIN=t0:t1` (every 0.5 s in a window). docs/validation.md's diagnosis section
-//! was measured with these.
+//! those of `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`,
+//! `NOBIAS`). Output: `TRACE`, `TRACE2`, `TRACE3`, `AXERR` (samples with an ax error
+//! over 0.3), `WIN=t0:t1` (every 0.5 s in a window). docs/diagnosis.md was measured with
+//! these.
 use dekf_core::sim::{simulate, LoadCase, Maneuver, SimConfig};
 use dekf_core::vehicle::FourDof;
+
+mod common;
+use common::{env_f64, env_set};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
@@ -19,32 +21,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let load =
         LoadCase::from_name(args.get(2).map(String::as_str).unwrap_or("load1")).ok_or("load")?;
     let mut cfg = SimConfig::new(Maneuver::from_name(man)?, load, 1);
-    // Truth-side knobs: `P_FRS` (the plant's front roll share), `RELAX=k` (relaxation lengths
-    // times k), `NOLAG` (no steering lag, 1 ms load-transfer lag), `NOBIAS`. The model sees the true
-    // inputs (road-wheel angle, wheel speeds), so sensor noise does not enter.
-    if let Some(v) = std::env::var("P_FRS").ok().and_then(|v| v.parse::<f64>().ok()) {
-        cfg.vehicle.front_roll_share = v;
-    }
-    if let Some(k) = std::env::var("RELAX").ok().and_then(|v| v.parse::<f64>().ok()) {
-        let v = &mut cfg.vehicle;
-        if std::env::var("RELAX_LAT_ONLY").is_err() {
-            v.tire.coeffs.longitudinal_stiffness /= k;
-        }
-        v.tire.coeffs.lateral_stiffness /= k;
-        v.relaxation_fallback = v.relaxation_fallback.map(|l| l * k);
-        v.min_relaxation_length = v.min_relaxation_length.min(0.05 * k);
-    }
-    if std::env::var("NOLAG").is_ok() {
-        cfg.vehicle.steering_lag = 0.0;
-        cfg.vehicle.load_transfer_lag = 0.001;
-    }
-    if std::env::var("NOBIAS").is_ok() {
-        cfg.sensors.gyro_bias = 0.0;
-        cfg.sensors.accel_bias = 0.0;
-    }
+    // The model sees the true inputs (road-wheel angle, wheel speeds): sensor noise does not
+    // enter.
+    common::apply_truth_knobs(&mut cfg);
     let run = simulate(&cfg)?;
     let mut model = FourDof::<f64>::thesis_van();
-    if let Some(v) = std::env::var("FRS").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(v) = env_f64("FRS") {
         model.vehicle.front_roll_share = v;
     }
     // SLIP=pure|combined (default: the model's default).
@@ -58,7 +40,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let names = ["ay_sensor", "ax", "vy_dot", "r_dot", "p_dot", "fz_fl"];
     let mut prev: Option<dekf_core::sim::SimRecord> = None;
     // LAG=sigma [m]: the steering angle through a first-order lag of sigma / vx (experiment).
-    let lag: Option<f64> = std::env::var("LAG").ok().and_then(|v| v.parse().ok());
+    let lag = env_f64("LAG");
     let mut delta_f: Option<f64> = None;
     let mut n = 0.0;
     for (k, r) in run.records.iter().enumerate() {
@@ -93,7 +75,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 acc[i][2] += s * s;
             }
             n += 1.0;
-            if std::env::var("TRACE3").is_ok() && k % 20 == 0 && r.t > 3.5 && r.t < 4.6 {
+            if env_set("TRACE3") && k % 20 == 0 && r.t > 3.5 && r.t < 4.6 {
                 println!(
                     "t {:.2} alpha model {:+.4} {:+.4} {:+.4} {:+.4} truth {:+.4} {:+.4} {:+.4} {:+.4} | fz model {:.0} {:.0} {:.0} {:.0} truth {:.0} {:.0} {:.0} {:.0} | fy truth {:.0} {:.0} {:.0} {:.0} model_body {:.0} {:.0} {:.0} {:.0}",
                     r.t, out.alpha[0], out.alpha[1], out.alpha[2], out.alpha[3], t.alpha[0], t.alpha[1], t.alpha[2], t.alpha[3],
@@ -101,7 +83,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     t.tire_fy[0], t.tire_fy[1], t.tire_fy[2], t.tire_fy[3], out.fy_body[0], out.fy_body[1], out.fy_body[2], out.fy_body[3]
                 );
             }
-            if std::env::var("TRACE2").is_ok() && k % 10 == 0 && r.t > 3.0 && r.t < 6.0 {
+            if env_set("TRACE2") && k % 10 == 0 && r.t > 3.0 && r.t < 6.0 {
                 println!(
                     "t {:.2} vy_dot model {:+.3} fd {:+.3} | p_dot model {:+.3} fd {:+.3} | ay_s {:+.3} {:+.3} | fy_sum/m {:+.3} truth ay {:+.3} | delta {:+.4}",
                     r.t, out.xdot[1], vyd, out.xdot[4], pd, out.ay_sensor, t.ay_sensor, out.ay, t.ay, t.road_wheel_angle
@@ -117,13 +99,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     );
                 }
             }
-            if std::env::var("AXERR").is_ok() && (out.ax_sensor - t.ax_sensor).abs() > 0.3 {
+            if env_set("AXERR") && (out.ax_sensor - t.ax_sensor).abs() > 0.3 {
                 println!(
                     "AXERR t {:.2} vx {:.2} ax model {:+.3} sim {:+.3} drive {:.0} brake {:.0}",
                     r.t, t.vx, out.ax_sensor, t.ax_sensor, t.drive_torque, t.brake_torque
                 );
             }
-            if std::env::var("TRACE").is_ok() && k % 50 == 0 {
+            if env_set("TRACE") && k % 50 == 0 {
                 println!("t {:.2} vx {:.2} ay_s model {:+.3} sim {:+.3} | ax model {:+.3} sim {:+.3} | roll {:+.4} | fz_fl {:.0} vs {:.0}",
                     r.t, t.vx, out.ay_sensor, t.ay_sensor, out.ax_sensor, t.ax_sensor, t.roll, out.fz[0], t.fz[0]);
             }

@@ -14,9 +14,8 @@
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
 //! `FRS` (front roll share), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
 //! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ONESTEP` (the thesis' one-step
-//! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator `NOBIAS` (no IMU biases),
-//! `RELAX=k` (scales the tyre relaxation lengths;
-//! `RELAX_LAT_ONLY`: the lateral one only), `NOLAG` (no steering and load-transfer lags);
+//! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator's knobs of
+//! `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`, `NOBIAS`);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
 //! update in the window).
 #![allow(clippy::cast_precision_loss)]
@@ -27,34 +26,20 @@ use dekf_core::sim::{simulate, LoadCase, Maneuver, SimConfig, SimRecord, SimRun}
 use dekf_core::vehicle::state::NP;
 use dekf_core::vehicle::FourDof;
 
+mod common;
+use common::{env_f64, env_set};
+
 /// Simulates a maneuver (sensor noise from `seed`).
 fn sim(maneuver: &str, load: LoadCase, seed: u64) -> Result<SimRun, Box<dyn std::error::Error>> {
     let mut cfg = SimConfig::new(Maneuver::from_name(maneuver)?, load, seed);
-    if std::env::var("NOBIAS").is_ok() {
-        cfg.sensors.gyro_bias = 0.0;
-        cfg.sensors.accel_bias = 0.0;
-    }
-    if let Some(k) = std::env::var("RELAX").ok().and_then(|v| v.parse::<f64>().ok()) {
-        // sigma = K_slip / C_carcass: scale the .tir's carcass stiffnesses (or the fallback).
-        let v = &mut cfg.vehicle;
-        if std::env::var("RELAX_LAT_ONLY").is_err() {
-            v.tire.coeffs.longitudinal_stiffness /= k;
-        }
-        v.tire.coeffs.lateral_stiffness /= k;
-        v.relaxation_fallback = v.relaxation_fallback.map(|l| l * k);
-        v.min_relaxation_length = v.min_relaxation_length.min(0.05 * k);
-    }
-    if std::env::var("NOLAG").is_ok() {
-        cfg.vehicle.steering_lag = 0.0;
-        cfg.vehicle.load_transfer_lag = 0.001; // must be > 0; 1 ms is still stable with RK4 at 1 kHz
-    }
+    common::apply_truth_knobs(&mut cfg);
     Ok(simulate(&cfg)?)
 }
 
 /// The estimator's model with the environment's knobs.
 fn model() -> FourDof<f64> {
     let mut model = FourDof::<f64>::thesis_van();
-    if let Some(v) = std::env::var("FRS").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(v) = env_f64("FRS") {
         model.vehicle.front_roll_share = v;
     }
     if let Some(m) =
@@ -62,7 +47,7 @@ fn model() -> FourDof<f64> {
     {
         model.vehicle.slip_mode = m;
     }
-    if std::env::var("THESISFORM").is_ok() {
+    if env_set("THESISFORM") {
         model.vehicle.form = dekf_core::vehicle::ModelForm::Thesis;
     }
     model
@@ -70,7 +55,7 @@ fn model() -> FourDof<f64> {
 
 /// The TRACE / UPDTRACE printer.
 fn tracer() -> impl FnMut(&SimRecord, &Estimate<f64>, &VehicleReport<f64>) {
-    let trace = std::env::var("TRACE").is_ok();
+    let trace = env_set("TRACE");
     let window = std::env::var("UPDTRACE").ok().map(|w| {
         let mut it = w.split(':').map(|v| v.parse::<f64>().ok());
         (it.next().flatten().unwrap_or(0.0), it.next().flatten().unwrap_or(10.0))
@@ -127,36 +112,36 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .and_then(|i| args.get(i + 1))
         .map(String::as_str);
     let mut settings = VehicleSettings::<f64>::thesis_van();
-    if let Some(v) = std::env::var("AXMIN").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(v) = env_f64("AXMIN") {
         settings.excitation.ax_min = v;
     }
-    if let Some(v) = std::env::var("RAX").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(v) = env_f64("RAX") {
         settings.noise.ax = v;
     }
-    if let Some(v) = std::env::var("RAY").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(v) = env_f64("RAY") {
         settings.noise.ay = v;
     }
-    if let Some(v) = std::env::var("MINSPEED").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(v) = env_f64("MINSPEED") {
         settings.excitation.min_speed = v;
     }
-    if let Some(v) = std::env::var("AYMIN").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(v) = env_f64("AYMIN") {
         settings.excitation.ay_min = v;
     }
-    if let Some(v) = std::env::var("QSS").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(v) = env_f64("QSS") {
         for q in settings.qs.iter_mut() {
             *q *= v;
         }
     }
-    if let Some(v) = std::env::var("PRS").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(v) = env_f64("PRS") {
         settings.param_r_scale = v;
     }
-    if let Some(f) = std::env::var("WALKMIN").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(f) = env_f64("WALKMIN") {
         settings.param_walk_min = settings.param_walk0.map(|w| w * f);
     }
-    if std::env::var("ONESTEP").is_ok() {
+    if env_set("ONESTEP") {
         settings.param_jacobian = dekf_core::filter::ParamJacobian::OneStep;
     }
-    if std::env::var("INDEP").is_ok() {
+    if env_set("INDEP") {
         settings.coupling = dekf_core::filter::Coupling::Independent;
     }
     println!("# dekf validation against the truth simulator ({seeds} noise seeds)\n");
@@ -177,7 +162,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 for seed in 1..=seeds {
                     let run = sim(man, load, seed)?;
                     let r = run_one(&run, &settings, update)?;
-                    if update && std::env::var("PERSEED").is_ok() {
+                    if update && env_set("PERSEED") {
                         eprintln!(
                             "SEED {man} {lname} {seed}: {:+.2?} std {:.2?}",
                             r.param_err_pct, r.param_std_pct
