@@ -170,8 +170,7 @@ fn check_inertial(section: &str, i: &InertialSection, wheelbase: f64) -> Result<
 impl VehicleSection {
     /// The core's fixed vehicle data of this section: the section's keys, the core's defaults
     /// for the rest (an absent `pitch_stiffness` or `front_roll_share` included). Not
-    /// range-checked: see
-    /// [`ConfigFile::build`].
+    /// range-checked: see [`ConfigFile::build`].
     pub fn vehicle_params(&self) -> VehicleParams<f64> {
         let defaults = VehicleParams::<f64>::default();
         VehicleParams {

@@ -83,6 +83,8 @@ const VEHICLE_KEYS: [&str; 15] = [
 
 impl PyVehicleParams {
     fn from_section(v: &VehicleSection) -> Self {
+        // The section's optional keys with the core's defaults filled in.
+        let core = v.vehicle_params();
         Self {
             wheelbase: v.wheelbase,
             track_front: v.track_front,
@@ -92,8 +94,8 @@ impl PyVehicleParams {
             roll_stiffness: v.roll_stiffness,
             roll_damping: v.roll_damping,
             steering_ratio: v.steering_ratio,
-            pitch_stiffness: v.vehicle_params().pitch_stiffness,
-            front_roll_share: v.vehicle_params().front_roll_share,
+            pitch_stiffness: core.pitch_stiffness,
+            front_roll_share: core.front_roll_share,
             mass: v.empty.mass,
             b: v.empty.b,
             hs: v.empty.hs,
