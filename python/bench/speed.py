@@ -41,6 +41,7 @@ import dekf
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "tools"))
+import filterpy_peer  # noqa: E402
 import vehicle_reference  # noqa: E402
 
 
@@ -84,32 +85,13 @@ def numpy_model() -> vehicle_reference.FourDof:
 
 
 def time_filterpy(settings: dekf.Settings, t, u, z, vx0, steps: int, linearize=None) -> float:
-    """filterpy's EKF stepped from Python; the model's values and Jacobians come from
-    ``linearize(x, u, p, dt)`` (default: dekf's compiled model)."""
-    linearize = linearize or dekf.linearize
+    """filterpy's EKF stepped from Python (tools/filterpy_peer.py); the model's values and
+    Jacobians come from ``linearize(x, u, p, dt)`` (default: dekf's compiled model)."""
     p = dekf.DualEkf(settings=settings, vx0=vx0).params
-    ekf = ExtendedKalmanFilter(dim_x=5, dim_z=4)
-    ekf.x = np.array([[vx0, 0.0, 0.0, 0.0, 0.0]]).T
-    ekf.P = np.diag(np.square(settings.state_std0))
-    r0 = np.square([settings.yaw_rate_std, settings.ay_std, settings.roll_rate_std,
-                    settings.ax_std])
-    su = np.square([settings.steering_std / dekf.VehicleParams().steering_ratio]
-                   + [settings.wheel_speed_std] * 4)
-    qs = np.asarray(settings.qs)
+    ratio = dekf.VehicleParams().steering_ratio
     start = time.perf_counter()
-    for k in range(1, steps + 1):
-        dt = t[k] - t[k - 1]
-        lin = linearize(ekf.x.ravel(), u[k - 1] if k >= 2 else u[k], p, dt)
-        ekf.F = lin["F"]
-        gu = lin["Gu"]
-        ekf.Q = np.diag(qs * dt) + gu @ np.diag(su) @ gu.T
-        x_next = lin["x_next"].reshape(5, 1)
-        ekf.predict_x = lambda _u=0, x_next=x_next: setattr(ekf, "x", x_next)
-        ekf.predict()
-        obs = linearize(ekf.x.ravel(), u[k], p, dt)
-        ekf.R = np.diag(r0 + np.square(obs["dhdu"]) @ su)
-        ekf.update(z[k].reshape(4, 1), lambda _x, H=obs["H"]: H,
-                   lambda _x, h=obs["h"]: h.reshape(4, 1))
+    filterpy_peer.state_ekf(linearize or dekf.linearize, settings, ratio, t, u, z, p, vx0,
+                            steps=steps, record=False)
     return (time.perf_counter() - start) / steps
 
 

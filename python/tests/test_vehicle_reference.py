@@ -15,13 +15,13 @@ import sys
 
 import numpy as np
 import pytest
-from filterpy.kalman import ExtendedKalmanFilter
 
 import dekf
 from conftest import vx0_of
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "tools"))
+import filterpy_peer  # noqa: E402
 import vehicle_reference as ref  # noqa: E402
 
 TIR = REPO / "data" / "tires" / "thesis_van_205_60R15_MF62.tir"
@@ -89,37 +89,6 @@ def test_reference_detects_a_wrong_constant(model: ref.FourDof) -> None:
     assert not np.allclose(wrong.linearize(x, u, p, 0.01)["f"], want["f"], rtol=1e-6, atol=0)
 
 
-def filterpy_with_reference(model: ref.FourDof, settings: dekf.Settings, t: np.ndarray,
-                            u: np.ndarray, z: np.ndarray, p: np.ndarray,
-                            vx0: float) -> tuple[np.ndarray, np.ndarray]:
-    """The frozen-parameter state EKF of dekf (see test_filterpy_crosscheck.py) in filterpy,
-    every model value and Jacobian from the NumPy model: the peer of python/bench/speed.py."""
-    ekf = ExtendedKalmanFilter(dim_x=5, dim_z=4)
-    ekf.x = np.array([[vx0, 0.0, 0.0, 0.0, 0.0]]).T
-    ekf.P = np.diag(np.square(settings.state_std0))
-    qs = np.asarray(settings.qs)
-    r0 = np.square([settings.yaw_rate_std, settings.ay_std, settings.roll_rate_std,
-                    settings.ax_std])
-    su = np.square([settings.steering_std / dekf.VehicleParams().steering_ratio]
-                   + [settings.wheel_speed_std] * 4)
-    states, stds = [ekf.x.ravel().copy()], [np.sqrt(np.diag(ekf.P))]
-    for k in range(1, len(t)):
-        dt = t[k] - t[k - 1]
-        lin = model.linearize(ekf.x.ravel(), u[k - 1] if k >= 2 else u[k], p, dt)
-        x_next = lin["x_next"].reshape(5, 1)
-        ekf.predict_x = lambda _u=0, x_next=x_next: setattr(ekf, "x", x_next)
-        ekf.F = lin["F"]
-        ekf.Q = np.diag(qs * dt) + lin["Gu"] @ np.diag(su) @ lin["Gu"].T
-        ekf.predict()
-        obs = model.linearize(ekf.x.ravel(), u[k], p, dt)
-        ekf.R = np.diag(r0 + np.square(obs["dhdu"]) @ su)
-        ekf.update(z[k].reshape(4, 1), lambda _x, H=obs["H"]: H,
-                   lambda _x, h=obs["h"]: h.reshape(4, 1))
-        states.append(ekf.x.ravel().copy())
-        stds.append(np.sqrt(np.diag(ekf.P)))
-    return np.array(states), np.array(stds)
-
-
 def test_filterpy_on_the_reference_model_matches_dekf(model: ref.FourDof, dlc: dict) -> None:
     n = 400
     t, u, z = dlc["t"][:n], dlc["u"][:n], dlc["z"][:n]
@@ -128,7 +97,10 @@ def test_filterpy_on_the_reference_model_matches_dekf(model: ref.FourDof, dlc: d
     f = dekf.DualEkf(settings=settings, vx0=vx0)
     out = f.run(t, u, z)
     assert out["ok"].all()
-    states, stds = filterpy_with_reference(model, settings, t, u, z, f.params, vx0)
+    # The peer of python/bench/speed.py: filterpy with every model value from the NumPy model.
+    states, stds = filterpy_peer.state_ekf(model.linearize, settings,
+                                           dekf.VehicleParams().steering_ratio, t, u, z,
+                                           f.params, vx0)
     np.testing.assert_allclose(states, out["state"], rtol=0.0, atol=1e-8)
     np.testing.assert_allclose(stds, out["state_std"], rtol=1e-7, atol=1e-12)
     assert np.ptp(out["state"][:, 2]) > 0.02
