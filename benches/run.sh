@@ -49,7 +49,8 @@ count() { # precision case n -> instructions collected inside run_steps
   grep -m1 '^summary:' "$f" | awk '{print $2}'
 }
 for prec in f32 f64; do
-  for spec in dual_coupled:200:1200 dual_independent:200:1200 estimator_frozen:200:1200 \
+  for spec in dual_coupled:200:1200 dual_coupled_shared:200:1200 dual_independent:200:1200 \
+    estimator_frozen:200:1200 \
     ekf:200:1200 typed_kalman:200:1200 typed_kalman_reuse:200:1200 naive_nalgebra:200:1200 \
     model_eval:1000:3000 linearize:500:1500 step_linearized:500:1500 \
     tire_pure:4000:12000 tire_combined:4000:12000; do
@@ -128,6 +129,10 @@ replay sample "$SAMPLE"
 replay sample_outputs_only "$SAMPLE" --outputs-only
 if [ -z "${SKIP_HOUR:-}" ]; then
   replay hour "$HOUR"
+  # The same with one model linearisation per step ([filter] linearization = "shared").
+  "$DEKF" config | sed 's/^linearization = "[a-z]*"/linearization = "shared"/' >"$OUT/shared.toml"
+  grep -q '^linearization = "shared"' "$OUT/shared.toml"
+  replay hour_shared "$HOUR" --vehicle "$OUT/shared.toml"
 fi
 
 step "Python peer (python/bench/speed.py)"

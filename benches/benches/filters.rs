@@ -2,6 +2,7 @@
 //! iteration, cycling through the drive):
 //!
 //! - `dual_step/{coupled,independent}`: dekf's full Dual EKF step, parameter filter on;
+//! - `dual_step/coupled_shared`: the coupled step with one model linearisation per step;
 //! - `state_step/estimator_frozen`: the same estimator with `freeze(true)` (parameter filter
 //!   off);
 //! - `state_step/ekf`: dekf's plain `filter::Ekf` over `filter::FixedParams`;
@@ -29,9 +30,11 @@ fn case<T: Float>(kind: FilterKind) -> FilterCase<T> {
 
 fn bench_precision<T: Float>(c: &mut Criterion, name: &str) {
     let mut g = c.benchmark_group("dual_step");
-    for (kind, label) in
-        [(FilterKind::DualCoupled, "coupled"), (FilterKind::DualIndependent, "independent")]
-    {
+    for (kind, label) in [
+        (FilterKind::DualCoupled, "coupled"),
+        (FilterKind::DualCoupledShared, "coupled_shared"),
+        (FilterKind::DualIndependent, "independent"),
+    ] {
         let mut f = case::<T>(kind);
         g.bench_function(BenchmarkId::new(label, name), |b| b.iter(|| f.run_one()));
     }

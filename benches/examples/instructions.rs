@@ -2,7 +2,8 @@
 //! `valgrind --tool=callgrind --toggle-collect='*run_steps*'` counts only them (and the
 //! difference of two runs with `N1` and `N2` units cancels whatever is left of the start-up).
 //!
-//! `instructions <f32|f64> <case> <N>`, `case` one of `dual_coupled`, `dual_independent`,
+//! `instructions <f32|f64> <case> <N>`, `case` one of `dual_coupled`, `dual_coupled_shared`,
+//! `dual_independent`,
 //! `estimator_frozen`, `ekf`, `typed_kalman`, `typed_kalman_reuse`, `naive_nalgebra`,
 //! `model_eval`, `linearize`, `step_linearized`, `tire_pure`, `tire_combined`.
 //! Prints `case precision N failures` on stdout.
@@ -28,6 +29,7 @@ fn build<T: Float>(name: &str) -> Result<Box<dyn Case>> {
     };
     Ok(match name {
         "dual_coupled" => filter(FilterKind::DualCoupled)?,
+        "dual_coupled_shared" => filter(FilterKind::DualCoupledShared)?,
         "dual_independent" => filter(FilterKind::DualIndependent)?,
         "estimator_frozen" => filter(FilterKind::EstimatorFrozen)?,
         "ekf" => filter(FilterKind::Ekf)?,

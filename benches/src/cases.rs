@@ -5,7 +5,8 @@
 use crate::drive::{Cycle, Drive, Sample};
 use crate::peers::{NaiveEkf, TkVehicle};
 use dekf_core::filter::{
-    CorrectionOptions, Coupling, Ekf, FixedParams, VehicleEstimator, VehicleSettings,
+    CorrectionOptions, Coupling, Ekf, FixedParams, StepLinearization, VehicleEstimator,
+    VehicleSettings,
 };
 use dekf_core::tire::{SlipMode, TireInput};
 use dekf_core::vehicle::state::{sx, NU, NX, NY};
@@ -102,6 +103,9 @@ impl<T: Float> Case for TireCase<T> {
 pub enum FilterKind {
     /// dekf's Dual EKF, parallel-axis coupled parameters `[m, b, hs]`, parameter filter on.
     DualCoupled,
+    /// dekf's Dual EKF, coupled, with one model linearisation per step
+    /// ([`dekf_core::filter::StepLinearization::Shared`]).
+    DualCoupledShared,
     /// dekf's Dual EKF, five independent parameters, parameter filter on.
     DualIndependent,
     /// dekf's `VehicleEstimator` (coupled) with `freeze(true)`: the state filter alone.
@@ -156,6 +160,9 @@ impl<T: Float> FilterCase<T> {
         if kind == FilterKind::DualIndependent {
             settings.coupling = Coupling::Independent;
         }
+        if kind == FilterKind::DualCoupledShared {
+            settings.linearization = StepLinearization::Shared;
+        }
         let first = drive.samples.first().copied().unwrap_or(Sample {
             x: [T::ZERO; NX],
             u: [T::ZERO; NU],
@@ -173,7 +180,10 @@ impl<T: Float> FilterCase<T> {
             p: drive.p_initial,
         };
         let filter = match kind {
-            FilterKind::DualCoupled | FilterKind::DualIndependent | FilterKind::EstimatorFrozen => {
+            FilterKind::DualCoupled
+            | FilterKind::DualCoupledShared
+            | FilterKind::DualIndependent
+            | FilterKind::EstimatorFrozen => {
                 let mut e = VehicleEstimator::new(drive.model.clone(), &settings, vx0)?;
                 if kind == FilterKind::EstimatorFrozen {
                     e.freeze(true);

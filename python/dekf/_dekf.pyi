@@ -110,6 +110,7 @@ class Settings:
     freeze_rel_std: Optional[list[float]]
     freeze_hold_steps: int
     integrator: str
+    linearization: str
     slip: str
     initial: Optional[list[float]]
     qs: list[float]

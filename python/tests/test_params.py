@@ -105,6 +105,8 @@ def test_settings_errors() -> None:
         dekf.Settings(coupling="magic")
     with pytest.raises(ValueError, match="integrator"):
         dekf.Settings(integrator="rk45")
+    with pytest.raises(ValueError, match="linearization"):
+        dekf.Settings(linearization="twice")
     with pytest.raises(ValueError, match="slip"):
         dekf.Settings(slip="mixed")
     with pytest.raises(ValueError, match="param_jacobian"):

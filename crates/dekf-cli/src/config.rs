@@ -7,7 +7,7 @@
 //! value given in the wrong unit (a wheelbase of 2700, in mm) is refused with a hint.
 
 use anyhow::{bail, Context, Result};
-use dekf_core::filter::{Coupling, VehicleSettings};
+use dekf_core::filter::{Coupling, StepLinearization, VehicleSettings};
 use dekf_core::tire::{MagicFormula, SlipMode};
 use dekf_core::vehicle::{FourDof, Inertial, VehicleParams};
 use serde::{Deserialize, Serialize};
@@ -111,6 +111,8 @@ pub struct FilterSection {
     pub steering_std: Option<f64>,
     /// A gap between IMU samples longer than this restarts the state filter [s].
     pub max_gap: Option<f64>,
+    /// Model linearisations per step ([`StepLinearization::name`]; default: the core's).
+    pub linearization: Option<String>,
 }
 
 /// `[topics]`.
@@ -287,6 +289,16 @@ impl ConfigFile {
                 bail!("[filter] coupling = {other:?}: must be \"parallel-axis\" or \"independent\"")
             }
         };
+        if let Some(name) = f.linearization.as_deref() {
+            settings.linearization = match StepLinearization::from_name(name) {
+                Some(l) => l,
+                None => {
+                    let names: Vec<String> =
+                        StepLinearization::ALL.iter().map(|m| format!("{:?}", m.name())).collect();
+                    bail!("[filter] linearization = {name:?}: must be one of {}", names.join(", "))
+                }
+            };
+        }
         let std_or = |name: &str, v: Option<f64>, default: f64, hi: f64| -> Result<f64> {
             match v {
                 None => Ok(default),
@@ -395,6 +407,7 @@ ax_std = {nax:?}              # m/s^2
 wheel_speed_std = {ws:?}     # rad/s, wheel-speed sensor noise, carried into R and Q by the model (0: off)
 steering_std = {ss:?} # rad at the steering wheel (0.1 deg quantisation / sqrt(12); 0: off)
 max_gap = 0.5              # s, a longer gap between IMU samples restarts the state filter
+linearization = "{lin}"    # "shared": one model linearisation per step (its f also serves the next prediction); "separate": two (textbook EKF)
 
 [topics]                   # input topics (the --topic-* flags win)
 imu = "/imu"
@@ -419,6 +432,7 @@ truth = "/truth"
         nax = noise.ax,
         ws = noise.wheel_speed,
         ss = noise.steering_wheel,
+        lin = VehicleSettings::<f64>::thesis_van().linearization.name(),
         m = e.mass,
         b = e.b,
         hs = e.hs,
@@ -525,6 +539,24 @@ mod tests {
         assert!(e.contains("wheelbase"), "{e}");
         let e = build_err(&with("coupling = \"parallel-axis\"", "coupling = \"magic\""));
         assert!(e.contains("coupling"), "{e}");
+    }
+
+    #[test]
+    fn linearization_key() {
+        let default = VehicleSettings::<f64>::thesis_van().linearization.name();
+        for l in StepLinearization::ALL {
+            let text = with(
+                &format!("linearization = \"{default}\""),
+                &format!("linearization = \"{}\"", l.name()),
+            );
+            let c = ConfigFile::parse(&text, "v").unwrap().build(Path::new("."), None).unwrap();
+            assert_eq!(c.settings.linearization, l);
+        }
+        let e = build_err(&with(
+            &format!("linearization = \"{default}\""),
+            "linearization = \"twice\"",
+        ));
+        assert!(e.contains("[filter] linearization") && e.contains("\"shared\""), "{e}");
     }
 
     #[test]

@@ -6,7 +6,7 @@
 //!
 //! Run: `cargo run -p dekf-core --example mass_spring`.
 
-use dekf_core::filter::{CovarianceUpdate, ParamInnovation, ParamJacobian};
+use dekf_core::filter::{CovarianceUpdate, ParamInnovation, ParamJacobian, StepLinearization};
 use dekf_core::filter::{DualEkf, DualModel, DualSettings, Observation, Transition};
 use dekf_core::Error;
 use nalgebra::{SMatrix, SVector, Vector1, Vector2};
@@ -111,6 +111,7 @@ pub fn settings() -> DualSettings<f64, 2, 1, 1> {
         param_innovation: ParamInnovation::WithStateCovariance,
         param_r_scale: 1.0,
         convergence: None,
+        linearization: StepLinearization::Separate,
     }
 }
 

@@ -12,8 +12,8 @@ use common::Rng;
 use dekf_core::filter::ekf::CorrectionOptions;
 use dekf_core::filter::{
     Convergence, Coupling, CovarianceUpdate, Decision, DualEkf, DualModel, DualSettings, Ekf,
-    EkfModel, Freeze, Observation, ParamInnovation, ParamJacobian, Transition, VehicleEstimator,
-    VehicleSettings,
+    EkfModel, Freeze, Observation, ParamInnovation, ParamJacobian, StepLinearization, Transition,
+    VehicleEstimator, VehicleSettings,
 };
 use dekf_core::vehicle::state::{px, sx, yx};
 use dekf_core::vehicle::{FourDof, Inertial, Load};
@@ -108,6 +108,7 @@ fn linear_settings(r: [f64; 2]) -> DualSettings<f64, 3, 2, 1> {
         param_innovation: ParamInnovation::WithStateCovariance,
         param_r_scale: 1.0,
         convergence: None,
+        linearization: StepLinearization::Separate,
     }
 }
 
@@ -216,6 +217,7 @@ fn long_run_invariants<T: Float>(tol_eig: f64) {
         param_innovation: ParamInnovation::WithStateCovariance,
         param_r_scale: T::ONE,
         convergence: None,
+        linearization: StepLinearization::Separate,
     };
     let mut f = DualEkf::new(m.clone(), s, SVector::zeros(), SVector::from([T::ZERO])).unwrap();
     let mut rng = Rng(5);
@@ -493,6 +495,7 @@ fn a_missing_component_is_skipped_and_the_others_are_fused_exactly() {
         param_innovation: s.param_innovation,
         param_r_scale: s.param_r_scale,
         convergence: None,
+        linearization: StepLinearization::Separate,
     };
     s1.gate = f64::INFINITY;
     let mut g = DualEkf::new(m1, s1, SVector::zeros(), SVector::from([0.0])).unwrap();
@@ -801,5 +804,108 @@ fn negative_parameter_standard_deviations_are_refused() {
             Err(Error::InvalidParameter { name: n, .. }) => assert_eq!(n, name),
             other => panic!("{name}: {other:?}"),
         }
+    }
+}
+
+/// The shared linearisation's transition (`Drift::euler`) is the Euler step to first order in
+/// the distance from the linearisation point: halving the distance quarters the error of the
+/// predicted state, and the Jacobians equal the exact ones at the point.
+#[test]
+fn the_drift_transition_is_the_euler_step_to_first_order() {
+    use dekf_core::filter::{Excitation, Independent, SensorNoise, VehicleModel};
+    use dekf_core::vehicle::Integrator;
+    let model = FourDof::<f64>::thesis_van();
+    let vm = VehicleModel {
+        model: model.clone(),
+        integrator: Integrator::Euler,
+        map: Independent,
+        excitation: Excitation::default(),
+        input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
+    };
+    let p0 = SVector::from(Load::<f64>::load1().apply(&Inertial::unladen()).to_array());
+    let x0 = SVector::from([20.0, 0.3, 0.25, 0.03, 0.05]);
+    let w = 20.0 / 0.35;
+    let u = SVector::from([0.04, w * 1.01, w * 0.99, w * 1.02, w * 0.995]);
+    let dt = 0.01;
+    let (obs, drift) = vm.observation_and_drift(&x0, &u, &p0).unwrap();
+    let drift = drift.expect("an Euler vehicle model returns its drift");
+    // Same observation as the separate path.
+    assert_eq!(obs, vm.observation(&x0, &u, &p0).unwrap());
+    // At the point itself the transition is the exact one, Jacobians and input noise included.
+    let exact = vm.transition(&x0, &u, &p0, dt).unwrap();
+    let at = drift.euler(&x0, &p0, dt);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+    assert!(at.x.iter().zip(exact.x.iter()).all(|(a, b)| close(*a, *b)), "{} {}", at.x, exact.x);
+    assert!(at.f_x.iter().zip(exact.f_x.iter()).all(|(a, b)| close(*a, *b)));
+    assert!(at.f_p.iter().zip(exact.f_p.iter()).all(|(a, b)| close(*a, *b)));
+    let qs = exact.q_input.abs().max();
+    assert!((at.q_input - exact.q_input).abs().max() <= 1e-12 * qs);
+    // Away from it: second-order error in the state and parameter offsets.
+    let dx = SVector::from([0.2, 0.05, 0.02, 0.004, 0.02]);
+    let dp = SVector::from([150.0, 0.03, 0.04, 60.0, 40.0]);
+    let err = |k: f64| {
+        let (x, p) = (x0 + dx * k, p0 + dp * k);
+        let a = drift.euler(&x, &p, dt).x;
+        let b = vm.transition(&x, &u, &p, dt).unwrap().x;
+        (a - b).abs().max()
+    };
+    let (e1, e2, e4) = (err(1.0), err(0.5), err(0.25));
+    assert!(e1 > 0.0 && e1 < 1e-2, "error at the full offset {e1}");
+    for (big, small) in [(e1, e2), (e2, e4)] {
+        let order = (big / small).log2();
+        assert!((1.7..2.3).contains(&order), "convergence order {order} ({big} -> {small})");
+    }
+}
+
+/// One linearisation per step (`StepLinearization::Shared`) gives the separate filter's
+/// estimates to well within their uncertainty on the 4-DOF DLC data, for both
+/// parameterisations; a failed shared step leaves the filter as it was.
+#[test]
+fn the_shared_linearisation_follows_the_separate_filter() {
+    let truth = Load::<f64>::load1().apply(&Inertial::unladen());
+    let data = common::dlc_4dof(&truth, 80.0 / 3.6, 0.045, 3);
+    for coupling in [Coupling::ParallelAxis, Coupling::Independent] {
+        let run = |lin| {
+            let mut s = VehicleSettings::thesis_van();
+            s.coupling = coupling;
+            s.linearization = lin;
+            let mut f =
+                VehicleEstimator::new(FourDof::thesis_van(), &s, data[0].x[sx::VX]).unwrap();
+            let mut states = Vec::new();
+            for d in &data {
+                f.step(d.dt, &SVector::from(d.u), &SVector::from(d.z)).unwrap();
+                states.push(f.estimate());
+            }
+            (f, states)
+        };
+        let (_, sep) = run(StepLinearization::Separate);
+        let (mut shared, sh) = run(StepLinearization::Shared);
+        let mut worst = 0.0_f64;
+        for (a, b) in sep.iter().zip(sh.iter()) {
+            for i in 0..5 {
+                worst = worst.max((a.state[i] - b.state[i]).abs() / a.state_std[i]);
+            }
+        }
+        // Measured: 0.09 standard deviations at worst (vy, mid-manoeuvre).
+        assert!(worst < 0.15, "{coupling:?}: state difference {worst} standard deviations");
+        let (a, b) = (sep.last().unwrap(), sh.last().unwrap());
+        for i in 0..5 {
+            let rel = (a.params[i] - b.params[i]).abs() / a.params[i];
+            let in_std = (a.params[i] - b.params[i]).abs() / a.params_std[i];
+            let srel = (a.params_std[i] - b.params_std[i]).abs() / a.params_std[i];
+            // Measured: at most 0.04 % (0.005 standard deviations) and 0.6 % of the std.
+            assert!(rel < 0.002 && in_std < 0.02, "{coupling:?}: parameter {i}: {rel} / {in_std}");
+            assert!(srel < 0.02, "{coupling:?}: std {i} differs by {:.3} %", 100.0 * srel);
+        }
+        // Atomic failure: an impossible step changes nothing, and the next good step gives
+        // what it would have given.
+        let mut copy = shared.clone();
+        let d = &data[10];
+        let bad = SVector::from([f64::NAN, 0.0, 0.0, 0.0, 0.0]);
+        assert!(shared.step(d.dt, &bad, &SVector::from(d.z)).is_err());
+        let r1 = shared.step(d.dt, &SVector::from(d.u), &SVector::from(d.z)).unwrap();
+        let r2 = copy.step(d.dt, &SVector::from(d.u), &SVector::from(d.z)).unwrap();
+        assert_eq!(r1, r2);
+        assert_eq!(shared.estimate(), copy.estimate());
     }
 }

@@ -6,7 +6,7 @@
 
 mod common;
 
-use dekf_core::filter::{Coupling, VehicleEstimator, VehicleSettings};
+use dekf_core::filter::{Coupling, StepLinearization, VehicleEstimator, VehicleSettings};
 use dekf_core::vehicle::{FourDof, Inertial, Load};
 use nalgebra::SVector;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -42,9 +42,14 @@ fn dual_ekf_step_does_not_allocate() {
     let data = common::dlc_4dof(&truth, 80.0 / 3.6, 0.045, 1);
     let inputs: Vec<(f64, SVector<f64, 5>, SVector<f64, 4>)> =
         data.iter().map(|d| (d.dt, SVector::from(d.u), SVector::from(d.z))).collect();
-    for coupling in [Coupling::ParallelAxis, Coupling::Independent] {
+    for (coupling, lin) in [
+        (Coupling::ParallelAxis, StepLinearization::Separate),
+        (Coupling::Independent, StepLinearization::Separate),
+        (Coupling::ParallelAxis, StepLinearization::Shared),
+    ] {
         let mut s = VehicleSettings::thesis_van();
         s.coupling = coupling;
+        s.linearization = lin;
         let mut f = VehicleEstimator::new(FourDof::thesis_van(), &s, data[0].x[0]).unwrap();
         let before = ALLOCATIONS.load(Ordering::SeqCst);
         let mut nis = 0.0;

@@ -3,7 +3,9 @@
 
 use crate::error::{BindError, BindResult};
 use dekf_cli::config::{ConfigFile, InertialSection, VehicleSection};
-use dekf_core::filter::{Coupling, ParamInnovation, ParamJacobian, VehicleSettings};
+use dekf_core::filter::{
+    Coupling, ParamInnovation, ParamJacobian, StepLinearization, VehicleSettings,
+};
 use dekf_core::tire::SlipMode;
 use dekf_core::vehicle::state::{NP, NX};
 use dekf_core::vehicle::{Inertial, Integrator};
@@ -330,6 +332,10 @@ pub struct PySettings {
     /// `"euler"` or `"rk4"`.
     #[pyo3(get, set)]
     pub integrator: String,
+    /// Model linearisations per step: `"separate"` (two, the textbook EKF) or `"shared"` (one;
+    /// its drift also serves the next prediction, to first order in the correction).
+    #[pyo3(get, set)]
+    pub linearization: String,
     /// Tyre slip in the estimator's model: `"pure"` or `"combined"`.
     #[pyo3(get, set)]
     pub slip: String,
@@ -363,7 +369,7 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 26] = [
+const SETTINGS_KEYS: [&str; 27] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
@@ -380,6 +386,7 @@ const SETTINGS_KEYS: [&str; 26] = [
     "freeze_rel_std",
     "freeze_hold_steps",
     "integrator",
+    "linearization",
     "slip",
     "initial",
     "qs",
@@ -402,6 +409,12 @@ fn choice<T: Copy>(name: &str, v: &str, options: &[(&str, T)]) -> BindResult<T> 
 /// Parses an integrator name.
 pub fn integrator(v: &str) -> BindResult<Integrator> {
     choice("integrator", v, &[("euler", Integrator::Euler), ("rk4", Integrator::Rk4)])
+}
+
+/// Parses a step-linearisation name ([`StepLinearization::name`]).
+pub fn linearization(v: &str) -> BindResult<StepLinearization> {
+    let options = StepLinearization::ALL.map(|m| (m.name(), m));
+    choice("linearization", v, &options)
 }
 
 /// Parses a slip mode name ([`SlipMode::name`]).
@@ -452,6 +465,7 @@ impl PySettings {
                 Integrator::Rk4 => "rk4",
             }
             .into(),
+            linearization: s.linearization.name().into(),
             slip: slip.name().into(),
             initial: Some(s.initial.to_array()),
             qs: s.qs,
@@ -498,6 +512,7 @@ impl PySettings {
             ],
         )?;
         s.integrator = integrator(&self.integrator)?;
+        s.linearization = linearization(&self.linearization)?;
         slip_mode(&self.slip)?;
         s.noise.yaw_rate = self.yaw_rate_std;
         s.noise.ay = self.ay_std;
@@ -547,6 +562,7 @@ impl PySettings {
             "freeze_rel_std" => self.freeze_rel_std.into_pyobject(py)?.into_any(),
             "freeze_hold_steps" => self.freeze_hold_steps.into_pyobject(py)?.into_any(),
             "integrator" => self.integrator.clone().into_pyobject(py)?.into_any(),
+            "linearization" => self.linearization.clone().into_pyobject(py)?.into_any(),
             "slip" => self.slip.clone().into_pyobject(py)?.into_any(),
             "initial" => self.initial.into_pyobject(py)?.into_any(),
             "qs" => self.qs.into_pyobject(py)?.into_any(),

@@ -83,6 +83,81 @@ impl<T: Float, const NX: usize, const NY: usize, const NP: usize> Observation<T,
     }
 }
 
+/// A first-order model of a continuous-time drift `dx/dt = f(x, u, p)` about the point
+/// `(x0, u, p0)`, for the shared linearisation ([`StepLinearization::Shared`]):
+/// `f(x, u, p) ~ f0 + A (x - x0) + B (p - p0)`.
+///
+/// The next step's prediction holds the same input `u` (zero-order hold), so only the
+/// state and the parameters move away from the point, by the correction of the step that
+/// evaluated it. [`Drift::euler`] discretises it by forward Euler (thesis eq. 3.10).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Drift<T: Float, const NX: usize, const NP: usize> {
+    /// The state of the point `(NX)`.
+    pub x0: SVector<T, NX>,
+    /// The parameters of the point `(NP)`.
+    pub p0: SVector<T, NP>,
+    /// `f0 = f(x0, u, p0)` `(NX)`.
+    pub f0: SVector<T, NX>,
+    /// `A = df/dx` at the point `(NX x NX)`.
+    pub f_x: SMatrix<T, NX, NX>,
+    /// `B = df/dp` at the point `(NX x NP)`.
+    pub f_p: SMatrix<T, NX, NP>,
+    /// The input noise's share of the process noise per squared second, `Bu Su Bu^T` with
+    /// `Bu = df/du` `(NX x NX)`: one Euler step of length `dt` adds `dt^2` times it (zero if
+    /// none).
+    pub q_input: SMatrix<T, NX, NX>,
+}
+
+impl<T: Float, const NX: usize, const NP: usize> Drift<T, NX, NP> {
+    /// The forward-Euler transition over `dt` from `(x, p)`: `x_k = x + dt f~(x, p)` with the
+    /// first-order drift `f~`, `F = I + dt A`, `dx_k/dp = dt B`, input noise `dt^2 Bu Su Bu^T`.
+    pub fn euler(&self, x: &SVector<T, NX>, p: &SVector<T, NP>, dt: T) -> Transition<T, NX, NP> {
+        let f = self.f0 + self.f_x * (x - self.x0) + self.f_p * (p - self.p0);
+        Transition {
+            x: x + f * dt,
+            f_x: SMatrix::identity() + self.f_x * dt,
+            f_p: self.f_p * dt,
+            q_input: self.q_input * (dt * dt),
+        }
+    }
+}
+
+/// How many times a step linearises the model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum StepLinearization {
+    /// Twice, as the textbook EKF does: the prediction at the previous estimate
+    /// (`f`, `F` at `x_{k-1}`), the correction at the prediction (`h`, `H` at `x-_k`).
+    #[default]
+    Separate,
+    /// Once: the correction's evaluation at `x-_k` also returns the drift there
+    /// ([`DualModel::observation_and_drift`]), and the next prediction starts from it to first
+    /// order in the correction, `f(x_k) ~ f(x-_k) + A (x_k - x-_k) + B (p_k - p-_k)`, with
+    /// `F` at `x-_k`. The error is second order in the correction `Ks e` (its size is the
+    /// state's uncertainty, not its motion). Falls back to [`DualModel::transition`] on the
+    /// first step, after a reset, and for models that return no drift. For models that are
+    /// costly to evaluate against the covariance algebra it halves the cost of a step.
+    Shared,
+}
+
+impl StepLinearization {
+    /// Every variant.
+    pub const ALL: [StepLinearization; 2] =
+        [StepLinearization::Separate, StepLinearization::Shared];
+
+    /// The name used in configuration files and the Python package.
+    pub fn name(self) -> &'static str {
+        match self {
+            StepLinearization::Separate => "separate",
+            StepLinearization::Shared => "shared",
+        }
+    }
+
+    /// The variant of a [`StepLinearization::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
 /// A system for dual estimation: state `x` `(NX)`, input `u` `(NU)`, measurement `y` `(NY)`,
 /// unknown constant parameters `p` `(NP)`.
 pub trait DualModel<T: Float, const NX: usize, const NU: usize, const NY: usize, const NP: usize> {
@@ -102,6 +177,20 @@ pub trait DualModel<T: Float, const NX: usize, const NU: usize, const NY: usize,
         u: &SVector<T, NU>,
         p: &SVector<T, NP>,
     ) -> Result<Observation<T, NX, NY, NP>, Error>;
+
+    /// The measurement prediction and, from the same evaluation, the drift at the same point
+    /// for the next step's prediction ([`StepLinearization::Shared`]). The default returns no
+    /// drift (every step then calls [`Self::transition`]); a continuous-time model discretised
+    /// by forward Euler returns it when `f` and `h` come from one evaluation.
+    #[allow(clippy::type_complexity)]
+    fn observation_and_drift(
+        &self,
+        x: &SVector<T, NX>,
+        u: &SVector<T, NU>,
+        p: &SVector<T, NP>,
+    ) -> Result<(Observation<T, NX, NY, NP>, Option<Drift<T, NX, NP>>), Error> {
+        Ok((self.observation(x, u, p)?, None))
+    }
 
     /// Which parameters the data of this step can inform (the excitation gate). `x_prev` is
     /// the previous estimate, `x_pred` the prediction, `y_pred` the predicted measurement.
@@ -198,6 +287,8 @@ pub struct DualSettings<T: Float, const NX: usize, const NY: usize, const NP: us
     pub param_r_scale: T,
     /// Automatic freeze on convergence (`None`: never freeze by itself).
     pub convergence: Option<Convergence<T, NP>>,
+    /// Model linearisations per step.
+    pub linearization: StepLinearization,
 }
 
 impl<T: Float, const NX: usize, const NY: usize, const NP: usize> DualSettings<T, NX, NY, NP> {
@@ -333,6 +424,9 @@ pub struct DualEkf<T: Float, M, const NX: usize, const NU: usize, const NY: usiz
     counters: Counters<NY, NP>,
     /// Consecutive gate rejections per measurement component.
     rejected_run: [u32; NY],
+    /// The drift at the last prediction ([`StepLinearization::Shared`]); `None` before the first
+    /// step and after a reset.
+    drift: Option<Drift<T, NX, NP>>,
 }
 
 impl<T, M, const NX: usize, const NU: usize, const NY: usize, const NP: usize>
@@ -387,6 +481,7 @@ where
                 converged_at: [None; NP],
             },
             rejected_run: [0; NY],
+            drift: None,
         };
         f.reset();
         Ok(f)
@@ -414,6 +509,7 @@ where
             converged_at: [None; NP],
         };
         self.rejected_run = [0; NY];
+        self.drift = None;
     }
 
     /// Restarts the state at `x` with covariance `ps0`, keeping the parameters and their
@@ -426,6 +522,7 @@ where
         self.ps = SMatrix::from_diagonal(&self.settings.ps0);
         self.sens = SMatrix::zeros();
         self.u_prev = None;
+        self.drift = None;
         Ok(())
     }
 
@@ -485,7 +582,12 @@ where
 
         // 2. State prediction (eq. 3.37-3.38).
         let u_hold = self.u_prev.as_ref().unwrap_or(u);
-        let tr = self.model.transition(&self.x, u_hold, &p_pred, dt)?;
+        let shared = s.linearization == StepLinearization::Shared;
+        let tr = match (&self.drift, shared) {
+            // The drift was evaluated at the last prediction with the input held now.
+            (Some(d), true) => d.euler(&self.x, &p_pred, dt),
+            _ => self.model.transition(&self.x, u_hold, &p_pred, dt)?,
+        };
         let F = tr.f_x;
         let mut Ps_pred = F * self.ps * F.transpose() + tr.q_input;
         for i in 0..NX {
@@ -498,7 +600,11 @@ where
         }
 
         // 3. State correction (eq. 3.39-3.41).
-        let obs = self.model.observation(&x_pred, u, &p_pred)?;
+        let (obs, drift) = if shared {
+            self.model.observation_and_drift(&x_pred, u, &p_pred)?
+        } else {
+            (self.model.observation(&x_pred, u, &p_pred)?, None)
+        };
         // The measurement noise of this step: the sensors' and the inputs' share.
         let r = s.r + obs.r_input;
         if !(all_finite(&r) && r.iter().all(|v| *v > T::ZERO)) {
@@ -630,6 +736,7 @@ where
         self.qp = qp_next;
         self.sens = sens_new;
         self.u_prev = Some(*u);
+        self.drift = drift;
         self.freeze = freeze;
         self.converged_run = run;
         self.rejected_run = rejected_run;

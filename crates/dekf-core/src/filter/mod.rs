@@ -25,8 +25,8 @@ pub(crate) fn check_sign<T: Float>(v: &[T], name: &'static str, strict: bool) ->
 }
 
 pub use dual::{
-    Convergence, Counters, DualEkf, DualModel, DualSettings, Freeze, Observation, ParamInnovation,
-    ParamJacobian, StepReport, Transition,
+    Convergence, Counters, Drift, DualEkf, DualModel, DualSettings, Freeze, Observation,
+    ParamInnovation, ParamJacobian, StepLinearization, StepReport, Transition,
 };
 pub use ekf::{Correction, CorrectionOptions, CovarianceUpdate, Decision, Ekf, EkfModel};
 pub use vehicle::{

@@ -8,8 +8,8 @@
 //! [`VehicleEstimator`] wraps either behind one API that always reports five parameters.
 
 use super::dual::{
-    Convergence, DualEkf, DualModel, DualSettings, Observation, ParamInnovation, ParamJacobian,
-    StepReport, Transition,
+    Convergence, Drift, DualEkf, DualModel, DualSettings, Observation, ParamInnovation,
+    ParamJacobian, StepLinearization, StepReport, Transition,
 };
 use super::ekf::{CovarianceUpdate, EkfModel};
 use crate::dual::Dual;
@@ -17,8 +17,15 @@ use crate::error::Error;
 use crate::real::{Float, Real};
 use crate::vehicle::coupling::{estimated_inertias, LoadShape};
 use crate::vehicle::state::{px, sx, yx, NP, NU, NX, NY};
-use crate::vehicle::{FourDof, Inertial, Integrator};
+use crate::vehicle::{FourDof, Inertial, Integrator, Linearization};
 use nalgebra::{SMatrix, SVector};
+
+/// Speed, in units of [`crate::vehicle::VehicleParams::low_speed`], below which the vehicle
+/// model returns no drift for [`StepLinearization::Shared`] (every step there linearises
+/// twice). Measured on the truth simulator's constant-radius run, which brakes to a stop (3
+/// seeds, RMS error of `ax` without the parameter update): separate 0.2642 m/s^2, shared
+/// without this limit 0.3017, with it at 1.5 / 2 / 3 v0: 0.2649 / 0.2645 / 0.2643.
+pub const SHARED_MIN_SPEED: f64 = 3.0;
 
 /// Number of parameters of the coupled parameterisation `[m, b, hs]`.
 pub const NP_COUPLED: usize = 3;
@@ -186,6 +193,23 @@ impl<T: Float, C> VehicleModel<T, C> {
     }
 }
 
+impl<T: Float, C> VehicleModel<T, C> {
+    /// The observation of a linearisation, with the parameter map's Jacobian `j`.
+    fn observation_of<const NPF: usize>(
+        &self,
+        lin: &Linearization<T>,
+        j: &SMatrix<T, NP, NPF>,
+    ) -> Result<Observation<T, NX, NY, NPF>, Error> {
+        check(&lin.h, "measurement prediction")?;
+        check(&lin.dhdx, "measurement Jacobian")?;
+        let h_p = lin.dhdp * j;
+        check(&h_p, "measurement parameter Jacobian")?;
+        let r_input = self.input_measurement_noise(&lin.dhdu);
+        check(&r_input, "measurement input Jacobian")?;
+        Ok(Observation { y: lin.h, h_x: lin.dhdx, h_p, r_input })
+    }
+}
+
 fn check<T: Float, const R: usize, const C: usize>(
     m: &SMatrix<T, R, C>,
     what: &'static str,
@@ -232,13 +256,35 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NX, NU, NY, N
     ) -> Result<Observation<T, NX, NY, NPF>, Error> {
         let (p5, j) = self.map.to_model(p);
         let (lin, _) = self.model.linearize(&arr(x), &arr(u), &p5);
-        check(&lin.h, "measurement prediction")?;
-        check(&lin.dhdx, "measurement Jacobian")?;
-        let h_p = lin.dhdp * j;
-        check(&h_p, "measurement parameter Jacobian")?;
-        let r_input = self.input_measurement_noise(&lin.dhdu);
-        check(&r_input, "measurement input Jacobian")?;
-        Ok(Observation { y: lin.h, h_x: lin.dhdx, h_p, r_input })
+        self.observation_of(&lin, &j)
+    }
+
+    fn observation_and_drift(
+        &self,
+        x: &SVector<T, NX>,
+        u: &SVector<T, NU>,
+        p: &SVector<T, NPF>,
+    ) -> Result<(Observation<T, NX, NY, NPF>, Option<Drift<T, NX, NPF>>), Error> {
+        let (p5, j) = self.map.to_model(p);
+        // One evaluation gives f, h and all their Jacobians (`FourDof::linearize`).
+        let (lin, _) = self.model.linearize(&arr(x), &arr(u), &p5);
+        let obs = self.observation_of(&lin, &j)?;
+        // Below a few times the slip regularisation's speed the slips are strongly curved in
+        // vx (`kappa = (omega r - Vcx) / D`), and the first-order drift would be off: the next
+        // prediction linearises afresh (SHARED_MIN_SPEED).
+        let slow = Real::abs(x[sx::VX]) < self.model.vehicle.low_speed * T::of(SHARED_MIN_SPEED);
+        if self.integrator != Integrator::Euler || slow {
+            return Ok((obs, None));
+        }
+        check(&lin.f, "model drift")?;
+        check(&lin.dfdx, "model drift Jacobian")?;
+        let f_p = lin.dfdp * j;
+        check(&f_p, "model parameter Jacobian")?;
+        // Euler: dx_k/du = dt df/du, so Gu Su Gu^T = dt^2 (df/du) Su (df/du)^T.
+        let q_input = self.input_process_noise(&lin.dfdu);
+        check(&q_input, "model input Jacobian")?;
+        let drift = Drift { x0: *x, p0: *p, f0: lin.f, f_x: lin.dfdx, f_p, q_input };
+        Ok((obs, Some(drift)))
     }
 
     fn excitation(
@@ -454,6 +500,8 @@ pub struct VehicleSettings<T: Float> {
     pub excitation: Excitation<T>,
     /// Discretisation. Default forward Euler (the thesis).
     pub integrator: Integrator,
+    /// Model linearisations per step ([`StepLinearization`]). Default: separate (two).
+    pub linearization: StepLinearization,
 }
 
 impl<T: Float> VehicleSettings<T> {
@@ -497,6 +545,7 @@ impl<T: Float> VehicleSettings<T> {
             freeze_hold_steps: 200,
             excitation: Excitation::default(),
             integrator: Integrator::Euler,
+            linearization: StepLinearization::Separate,
         }
     }
 
@@ -536,6 +585,7 @@ impl<T: Float> VehicleSettings<T> {
                 abs_std: SVector::zeros(),
                 hold_steps: self.freeze_hold_steps,
             }),
+            linearization: self.linearization,
         }
     }
 }
