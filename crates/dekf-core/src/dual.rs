@@ -129,6 +129,7 @@ assign_op!(DivAssign, div_assign, /);
 
 impl<T: Float, const N: usize> Real for Dual<T, N> {
     type Prim = T;
+    const DIRECTIONS: usize = N;
     type Local<const K: usize> = Dual<T, K>;
 
     #[inline]

@@ -35,6 +35,8 @@ pub trait Real:
 {
     /// The primitive float underneath (`f32` or `f64`).
     type Prim: Float;
+    /// The number of derivative directions carried (0 for a plain float).
+    const DIRECTIONS: usize;
 
     /// A constant (zero derivative).
     fn cst(x: Self::Prim) -> Self;
@@ -155,6 +157,7 @@ macro_rules! impl_float {
     ($t:ty, $sin:path, $cos:path, $sincos:path, $tan:path, $atan:path, $atan2:path, $exp:path, $sqrt:path, $fabs:path) => {
         impl Real for $t {
             type Prim = $t;
+            const DIRECTIONS: usize = 0;
             type Local<const K: usize> = $t;
             #[inline(always)]
             fn seed_local<const K: usize>(v: &[Self; K]) -> [Self; K] {

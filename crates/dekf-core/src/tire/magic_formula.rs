@@ -148,6 +148,16 @@ fn clip_e<S: Real>(e: S) -> S {
     e.min_val(S::one())
 }
 
+/// Which outputs of a pure-slip evaluation are wanted ([`MagicFormula::eval`]'s split).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Parts {
+    All,
+    /// `Fx` only.
+    Longitudinal,
+    /// `Fy` and `Mz` only.
+    Lateral,
+}
+
 /// Quantities shared between the force and moment equations of one evaluation.
 #[derive(Clone, Copy, Debug)]
 struct Basic<S> {
@@ -182,32 +192,79 @@ impl<T: Float> MagicFormula<T> {
     /// Evaluates `Fx, Fy, Mz` at one operating point.
     ///
     /// Generic over the input scalar: plain floats, or dual numbers for exact derivatives.
-    /// For dual numbers the tyre is differentiated locally, in its own four inputs (`kappa`,
-    /// `tan_alpha`, `Fz`, `Vcx`), and the result is mapped into the caller's directions by the
-    /// chain rule ([`Real::seed_local`]): the same derivatives as [`Self::eval_direct`] to
-    /// rounding, at a fraction of the cost when the caller carries many directions (the
-    /// vehicle model carries 10). A camber input that carries derivatives takes the direct
-    /// path.
+    /// For dual numbers the tyre is differentiated locally, in its own inputs, and the result
+    /// is mapped into the caller's directions by the chain rule ([`Real::seed_local`]): the
+    /// same derivatives as [`Self::eval_direct`] to rounding, at a fraction of the cost when
+    /// the caller carries many directions (the vehicle model carries 15). The local
+    /// directions are as few as the formula needs:
+    /// - `kappa`, `tan_alpha`, `Fz`, `Vcx` in general;
+    /// - without `Vcx` where nothing depends on the speed ([`Self::speed_free`]: above `VXLOW`
+    ///   and without the slip-speed friction decay `LMUV`), its derivatives being zero there;
+    /// - in pure slip there, `Fx0` in `(kappa, Fz)` and `Fy0`, `Mz0` in `(tan_alpha, Fz)`
+    ///   separately (pure slip does not couple them).
+    ///
+    /// A camber input that carries derivatives takes the direct path.
     #[inline]
     pub fn eval<S: Real<Prim = T>>(&self, inp: &TireInput<S>, mode: SlipMode) -> TireForces<S> {
-        if !inp.gamma.is_constant() {
+        // Plain floats carry no derivatives; a differentiated camber takes the direct path.
+        if S::DIRECTIONS == 0 || !inp.gamma.is_constant() {
             return self.eval_direct(inp, mode);
         }
-        let v = [inp.kappa, inp.tan_alpha, inp.fz, inp.vcx];
-        let l = S::seed_local(&v);
-        let local = TireInput {
-            kappa: l[0],
-            tan_alpha: l[1],
-            gamma: <S::Local<4> as Real>::cst(inp.gamma.val()),
-            fz: l[2],
-            vcx: l[3],
-        };
-        let f = self.eval_direct(&local, mode);
-        TireForces {
-            fx: S::chain_local(f.fx, &v),
-            fy: S::chain_local(f.fy, &v),
-            mz: S::chain_local(f.mz, &v),
+        let gamma = <S::Local<4> as Real>::cst(inp.gamma.val());
+        if !self.speed_free(inp.vcx.val()) {
+            let v = [inp.kappa, inp.tan_alpha, inp.fz, inp.vcx];
+            let l = S::seed_local(&v);
+            let local = TireInput { kappa: l[0], tan_alpha: l[1], gamma, fz: l[2], vcx: l[3] };
+            let f = self.eval_direct(&local, mode);
+            return TireForces {
+                fx: S::chain_local(f.fx, &v),
+                fy: S::chain_local(f.fy, &v),
+                mz: S::chain_local(f.mz, &v),
+            };
         }
+        match mode {
+            SlipMode::Combined => {
+                let v = [inp.kappa, inp.tan_alpha, inp.fz];
+                let l = S::seed_local(&v);
+                let vcx = <S::Local<3> as Real>::cst(inp.vcx.val());
+                let gamma = <S::Local<3> as Real>::cst(inp.gamma.val());
+                let local = TireInput { kappa: l[0], tan_alpha: l[1], gamma, fz: l[2], vcx };
+                let f = self.eval_direct(&local, mode);
+                TireForces {
+                    fx: S::chain_local(f.fx, &v),
+                    fy: S::chain_local(f.fy, &v),
+                    mz: S::chain_local(f.mz, &v),
+                }
+            }
+            SlipMode::Pure => {
+                type L<S> = <S as Real>::Local<2>;
+                let cst = |x: &S| <L<S> as Real>::cst(x.val());
+                let (vcx, gamma) = (cst(&inp.vcx), cst(&inp.gamma));
+                // Fx0 (kappa, Fz).
+                let v = [inp.kappa, inp.fz];
+                let l = S::seed_local(&v);
+                let local =
+                    TireInput { kappa: l[0], tan_alpha: cst(&inp.tan_alpha), gamma, fz: l[1], vcx };
+                let fx = S::chain_local(self.eval_parts(&local, mode, Parts::Longitudinal).fx, &v);
+                // Fy0, Mz0 (tan_alpha, Fz).
+                let v = [inp.tan_alpha, inp.fz];
+                let l = S::seed_local(&v);
+                let local =
+                    TireInput { kappa: cst(&inp.kappa), tan_alpha: l[0], gamma, fz: l[1], vcx };
+                let f = self.eval_parts(&local, mode, Parts::Lateral);
+                TireForces { fx, fy: S::chain_local(f.fy, &v), mz: S::chain_local(f.mz, &v) }
+            }
+        }
+    }
+
+    /// Whether no force or moment depends on the speed `vcx` [m/s] near it: `|vcx| >= VXLOW`
+    /// (no low-speed reduction) and no slip-speed friction decay (`LMUV = 0`). The only other
+    /// use of the speed, its sign in the residual torque, has zero derivative.
+    pub fn speed_free(&self, vcx: T) -> bool {
+        let c = &self.coeffs;
+        let low = c.vxlow > T::ZERO && !(Real::abs(vcx) >= c.vxlow);
+        let decay = c.lmuv != T::ZERO && c.longvl > T::ZERO;
+        !(low || decay)
     }
 
     /// [`Self::eval`] with every derivative carried through the whole formula (no local
@@ -217,14 +274,32 @@ impl<T: Float> MagicFormula<T> {
         inp: &TireInput<S>,
         mode: SlipMode,
     ) -> TireForces<S> {
+        self.eval_parts(inp, mode, Parts::All)
+    }
+
+    /// [`Self::eval_direct`], in pure slip optionally only `Fx` or only `Fy, Mz` (the others
+    /// zero). Combined slip always evaluates everything.
+    fn eval_parts<S: Real<Prim = T>>(
+        &self,
+        inp: &TireInput<S>,
+        mode: SlipMode,
+        parts: Parts,
+    ) -> TireForces<S> {
         // A lifted wheel (and a NaN load) carries no force.
         if inp.fz.val().partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
             return TireForces { fx: S::zero(), fy: S::zero(), mz: S::zero() };
         }
         let b = self.basic(inp);
+        if mode == SlipMode::Pure && parts == Parts::Longitudinal {
+            return TireForces { fx: self.fx0(&b, inp.kappa).0, fy: S::zero(), mz: S::zero() };
+        }
         let c = &self.coeffs;
         let k = |x: T| S::cst(x);
-        let (fx0, kxk) = self.fx0(&b, inp.kappa);
+        let (fx0, kxk) = if mode == SlipMode::Pure && parts == Parts::Lateral {
+            (S::zero(), S::zero())
+        } else {
+            self.fx0(&b, inp.kappa)
+        };
         let lat = self.fy0(&b, inp.tan_alpha, b.gs);
         // Pneumatic trail and residual torque shares (4.E31-4.E49).
         let mf6 = self.version == MfVersion::Mf6x;
