@@ -196,12 +196,14 @@ impl<T: Float> MagicFormula<T> {
     /// is mapped into the caller's directions by the chain rule ([`Real::seed_local`]): the
     /// same derivatives as [`Self::eval_direct`] to rounding, at a fraction of the cost when
     /// the caller carries many directions (the vehicle model carries 15). The local
-    /// directions are as few as the formula needs:
-    /// - `kappa`, `tan_alpha`, `Fz`, `Vcx` in general;
-    /// - without `Vcx` where nothing depends on the speed ([`Self::speed_free`]: above `VXLOW`
-    ///   and without the slip-speed friction decay `LMUV`), its derivatives being zero there;
-    /// - in pure slip there, `Fx0` in `(kappa, Fz)` and `Fy0`, `Mz0` in `(tan_alpha, Fz)`
-    ///   separately (pure slip does not couple them).
+    /// directions:
+    /// - `kappa`, `tan_alpha`, `Fz`, `Vcx` in combined slip, and in pure slip where the
+    ///   forces depend on the speed;
+    /// - in pure slip where nothing depends on the speed ([`Self::speed_free`]: above `VXLOW`
+    ///   and without the slip-speed friction decay `LMUV`, so the `Vcx` derivatives are zero),
+    ///   `Fx0` in `(kappa, Fz)` and, separately, `Fy0` and `Mz0` in `(tan_alpha, Fz)` (pure
+    ///   slip does not couple them). This halves the tyre's derivative work in the default
+    ///   configuration.
     ///
     /// A camber input that carries derivatives takes the direct path.
     #[inline]
@@ -210,8 +212,8 @@ impl<T: Float> MagicFormula<T> {
         if S::DIRECTIONS == 0 || !inp.gamma.is_constant() {
             return self.eval_direct(inp, mode);
         }
-        let gamma = <S::Local<4> as Real>::cst(inp.gamma.val());
-        if !self.speed_free(inp.vcx.val()) {
+        if mode == SlipMode::Combined || !self.speed_free(inp.vcx.val()) {
+            let gamma = <S::Local<4> as Real>::cst(inp.gamma.val());
             let v = [inp.kappa, inp.tan_alpha, inp.fz, inp.vcx];
             let l = S::seed_local(&v);
             let local = TireInput { kappa: l[0], tan_alpha: l[1], gamma, fz: l[2], vcx: l[3] };
@@ -222,39 +224,19 @@ impl<T: Float> MagicFormula<T> {
                 mz: S::chain_local(f.mz, &v),
             };
         }
-        match mode {
-            SlipMode::Combined => {
-                let v = [inp.kappa, inp.tan_alpha, inp.fz];
-                let l = S::seed_local(&v);
-                let vcx = <S::Local<3> as Real>::cst(inp.vcx.val());
-                let gamma = <S::Local<3> as Real>::cst(inp.gamma.val());
-                let local = TireInput { kappa: l[0], tan_alpha: l[1], gamma, fz: l[2], vcx };
-                let f = self.eval_direct(&local, mode);
-                TireForces {
-                    fx: S::chain_local(f.fx, &v),
-                    fy: S::chain_local(f.fy, &v),
-                    mz: S::chain_local(f.mz, &v),
-                }
-            }
-            SlipMode::Pure => {
-                type L<S> = <S as Real>::Local<2>;
-                let cst = |x: &S| <L<S> as Real>::cst(x.val());
-                let (vcx, gamma) = (cst(&inp.vcx), cst(&inp.gamma));
-                // Fx0 (kappa, Fz).
-                let v = [inp.kappa, inp.fz];
-                let l = S::seed_local(&v);
-                let local =
-                    TireInput { kappa: l[0], tan_alpha: cst(&inp.tan_alpha), gamma, fz: l[1], vcx };
-                let fx = S::chain_local(self.eval_parts(&local, mode, Parts::Longitudinal).fx, &v);
-                // Fy0, Mz0 (tan_alpha, Fz).
-                let v = [inp.tan_alpha, inp.fz];
-                let l = S::seed_local(&v);
-                let local =
-                    TireInput { kappa: cst(&inp.kappa), tan_alpha: l[0], gamma, fz: l[1], vcx };
-                let f = self.eval_parts(&local, mode, Parts::Lateral);
-                TireForces { fx, fy: S::chain_local(f.fy, &v), mz: S::chain_local(f.mz, &v) }
-            }
-        }
+        // Pure slip above VXLOW: Fx0 in (kappa, Fz), Fy0 and Mz0 in (tan_alpha, Fz).
+        type L<S> = <S as Real>::Local<2>;
+        let cst = |x: &S| <L<S> as Real>::cst(x.val());
+        let (vcx, gamma) = (cst(&inp.vcx), cst(&inp.gamma));
+        let v = [inp.kappa, inp.fz];
+        let l = S::seed_local(&v);
+        let local = TireInput { kappa: l[0], tan_alpha: cst(&inp.tan_alpha), gamma, fz: l[1], vcx };
+        let fx = S::chain_local(self.eval_parts::<_, false>(&local, Parts::Longitudinal).fx, &v);
+        let v = [inp.tan_alpha, inp.fz];
+        let l = S::seed_local(&v);
+        let local = TireInput { kappa: cst(&inp.kappa), tan_alpha: l[0], gamma, fz: l[1], vcx };
+        let f = self.eval_parts::<_, false>(&local, Parts::Lateral);
+        TireForces { fx, fy: S::chain_local(f.fy, &v), mz: S::chain_local(f.mz, &v) }
     }
 
     /// Whether no force or moment depends on the speed `vcx` [m/s] near it: `|vcx| >= VXLOW`
@@ -274,17 +256,22 @@ impl<T: Float> MagicFormula<T> {
         inp: &TireInput<S>,
         mode: SlipMode,
     ) -> TireForces<S> {
-        self.eval_parts(inp, mode, Parts::All)
+        match mode {
+            SlipMode::Pure => self.eval_parts::<_, false>(inp, Parts::All),
+            SlipMode::Combined => self.eval_parts::<_, true>(inp, Parts::All),
+        }
     }
 
-    /// [`Self::eval_direct`], in pure slip optionally only `Fx` or only `Fy, Mz` (the others
-    /// zero). Combined slip always evaluates everything.
-    fn eval_parts<S: Real<Prim = T>>(
+    /// [`Self::eval_direct`] in pure (`COMBINED = false`) or combined slip; in pure slip
+    /// optionally only `Fx` or only `Fy, Mz` (the others zero). Combined slip always evaluates
+    /// everything. The mode is a constant so that a pure-only caller (the split of
+    /// [`Self::eval`]) compiles no combined-slip code.
+    fn eval_parts<S: Real<Prim = T>, const COMBINED: bool>(
         &self,
         inp: &TireInput<S>,
-        mode: SlipMode,
         parts: Parts,
     ) -> TireForces<S> {
+        let mode = if COMBINED { SlipMode::Combined } else { SlipMode::Pure };
         // A lifted wheel (and a NaN load) carries no force.
         if inp.fz.val().partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
             return TireForces { fx: S::zero(), fy: S::zero(), mz: S::zero() };
