@@ -244,6 +244,19 @@ def test_settings_take_effect(dlc: dict) -> None:
     assert g.tire.version == "MF6.x" and g.vehicle == dekf.VehicleParams()
 
 
+def test_shared_linearization_follows_the_separate_filter(dlc: dict) -> None:
+    # One model linearisation per step: a different filter (first order in the correction),
+    # close to the default; the Rust tests bound the difference on the 4-DOF data.
+    t, u, z = dlc["t"], dlc["u"], dlc["z"]
+    sep = dekf.DualEkf(vx0=vx0_of(dlc)).run(t, u, z)
+    sh = dekf.DualEkf(settings=dekf.Settings(linearization="shared"), vx0=vx0_of(dlc)).run(t, u, z)
+    assert sh["ok"].all()
+    assert not np.array_equal(sh["state"], sep["state"])
+    np.testing.assert_allclose(sh["params"][-1], sep["params"][-1], rtol=5e-3)
+    worst = np.max(np.abs(sh["state"] - sep["state"]) / sep["state_std"])
+    assert worst < 0.2, worst
+
+
 def test_linearize_against_finite_differences() -> None:
     x = np.array([20.0, 0.3, 0.15, 0.02, 0.01])
     w = 20.0 / 0.35
