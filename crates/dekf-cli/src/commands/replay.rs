@@ -316,6 +316,7 @@ fn config_metadata(cfg: &Config, args: &ReplayArgs) -> BTreeMap<String, String> 
         ("tire".into(), cfg.tire_source.clone()),
         ("coupling".into(), format!("{:?}", s.coupling)),
         ("param_jacobian".into(), format!("{:?}", s.param_jacobian)),
+        ("linearization".into(), s.linearization.name().into()),
         ("freeze_params".into(), args.freeze_params.to_string()),
         ("time_source".into(), format!("{:?}", args.time_source)),
         (

@@ -21,6 +21,11 @@
 //!   `dx-_k/dp = F dx_{k-1}/dp + df/dp`, `dx_k/dp = (I - Ks Hs) dx-_k/dp - Ks dh/dp`
 //!   (the gain's own dependence on `p` neglected, as Wan & Nelson do).
 //!
+//! Step 2 linearises the model at the previous estimate and step 3 at the prediction, as
+//! the textbook EKF does. [`StepLinearization::Shared`] linearises once per step instead:
+//! step 3's evaluation at the prediction also gives the drift there, and the next step 2
+//! starts from it to first order in the correction ([`Drift`]).
+//!
 //! Production safeguards, each documented at its setting in [`DualSettings`]: Joseph-form
 //! covariance updates and symmetrisation; per-component chi-square gating (shared by both
 //! filters); missing (NaN) components skipped; parameter bounds and variance floors and

@@ -191,9 +191,7 @@ impl<T: Float, C> VehicleModel<T, C> {
             v
         })
     }
-}
 
-impl<T: Float, C> VehicleModel<T, C> {
     /// The observation of a linearisation, with the parameter map's Jacobian `j`.
     fn observation_of<const NPF: usize>(
         &self,
