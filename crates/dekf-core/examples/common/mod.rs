@@ -17,7 +17,8 @@ pub fn env_set(name: &str) -> bool {
 /// - `P_FRS`: the plant's front roll-stiffness share;
 /// - `RELAX=k`: the tyre relaxation lengths times `k` (`RELAX_LAT_ONLY`: the lateral one only);
 /// - `NOLAG`: no steering lag and a 1 ms load-transfer lag;
-/// - `NOBIAS`: no IMU biases.
+/// - `NOBIAS`: no IMU biases (`NOBIAS_ACC`: no accelerometer biases, `NOBIAS_GYRO`: no
+///   gyroscope biases).
 pub fn apply_truth_knobs(cfg: &mut SimConfig) {
     let v = &mut cfg.vehicle;
     if let Some(s) = env_f64("P_FRS") {
@@ -36,8 +37,10 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
         v.steering_lag = 0.0;
         v.load_transfer_lag = 0.001; // must be > 0; 1 ms is still stable with RK4 at 1 kHz
     }
-    if env_set("NOBIAS") {
+    if env_set("NOBIAS") || env_set("NOBIAS_GYRO") {
         cfg.sensors.gyro_bias = 0.0;
+    }
+    if env_set("NOBIAS") || env_set("NOBIAS_ACC") {
         cfg.sensors.accel_bias = 0.0;
     }
 }
