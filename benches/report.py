@@ -101,9 +101,18 @@ for line in read("replay.tsv").splitlines():
     if wall:
         parts = [float(x) for x in wall.split(":")]
         el = sum(p * 60 ** i for i, p in enumerate(reversed(parts)))
-    replay[label] = dict(log=log, rss_kb=int(rss) if rss else None, wall=el, steps=s["steps"],
-                         duration=s["duration_s"], inner=s["wall_s"], params=s.get("params", {}),
-                         err=s.get("param_error_pct"))
+    r = replay.setdefault(label, dict(log=log, rss_kb=None, walls=[], steps=s["steps"],
+                                      duration=s["duration_s"], params=s.get("params", {}),
+                                      err=s.get("param_error_pct")))
+    if rss:
+        r["rss_kb"] = max(r["rss_kb"] or 0, int(rss))
+    if el is not None:
+        r["walls"].append(el)
+# Repeated runs of a log (run.sh's HOUR_RUNS): the median wall time.
+for r in replay.values():
+    ws = sorted(r["walls"])
+    n = len(ws)
+    r["wall"] = None if n == 0 else (ws[n // 2] if n % 2 else 0.5 * (ws[n // 2 - 1] + ws[n // 2]))
 
 # python peer: python/bench/speed.py's printed output (shown as is) and its --json numbers
 py_raw = read("python_speed.txt").strip()
@@ -272,6 +281,8 @@ w("| --- | --- | --- | --- | --- | --- |")
 for label, r in replay.items():
     sps = r["steps"] / r["wall"] if r["wall"] else None
     wall_s = "n/a" if r["wall"] is None else f"{r['wall']:.2f} s"
+    if len(r["walls"]) > 1:
+        wall_s += f" (median of {len(r['walls'])}, {min(r['walls']):.2f}-{max(r['walls']):.2f})"
     sps_s = "n/a" if sps is None else f"{sps:,.0f}"
     rss_s = "n/a" if r["rss_kb"] is None else f"{r['rss_kb'] / 1024:.1f} MiB"
     w(f"| {label} | {r['steps']:,} | {r['duration']:.0f} s | {wall_s} | {sps_s} | {rss_s} |")

@@ -6,6 +6,7 @@
 #   bash benches/run.sh            # everything
 #   MEASURE_S=1 bash benches/run.sh  # shorter criterion measurement (default 2 s per bench)
 #   SKIP_HOUR=1 bash benches/run.sh  # skip the one-hour replay
+#   HOUR_RUNS=1 bash benches/run.sh  # one run of each one-hour replay (default 3, median)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -128,11 +129,15 @@ replay() { # label log extra-args...
 replay sample "$SAMPLE"
 replay sample_outputs_only "$SAMPLE" --outputs-only
 if [ -z "${SKIP_HOUR:-}" ]; then
-  replay hour "$HOUR"
   # The same with one model linearisation per step ([filter] linearization = "shared").
   "$DEKF" config | sed 's/^linearization = "[a-z]*"/linearization = "shared"/' >"$OUT/shared.toml"
   grep -q '^linearization = "shared"' "$OUT/shared.toml"
-  replay hour_shared "$HOUR" --vehicle "$OUT/shared.toml"
+  # The wall time of a replay varies by ~20 % between runs on a shared 2-core machine:
+  # HOUR_RUNS runs of each, interleaved, and the report takes the median.
+  for _ in $(seq "${HOUR_RUNS:-3}"); do
+    replay hour "$HOUR"
+    replay hour_shared "$HOUR" --vehicle "$OUT/shared.toml"
+  done
 fi
 
 step "Python peer (python/bench/speed.py)"
