@@ -683,23 +683,38 @@ impl<T: Float> VehicleEstimator<T> {
 
     /// The current estimate in five-parameter form.
     pub fn estimate(&self) -> Estimate<T> {
+        let sd = |v: T| Real::sqrt(v.max(T::ZERO));
+        let (state, params) = match self {
+            VehicleEstimator::Coupled(f) => {
+                (*f.state(), SVector::from(f.model().map.to_model(f.params()).0))
+            }
+            VehicleEstimator::Independent(f) => (*f.state(), *f.params()),
+        };
+        Estimate {
+            state,
+            state_std: self.state_cov().diagonal().map(sd),
+            params,
+            params_std: self.param_cov().diagonal().map(sd),
+        }
+    }
+
+    /// The state covariance `(NX x NX)`.
+    pub fn state_cov(&self) -> SMatrix<T, NX, NX> {
+        match self {
+            VehicleEstimator::Coupled(f) => *f.state_cov(),
+            VehicleEstimator::Independent(f) => *f.state_cov(),
+        }
+    }
+
+    /// The covariance of the five parameters `[m, b, hs, iz, ix]` `(NP x NP)` (coupled:
+    /// propagated through the coupling's Jacobian).
+    pub fn param_cov(&self) -> SMatrix<T, NP, NP> {
         match self {
             VehicleEstimator::Coupled(f) => {
-                let (p5, j) = f.model().map.to_model(f.params());
-                let cov = j * f.param_cov() * j.transpose();
-                Estimate {
-                    state: *f.state(),
-                    state_std: f.state_cov().diagonal().map(|v| Real::sqrt(v.max(T::ZERO))),
-                    params: SVector::from_fn(|i, _| p5[i]),
-                    params_std: cov.diagonal().map(|v| Real::sqrt(v.max(T::ZERO))),
-                }
+                let (_, j) = f.model().map.to_model(f.params());
+                j * f.param_cov() * j.transpose()
             }
-            VehicleEstimator::Independent(f) => Estimate {
-                state: *f.state(),
-                state_std: f.state_cov().diagonal().map(|v| Real::sqrt(v.max(T::ZERO))),
-                params: *f.params(),
-                params_std: f.param_cov().diagonal().map(|v| Real::sqrt(v.max(T::ZERO))),
-            },
+            VehicleEstimator::Independent(f) => *f.param_cov(),
         }
     }
 
