@@ -206,6 +206,31 @@ impl<T: Float, C> VehicleModel<T, C> {
         check(&r_input, "measurement input Jacobian")?;
         Ok(Observation { y: lin.h, h_x: lin.dhdx, h_p, r_input })
     }
+
+    /// Checks the state side of an evaluation (the discrete step or the drift: value `x`,
+    /// `d/dx`, `d/dp` in the model's parameters, `d/du`) and maps it into the filter's terms:
+    /// `d/dp` through the parameter map's Jacobian `j`, `d/du` into the input noise
+    /// `Gu Su Gu^T`. `what` names the value and its Jacobian in errors.
+    #[allow(clippy::type_complexity)]
+    fn state_side<const NPF: usize>(
+        &self,
+        (x, f_x, f_p, f_u): (
+            &SVector<T, NX>,
+            &SMatrix<T, NX, NX>,
+            &SMatrix<T, NX, NP>,
+            &SMatrix<T, NX, NU>,
+        ),
+        j: &SMatrix<T, NP, NPF>,
+        what: [&'static str; 2],
+    ) -> Result<(SMatrix<T, NX, NPF>, SMatrix<T, NX, NX>), Error> {
+        check(x, what[0])?;
+        check(f_x, what[1])?;
+        let f_p = f_p * j;
+        check(&f_p, "model parameter Jacobian")?;
+        let q_input = self.input_process_noise(f_u);
+        check(&q_input, "model input Jacobian")?;
+        Ok((f_p, q_input))
+    }
 }
 
 fn check<T: Float, const R: usize, const C: usize>(
@@ -237,12 +262,11 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NX, NU, NY, N
     ) -> Result<Transition<T, NX, NPF>, Error> {
         let (p5, j) = self.map.to_model(p);
         let s = self.model.step_linearized(&arr(x), &arr(u), &p5, dt, self.integrator);
-        check(&s.x, "model transition")?;
-        check(&s.f_x, "model transition Jacobian")?;
-        let f_p = s.f_p * j;
-        check(&f_p, "model parameter Jacobian")?;
-        let q_input = self.input_process_noise(&s.f_u);
-        check(&q_input, "model input Jacobian")?;
+        let (f_p, q_input) = self.state_side(
+            (&s.x, &s.f_x, &s.f_p, &s.f_u),
+            &j,
+            ["model transition", "model transition Jacobian"],
+        )?;
         Ok(Transition { x: s.x, f_x: s.f_x, f_p, q_input })
     }
 
@@ -274,13 +298,13 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NX, NU, NY, N
         if self.integrator != Integrator::Euler || slow {
             return Ok((obs, None));
         }
-        check(&lin.f, "model drift")?;
-        check(&lin.dfdx, "model drift Jacobian")?;
-        let f_p = lin.dfdp * j;
-        check(&f_p, "model parameter Jacobian")?;
-        // Euler: dx_k/du = dt df/du, so Gu Su Gu^T = dt^2 (df/du) Su (df/du)^T.
-        let q_input = self.input_process_noise(&lin.dfdu);
-        check(&q_input, "model input Jacobian")?;
+        // Euler: dx_k/du = dt df/du, so Gu Su Gu^T = dt^2 (df/du) Su (df/du)^T: the drift
+        // keeps (df/du) Su (df/du)^T and `Drift::euler` scales it.
+        let (f_p, q_input) = self.state_side(
+            (&lin.f, &lin.dfdx, &lin.dfdp, &lin.dfdu),
+            &j,
+            ["model drift", "model drift Jacobian"],
+        )?;
         let drift = Drift { x0: *x, p0: *p, f0: lin.f, f_x: lin.dfdx, f_p, q_input };
         Ok((obs, Some(drift)))
     }
