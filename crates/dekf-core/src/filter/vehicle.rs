@@ -708,17 +708,15 @@ impl<T: Float> VehicleEstimator<T> {
     /// The current estimate in five-parameter form.
     pub fn estimate(&self) -> Estimate<T> {
         let sd = |v: T| Real::sqrt(v.max(T::ZERO));
-        let (state, params) = match self {
-            VehicleEstimator::Coupled(f) => {
-                (*f.state(), SVector::from(f.model().map.to_model(f.params()).0))
-            }
-            VehicleEstimator::Independent(f) => (*f.state(), *f.params()),
-        };
+        let (params, cov) = self.params_and_cov();
         Estimate {
-            state,
+            state: match self {
+                VehicleEstimator::Coupled(f) => *f.state(),
+                VehicleEstimator::Independent(f) => *f.state(),
+            },
             state_std: self.state_cov().diagonal().map(sd),
             params,
-            params_std: self.param_cov().diagonal().map(sd),
+            params_std: cov.diagonal().map(sd),
         }
     }
 
@@ -733,12 +731,17 @@ impl<T: Float> VehicleEstimator<T> {
     /// The covariance of the five parameters `[m, b, hs, iz, ix]` `(NP x NP)` (coupled:
     /// propagated through the coupling's Jacobian).
     pub fn param_cov(&self) -> SMatrix<T, NP, NP> {
+        self.params_and_cov().1
+    }
+
+    /// The five parameters and their covariance, from one evaluation of the parameter map.
+    fn params_and_cov(&self) -> (SVector<T, NP>, SMatrix<T, NP, NP>) {
         match self {
             VehicleEstimator::Coupled(f) => {
-                let (_, j) = f.model().map.to_model(f.params());
-                j * f.param_cov() * j.transpose()
+                let (p5, j) = f.model().map.to_model(f.params());
+                (SVector::from(p5), j * f.param_cov() * j.transpose())
             }
-            VehicleEstimator::Independent(f) => *f.param_cov(),
+            VehicleEstimator::Independent(f) => (*f.params(), *f.param_cov()),
         }
     }
 
