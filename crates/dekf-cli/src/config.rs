@@ -266,14 +266,7 @@ impl ConfigFile {
         };
         let slip_mode = match tire_sect.slip.as_deref() {
             None => VehicleParams::<f64>::default().slip_mode,
-            Some(name) => match SlipMode::from_name(name) {
-                Some(m) => m,
-                None => {
-                    let names: Vec<String> =
-                        SlipMode::ALL.iter().map(|m| format!("{:?}", m.name())).collect();
-                    bail!("[tire] slip = {name:?}: must be one of {}", names.join(", "))
-                }
-            },
+            Some(name) => named("[tire] slip", name, &SlipMode::ALL, SlipMode::name)?,
         };
         let vehicle = VehicleParams { slip_mode, ..v.vehicle_params() };
         vehicle.validate().map_err(|e| anyhow::anyhow!("[vehicle] {e}"))?;
@@ -290,14 +283,12 @@ impl ConfigFile {
             }
         };
         if let Some(name) = f.linearization.as_deref() {
-            settings.linearization = match StepLinearization::from_name(name) {
-                Some(l) => l,
-                None => {
-                    let names: Vec<String> =
-                        StepLinearization::ALL.iter().map(|m| format!("{:?}", m.name())).collect();
-                    bail!("[filter] linearization = {name:?}: must be one of {}", names.join(", "))
-                }
-            };
+            settings.linearization = named(
+                "[filter] linearization",
+                name,
+                &StepLinearization::ALL,
+                StepLinearization::name,
+            )?;
         }
         let std_or = |name: &str, v: Option<f64>, default: f64, hi: f64| -> Result<f64> {
             match v {
@@ -352,6 +343,17 @@ pub fn load(path: Option<&Path>, tire_override: Option<&Path>) -> Result<Config>
             let file = ConfigFile::parse(&text, &p.display().to_string())?;
             let base = p.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
             file.build(&base, tire_override).with_context(|| format!("{}", p.display()))
+        }
+    }
+}
+
+/// The choice of `all` whose `name_of` is `name`; the error names the key and the choices.
+fn named<T: Copy>(key: &str, name: &str, all: &[T], name_of: fn(T) -> &'static str) -> Result<T> {
+    match all.iter().copied().find(|c| name_of(*c) == name) {
+        Some(c) => Ok(c),
+        None => {
+            let names: Vec<String> = all.iter().map(|c| format!("{:?}", name_of(*c))).collect();
+            bail!("{key} = {name:?}: must be one of {}", names.join(", "))
         }
     }
 }
