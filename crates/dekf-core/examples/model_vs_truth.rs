@@ -7,7 +7,8 @@
 //! through a lag of sigma / vx: a steering-only stand-in for tyre relaxation). Truth knobs:
 //! those of `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`,
 //! `NOBIAS`). Output: `TRACE`, `TRACE2`, `TRACE3`, `AXERR` (samples with an ax error
-//! over 0.3), `WIN=t0:t1` (every 0.5 s in a window). docs/diagnosis.md was measured with
+//! over 0.3), `WIN=t0:t1` (every 0.5 s in a window), `VXMIN=v` (statistics over the
+//! samples at or above `v` m/s only). docs/diagnosis.md was measured with
 //! these.
 use dekf_core::sim::{simulate, LoadCase, Maneuver, SimConfig};
 use dekf_core::vehicle::FourDof;
@@ -69,6 +70,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 (out.xdot[4], pd),
                 (out.fz[0], t.fz[0]),
             ];
+            // VXMIN=v: only samples at or above that speed (the parameter gate's 5 m/s, say).
+            if env_f64("VXMIN").is_some_and(|v| t.vx.abs() < v) {
+                prev = Some(*r);
+                continue;
+            }
             for (i, (m, s)) in pairs.iter().enumerate() {
                 acc[i][0] += m - s;
                 acc[i][1] += (m - s).powi(2);
