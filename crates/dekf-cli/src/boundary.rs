@@ -57,23 +57,32 @@ mod tests {
         // Steering wheel positive = left: positive road-wheel angle, positive yaw acceleration.
         let u = input(21.45 * 0.02, [w; 4], 21.45);
         assert!((u[ux::STEER] - 0.02).abs() < 1e-15);
-        let x = [20.0, 0.0, 0.0, 0.0, 0.0];
+        let rigid = |v: [f64; 5]| -> [f64; NX] {
+            core::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0))
+        };
+        let x = rigid([20.0, 0.0, 0.0, 0.0, 0.0]);
         let out = model.eval(&x, &u.into(), &p);
         assert!(out.xdot[sx::YAW_RATE] > 0.0, "left steer turns left");
         assert!(out.ay > 0.0, "left turn accelerates to the left (y left)");
+        // With tyre relaxation the front tyres' relaxed slip moves towards the kinematic one,
+        // negative (ISO-W of the left wheel) in a left turn.
+        let mut relaxed = model.clone();
+        relaxed.vehicle.lateral_relaxation = true;
+        let out = relaxed.eval(&x, &u.into(), &p);
+        assert!(out.xdot[sx::SLIP_FRONT] < 0.0, "left steer: front slip goes negative");
         // Wheels positive rolling forward: faster wheels drive the car forward.
         let u = input(0.0, [w, w, 1.05 * w, 1.05 * w], 21.45);
         assert!(model.eval(&x, &u.into(), &p).xdot[sx::VX] > 0.0);
         // In a steady left turn the body rolls right side down (roll > 0), and the
         // accelerometer's y reads more than ay (gravity component).
-        let xs = [20.0, 0.0, 0.2, 0.02, 0.0];
+        let xs = rigid([20.0, 0.0, 0.2, 0.02, 0.0]);
         let out = model.eval(&xs, &input(0.0, [w; 4], 21.45).into(), &p);
         assert!(out.ay_sensor > out.ay);
         // Measurement layout.
         let z = measurement(1.0, 2.0, 3.0, 4.0);
         assert_eq!((z[yx::AX], z[yx::AY], z[yx::ROLL_RATE], z[yx::YAW_RATE]), (1.0, 2.0, 3.0, 4.0));
         // Sideslip positive when moving to the left.
-        let xb = SVector::<f64, NX>::from([20.0, 1.0, 0.0, 0.0, 0.0]);
+        let xb = SVector::<f64, NX>::from(rigid([20.0, 1.0, 0.0, 0.0, 0.0]));
         assert!(sideslip(&xb) > 0.0);
         assert!((speed_from_wheels([w; 4], 0.35) - 20.0).abs() < 1e-12);
     }

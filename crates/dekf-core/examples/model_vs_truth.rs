@@ -3,7 +3,8 @@
 //!
 //! `cargo run --release -p dekf-core --features sim --example model_vs_truth -- dlc load1`
 //!
-//! Model knobs: `SLIP`, `FRS` (the model's front roll share), `LAG=sigma` (the steering
+//! Model knobs: `SLIP`, `FRS` (the model's front roll share), `RELAXMODEL` (the model's
+//! lateral tyre relaxation; its relaxed slips at the simulator's), `LAG=sigma` (the steering
 //! through a lag of sigma / vx: a steering-only stand-in for tyre relaxation). Truth knobs:
 //! those of `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`,
 //! `NOBIAS`). Output: `TRACE`, `TRACE2`, `TRACE3`, `AXERR` (samples with an ax error
@@ -30,6 +31,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(v) = env_f64("FRS") {
         model.vehicle.front_roll_share = v;
     }
+    // RELAXMODEL=1: the model's lateral tyre relaxation on.
+    model.vehicle.lateral_relaxation = env_set("RELAXMODEL");
     // SLIP=pure|combined (default: the model's default).
     if let Some(m) =
         std::env::var("SLIP").ok().and_then(|s| dekf_core::tire::SlipMode::from_name(&s))
@@ -46,7 +49,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut n = 0.0;
     for (k, r) in run.records.iter().enumerate() {
         let t = &r.truth;
-        let x = [t.vx, t.vy, t.yaw_rate, t.roll, t.roll_rate];
+        // The relaxed slips: each axle's mean effective slip in the simulator (the left
+        // wheel's ISO-W sign, as the model's `alpha`).
+        let axle = |a: usize, b: usize| (t.alpha[a].tan() + t.alpha[b].tan()) / 2.0;
+        let x = [t.vx, t.vy, t.yaw_rate, t.roll, t.roll_rate, axle(0, 1), axle(2, 3)];
         let d = match (lag, delta_f) {
             (Some(sigma), Some(df)) => {
                 let tau = sigma / t.vx.abs().max(1.0);

@@ -12,7 +12,7 @@
 //! [--maneuver dlc|constant-radius|route]`
 //!
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
-//! `FRS` (front roll share), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
+//! `FRS` (front roll share), `RELAXMODEL` (lateral tyre relaxation), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
 //! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `SHARED` (one
 //! linearisation per step), `ONESTEP` (the thesis' one-step
 //! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator's knobs of
@@ -47,6 +47,9 @@ fn model() -> FourDof<f64> {
         std::env::var("SLIP").ok().and_then(|s| dekf_core::tire::SlipMode::from_name(&s))
     {
         model.vehicle.slip_mode = m;
+    }
+    if env_set("RELAXMODEL") {
+        model.vehicle.lateral_relaxation = true;
     }
     if env_set("THESISFORM") {
         model.vehicle.form = dekf_core::vehicle::ModelForm::Thesis;

@@ -15,7 +15,7 @@ use dekf_core::filter::{
     EkfModel, Freeze, Observation, ParamInnovation, ParamJacobian, StepLinearization, Transition,
     VehicleEstimator, VehicleSettings,
 };
-use dekf_core::vehicle::state::{px, sx, yx};
+use dekf_core::vehicle::state::{px, sx, yx, NU, NX};
 use dekf_core::vehicle::{FourDof, Inertial, Load};
 use dekf_core::{Error, Float};
 use nalgebra::{SMatrix, SVector};
@@ -703,7 +703,9 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
     use dekf_core::filter::{Excitation, Independent, SensorNoise, VehicleModel};
     use dekf_core::vehicle::Integrator;
     let noise = SensorNoise::<f64>::default();
-    let model = FourDof::<f64>::thesis_van();
+    let mut model = FourDof::<f64>::thesis_van();
+    // With relaxation, so that the relaxed slips carry input noise too.
+    model.vehicle.lateral_relaxation = true;
     let ratio = model.vehicle.steering_ratio;
     let vm = VehicleModel {
         model: model.clone(),
@@ -716,7 +718,7 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
     let dt = 0.01;
     let mut r_ax = Vec::new();
     for vx in [5.0, 20.0] {
-        let x = [vx, 0.1, 0.05, 0.01, 0.0];
+        let x = [vx, 0.1, 0.05, 0.01, 0.0, -0.01, 0.005];
         let w = vx / 0.35;
         let u = [0.02, w, w * 1.001, w * 1.01, w * 1.012];
         let obs = vm.observation(&SVector::from(x), &SVector::from(u), &SVector::from(p)).unwrap();
@@ -724,7 +726,7 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
             vm.transition(&SVector::from(x), &SVector::from(u), &SVector::from(p), dt).unwrap();
         let var = noise.input_var(ratio);
         let mut r_fd = [0.0; 4];
-        let mut gu = SMatrix::<f64, 5, 5>::zeros();
+        let mut gu = SMatrix::<f64, NX, NU>::zeros();
         for j in 0..5 {
             let h = 1e-6 * u[j].abs().max(1e-2);
             let (mut up, mut dn) = (u, u);
@@ -739,7 +741,7 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
                 model.step(&x, &up, &p, dt, Integrator::Euler),
                 model.step(&x, &dn, &p, dt, Integrator::Euler),
             );
-            for i in 0..5 {
+            for i in 0..NX {
                 gu[(i, j)] = (sp[i] - sd[i]) / (2.0 * h);
             }
         }
@@ -752,7 +754,7 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
                 r_fd[i]
             );
         }
-        let q_fd = gu * SMatrix::<f64, 5, 5>::from_diagonal(&var) * gu.transpose();
+        let q_fd = gu * SMatrix::<f64, NU, NU>::from_diagonal(&var) * gu.transpose();
         let scale = q_fd.abs().max();
         assert!((tr.q_input - q_fd).abs().max() <= 1e-5 * scale, "{} vs {}", tr.q_input, q_fd);
         r_ax.push(obs.r_input[yx::AX]);
@@ -814,7 +816,8 @@ fn negative_parameter_standard_deviations_are_refused() {
 fn the_drift_transition_is_the_euler_step_to_first_order() {
     use dekf_core::filter::{Excitation, Independent, SensorNoise, VehicleModel};
     use dekf_core::vehicle::Integrator;
-    let model = FourDof::<f64>::thesis_van();
+    let mut model = FourDof::<f64>::thesis_van();
+    model.vehicle.lateral_relaxation = true;
     let vm = VehicleModel {
         model: model.clone(),
         integrator: Integrator::Euler,
@@ -823,7 +826,7 @@ fn the_drift_transition_is_the_euler_step_to_first_order() {
         input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
     };
     let p0 = SVector::from(Load::<f64>::load1().apply(&Inertial::unladen()).to_array());
-    let x0 = SVector::from([20.0, 0.3, 0.25, 0.03, 0.05]);
+    let x0 = SVector::from([20.0, 0.3, 0.25, 0.03, 0.05, -0.01, 0.004]);
     let w = 20.0 / 0.35;
     let u = SVector::from([0.04, w * 1.01, w * 0.99, w * 1.02, w * 0.995]);
     let dt = 0.01;
@@ -841,7 +844,7 @@ fn the_drift_transition_is_the_euler_step_to_first_order() {
     let qs = exact.q_input.abs().max();
     assert!((at.q_input - exact.q_input).abs().max() <= 1e-12 * qs);
     // Away from it: second-order error in the state and parameter offsets.
-    let dx = SVector::from([0.2, 0.05, 0.02, 0.004, 0.02]);
+    let dx = SVector::from([0.2, 0.05, 0.02, 0.004, 0.02, 0.003, -0.002]);
     let dp = SVector::from([150.0, 0.03, 0.04, 60.0, 40.0]);
     let err = |k: f64| {
         let (x, p) = (x0 + dx * k, p0 + dp * k);

@@ -4,8 +4,8 @@
 #![allow(clippy::cast_possible_truncation)] // f64 -> f32 and step counts, on purpose
 
 use dekf_core::dual::Dual;
-use dekf_core::tire::SlipMode;
-use dekf_core::vehicle::state::{px, sx, ux, wheel, yx, NP, NU, NX};
+use dekf_core::tire::{SlipMode, TireInput};
+use dekf_core::vehicle::state::{px, sx, ux, wheel, yx, NP, NU, NV, NX};
 use dekf_core::vehicle::{
     coupled_inertias, estimated_inertias, FourDof, Inertial, Integrator, Load, LoadInertia,
     LoadShape, ModelForm, VehicleParams,
@@ -29,6 +29,11 @@ impl Rng {
 }
 
 /// A random operating point inside the model's working envelope.
+/// The same numbers in f32.
+fn to32<const N: usize>(a: &[f64; N]) -> [f32; N] {
+    a.map(|v| v as f32)
+}
+
 fn random_point(rng: &mut Rng) -> ([f64; NX], [f64; NU], [f64; NP]) {
     let vx = rng.range(3.0, 50.0);
     let x = [
@@ -37,6 +42,9 @@ fn random_point(rng: &mut Rng) -> ([f64; NX], [f64; NU], [f64; NP]) {
         rng.range(-0.5, 0.5),
         rng.range(-0.08, 0.08),
         rng.range(-0.3, 0.3),
+        // Relaxed slips (used when the model relaxes).
+        rng.range(-0.05, 0.05),
+        rng.range(-0.05, 0.05),
     ];
     let r = 0.35;
     let mut u = [rng.range(-0.1, 0.1), 0.0, 0.0, 0.0, 0.0];
@@ -107,9 +115,11 @@ fn check_jacobian_abs<const R: usize, const C: usize>(
     }
 }
 
-fn jacobians_match_finite_differences(mode: SlipMode, seed: u64) {
+fn jacobians_match_finite_differences(mode: SlipMode, relax: bool, seed: u64) {
     let mut model = FourDof::<f64>::thesis_van();
     model.vehicle.slip_mode = mode;
+    model.vehicle.lateral_relaxation = relax;
+    assert_eq!(model.relaxes(), relax);
     let mut rng = Rng(seed);
     for _ in 0..60 {
         let (x, u, p) = random_point(&mut rng);
@@ -142,19 +152,31 @@ fn jacobians_match_finite_differences(mode: SlipMode, seed: u64) {
 
 #[test]
 fn jacobians_pure_slip_match_finite_differences() {
-    jacobians_match_finite_differences(SlipMode::Pure, 1);
+    jacobians_match_finite_differences(SlipMode::Pure, false, 1);
 }
 
 #[test]
 fn jacobians_combined_slip_match_finite_differences() {
-    jacobians_match_finite_differences(SlipMode::Combined, 2);
+    jacobians_match_finite_differences(SlipMode::Combined, false, 2);
+}
+
+#[test]
+fn jacobians_with_tyre_relaxation_match_finite_differences() {
+    jacobians_match_finite_differences(SlipMode::Pure, true, 11);
+    jacobians_match_finite_differences(SlipMode::Combined, true, 12);
 }
 
 #[test]
 fn discrete_jacobians_match_finite_differences_euler_and_rk4() {
-    let model = FourDof::<f64>::thesis_van();
+    let mut model = FourDof::<f64>::thesis_van();
     let mut rng = Rng(3);
-    for integ in [Integrator::Euler, Integrator::Rk4] {
+    for (integ, relax) in [
+        (Integrator::Euler, false),
+        (Integrator::Rk4, false),
+        (Integrator::Euler, true),
+        (Integrator::Rk4, true),
+    ] {
+        model.vehicle.lateral_relaxation = relax;
         for _ in 0..20 {
             let (x, u, p) = random_point(&mut rng);
             let dt = 0.01;
@@ -193,7 +215,9 @@ fn euler_jacobian_is_identity_plus_dt_times_dfdx() {
 
 fn rolling(vx: f64, steer: f64) -> ([f64; NX], [f64; NU]) {
     let w = vx / 0.35;
-    ([vx, 0.0, 0.0, 0.0, 0.0], [steer, w, w, w, w])
+    let mut x = [0.0; NX];
+    x[sx::VX] = vx;
+    (x, [steer, w, w, w, w])
 }
 
 #[test]
@@ -217,24 +241,27 @@ fn standstill_is_an_exact_equilibrium() {
 
 #[test]
 fn finite_from_zero_to_200_kph_with_steer_and_slip() {
-    let model = FourDof::<f64>::thesis_van();
-    let p = Inertial::<f64>::unladen().to_array();
-    let mut v = 0.0;
-    while v <= 200.0 / 3.6 {
-        for &steer in &[-0.3, 0.0, 0.05, 0.3] {
-            for &slip in &[-1.0, -0.1, 0.0, 0.2, 1.0] {
-                for &vy in &[-2.0, 0.0, 0.5] {
-                    let w = v / 0.35 * (1.0 + slip) + 0.3 * slip;
-                    let x = [v, vy, 0.2 * steer, 0.01, -0.05];
-                    let u = [steer, w, w, w, w];
-                    let (lin, out) = model.linearize(&x, &u, &p);
-                    assert!(out.xdot.iter().all(|d| d.is_finite_all()), "v = {v}");
-                    assert!(lin.dhdx.iter().all(|e| e.is_finite()));
-                    assert!(out.ltr.is_finite_all() && out.beta.is_finite_all());
+    for relax in [false, true] {
+        let mut model = FourDof::<f64>::thesis_van();
+        model.vehicle.lateral_relaxation = relax;
+        let p = Inertial::<f64>::unladen().to_array();
+        let mut v = 0.0;
+        while v <= 200.0 / 3.6 {
+            for &steer in &[-0.3, 0.0, 0.05, 0.3] {
+                for &slip in &[-1.0, -0.1, 0.0, 0.2, 1.0] {
+                    for &vy in &[-2.0, 0.0, 0.5] {
+                        let w = v / 0.35 * (1.0 + slip) + 0.3 * slip;
+                        let x = [v, vy, 0.2 * steer, 0.01, -0.05, -0.3 * steer, 0.02];
+                        let u = [steer, w, w, w, w];
+                        let (lin, out) = model.linearize(&x, &u, &p);
+                        assert!(out.xdot.iter().all(|d| d.is_finite_all()), "v = {v}");
+                        assert!(lin.dhdx.iter().all(|e| e.is_finite()));
+                        assert!(out.ltr.is_finite_all() && out.beta.is_finite_all());
+                    }
                 }
             }
+            v += 0.25;
         }
-        v += 0.25;
     }
 }
 
@@ -418,9 +445,8 @@ fn f32_model_agrees_with_f64() {
     for _ in 0..50 {
         let (x, u, p) = random_point(&mut rng);
         let out64 = m64.eval(&x, &u, &p);
-        let c = |a: &[f64; 5]| a.map(|v| v as f32);
-        let out32 = m32.eval(&c(&x), &c(&u), &c(&p));
-        let (lin32, _) = m32.linearize(&c(&x), &c(&u), &c(&p));
+        let out32 = m32.eval(&to32(&x), &to32(&u), &to32(&p));
+        let (lin32, _) = m32.linearize(&to32(&x), &to32(&u), &to32(&p));
         for i in 0..NX {
             let scale = out64.xdot.iter().map(|v| v.abs()).fold(1.0, f64::max);
             assert!(
@@ -445,7 +471,7 @@ fn dual_outputs_carry_derived_quantity_gradients() {
     let d_ay = out.ay.eps[sx::ROLL];
     let expect = -out.ay.re * phi.sin() + 9.81 * phi.cos() + phi.cos() * d_ay;
     assert!((out.ay_sensor.eps[sx::ROLL] - expect).abs() < 1e-9);
-    let _: Dual<f64, 15> = out.beta;
+    let _: Dual<f64, { NX + NP + NU }> = out.beta;
 }
 
 #[test]
@@ -516,4 +542,94 @@ fn validation_rejects_impossible_parameters() {
     vb.wheelbase = 0.0;
     assert!(vb.validate().is_err());
     let _ = px::NAMES;
+}
+
+/// Lateral tyre relaxation (module docs of `four_dof`): the relaxed slip of an axle moves
+/// towards the kinematic slip at the rate `D / sigma`, with the relaxation length
+/// `sigma = |K_ya(Fz)| / C_y` (Pacejka 2012 sec. 7.2) at the axle's static load. Here the
+/// cornering stiffness is taken independently, by a central difference of the tyre's `Fy`
+/// at zero slip, and `C_y` from the thesis `.tir` (LATERAL_STIFFNESS = 157632.5 N/m).
+#[test]
+fn relaxed_slip_moves_at_the_rate_of_the_relaxation_length() {
+    let mut model = FourDof::<f64>::thesis_van();
+    model.vehicle.lateral_relaxation = true;
+    let p = Inertial::<f64>::unladen().to_array();
+    let (vx, vy) = (20.0, 0.3);
+    let (mut x, u) = rolling(vx, 0.0);
+    x[sx::VY] = vy;
+    let out = model.eval(&x, &u, &p);
+    let l = model.vehicle.wheelbase;
+    let w = p[px::MASS] * model.vehicle.gravity;
+    let c_y = 157_632.5;
+    assert_eq!(model.tire.coeffs.lateral_stiffness, c_y);
+    let ky = |fz: f64| {
+        let at = |ta: f64| {
+            let inp = TireInput { kappa: 0.0, tan_alpha: ta, gamma: 0.0, fz, vcx: vx };
+            model.tire.eval(&inp, SlipMode::Pure).fy
+        };
+        (at(1e-5) - at(-1e-5)) / 2e-5
+    };
+    let d = (vx.powi(4) + 1.0).powf(0.25);
+    for (state, fz) in
+        [(sx::SLIP_FRONT, w * (l - p[px::B]) / l / 2.0), (sx::SLIP_REAR, w * p[px::B] / l / 2.0)]
+    {
+        let sigma = ky(fz).abs() / c_y;
+        assert!((0.3..0.45).contains(&sigma), "sigma {sigma}");
+        // Straight, no yaw: each wheel's kinematic slip is vy / D.
+        let expect = d * (vy / d) / sigma;
+        // 1e-4: the difference quotient at zero slip sees the curve's slope beside its
+        // horizontal shift SHy (4.E27), where K_ya is defined.
+        let got = out.xdot[state];
+        assert!((got - expect).abs() < 1e-4 * expect, "{state}: {got} vs {expect}");
+    }
+    // With the relaxed slips at zero the tyres carry no side force yet: no lateral force.
+    assert!(out.ay.abs() < 0.05, "ay {}", out.ay);
+    // At the kinematic slips the model is the one without relaxation.
+    x[sx::SLIP_FRONT] = vy / d;
+    x[sx::SLIP_REAR] = vy / d;
+    let relaxed = model.eval(&x, &u, &p);
+    model.vehicle.lateral_relaxation = false;
+    let plain = model.eval(&x, &u, &p);
+    for i in 0..NV {
+        let scale = plain.xdot[i].abs().max(1e-3);
+        assert!((relaxed.xdot[i] - plain.xdot[i]).abs() < 1e-9 * scale, "xdot[{i}]");
+    }
+    assert!(relaxed.xdot[sx::SLIP_FRONT].abs() < 1e-9);
+    // Off, the relaxed slips are constant and change nothing.
+    assert_eq!(plain.xdot[sx::SLIP_FRONT], 0.0);
+    assert_eq!(plain.xdot[sx::SLIP_REAR], 0.0);
+    x[sx::SLIP_FRONT] = 0.07;
+    assert_eq!(model.eval(&x, &u, &p).xdot, plain.xdot);
+}
+
+/// A steer step with relaxation: the yaw response builds up over the relaxation time instead
+/// of jumping, and settles at the same steady state as without relaxation.
+#[test]
+fn relaxation_delays_the_steer_response_and_keeps_the_steady_state() {
+    let p = Inertial::<f64>::unladen().to_array();
+    let (x0, mut u) = rolling(20.0, 0.0);
+    u[ux::STEER] = 0.01;
+    let run = |relax: bool| {
+        let mut model = FourDof::<f64>::thesis_van();
+        model.vehicle.lateral_relaxation = relax;
+        let first = model.eval(&x0, &u, &p).xdot[sx::YAW_RATE];
+        let mut x = x0;
+        // 30 ms: about one and a half relaxation time constants (sigma / vx, 19 ms).
+        for _ in 0..30 {
+            x = model.step(&x, &u, &p, 0.001, Integrator::Rk4);
+        }
+        let early = x;
+        for _ in 0..4970 {
+            x = model.step(&x, &u, &p, 0.001, Integrator::Rk4);
+        }
+        (first, early, x)
+    };
+    let (first_plain, early_plain, end_plain) = run(false);
+    let (first_relax, early_relax, end_relax) = run(true);
+    assert!(first_plain > 0.05, "the kinematic model responds at once: {first_plain}");
+    // What is left is the tyres' zero-slip shifts (PVY1, QDZ6, ...), not the steer.
+    assert!(first_relax.abs() < 0.05 * first_plain, "relaxed: {first_relax} {first_plain}");
+    assert!(early_relax[sx::YAW_RATE] < early_plain[sx::YAW_RATE]);
+    let r = end_plain[sx::YAW_RATE];
+    assert!((end_relax[sx::YAW_RATE] - r).abs() < 1e-3 * r.abs(), "{end_relax:?} {end_plain:?}");
 }

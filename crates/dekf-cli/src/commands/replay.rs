@@ -21,7 +21,7 @@ use crate::log::read::{Event, InputHold, InputReader, Payload, Topics};
 use crate::log::write::{AtomicFile, McapOut, ThreadedMcapOut};
 use anyhow::{Context, Result};
 use dekf_core::filter::{Decision, Freeze, VehicleEstimator, VehicleReport};
-use dekf_core::vehicle::state::{px, sx, NP, NX, NY};
+use dekf_core::vehicle::state::{px, sx, NP, NV, NX, NY};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::SVector;
 use serde::Serialize;
@@ -194,7 +194,7 @@ pub fn run(args: &ReplayArgs, quiet: bool) -> Result<Summary> {
             "/dekf/state",
             schema::STATE_SCHEMA,
             &schema::schema(schema::STATE_SCHEMA).unwrap_or_default(),
-            order_meta(&sx::NAMES.join(",")),
+            order_meta(&sx::NAMES[..NV].join(",")),
         )?,
         params: out.json_channel(
             "/dekf/params",
@@ -510,7 +510,7 @@ impl ReplayState {
         let derived = model.eval(&x5, &core::array::from_fn(|i| u[i]), &p5);
         let stamp = Stamp::from_nanos(t);
         let ps = est.param_cov();
-        let xs = est.state_cov();
+        let xs = est.state_cov().fixed_view::<NV, NV>(0, 0).into_owned();
         let flat = |m: &nalgebra::SMatrix<f64, 5, 5>| -> [f64; 25] {
             core::array::from_fn(|k| m[(k / 5, k % 5)])
         };
@@ -535,11 +535,15 @@ impl ReplayState {
                 fz_rl: derived.fz[2],
                 fz_rr: derived.fz[3],
                 ltr: derived.ltr,
+                slip_front: e.state[sx::SLIP_FRONT],
+                slip_rear: e.state[sx::SLIP_REAR],
                 vx_std: e.state_std[sx::VX],
                 vy_std: e.state_std[sx::VY],
                 yaw_rate_std: e.state_std[sx::YAW_RATE],
                 roll_std: e.state_std[sx::ROLL],
                 roll_rate_std: e.state_std[sx::ROLL_RATE],
+                slip_front_std: e.state_std[sx::SLIP_FRONT],
+                slip_rear_std: e.state_std[sx::SLIP_REAR],
                 covariance: flat(&xs),
             }),
         )?;

@@ -157,6 +157,11 @@ pub struct StateMsg {
     pub fz_rr: f64,
     /// [-]
     pub ltr: f64,
+    /// Relaxed lateral slip `tan(alpha')` of the front tyres, the left wheel's ISO-W sign [-]
+    /// (constant when the model's tyre relaxation is off).
+    pub slip_front: f64,
+    /// The same for the rear tyres [-].
+    pub slip_rear: f64,
     /// [m/s]
     pub vx_std: f64,
     /// [m/s]
@@ -167,7 +172,12 @@ pub struct StateMsg {
     pub roll_std: f64,
     /// [rad/s]
     pub roll_rate_std: f64,
-    /// 5 x 5 row-major.
+    /// [-]
+    pub slip_front_std: f64,
+    /// [-]
+    pub slip_rear_std: f64,
+    /// The rigid-body states' covariance (`vx, vy, yaw_rate, roll, roll_rate`, the channel
+    /// metadata's order), 5 x 5 row-major.
     pub covariance: [f64; 25],
 }
 
@@ -337,11 +347,15 @@ pub fn schema(name: &str) -> Option<Value> {
                 ("fz_rl", num("N")),
                 ("fz_rr", num("N")),
                 ("ltr", num("-, positive when the left wheels carry more")),
+                ("slip_front", num("-, relaxed lateral slip tan(alpha') of the front tyres, left wheel's ISO-W sign")),
+                ("slip_rear", num("-, relaxed lateral slip tan(alpha') of the rear tyres, left wheel's ISO-W sign")),
                 ("vx_std", num("m/s")),
                 ("vy_std", num("m/s")),
                 ("yaw_rate_std", num("rad/s")),
                 ("roll_std", num("rad")),
                 ("roll_rate_std", num("rad/s")),
+                ("slip_front_std", num("-")),
+                ("slip_rear_std", num("-")),
                 ("covariance", array(25, "5x5 row-major")),
             ],
         ),

@@ -482,13 +482,14 @@ pub struct VehicleSettings<T: Float> {
     pub p_min: [T; NP],
     /// Physical upper bounds. Default `[4 m_empty, 0.9 l, 2.5 m, 5 iz_empty, 5 ix_empty]`.
     pub p_max: [T; NP],
-    /// State process noise spectral densities `[vx, vy, r, phi, p]` per second.
-    /// Default `[0.015, 0.0015, 0.0003, 3e-6, 0.0006]` (units^2/s). Larger values let the state
-    /// filter follow the accelerometer noise, which biases the parameters (see
-    /// [`VehicleSettings::param_r_scale`]).
+    /// State process noise spectral densities `[vx, vy, r, phi, p, s_f, s_r]` per second.
+    /// Default `[0.015, 0.0015, 0.0003, 3e-6, 0.0006, 1e-5, 1e-5]` (units^2/s). Larger values
+    /// let the state filter follow the accelerometer noise, which biases the parameters (see
+    /// [`VehicleSettings::param_r_scale`]). The relaxed slips' entries are not used (zero)
+    /// when the model's relaxation is off ([`FourDof::relaxes`]): the states are then constant.
     pub qs: [T; NX],
     /// Initial state standard deviations. Default `[1 m/s, 0.3 m/s, 0.05 rad/s, 0.02 rad,
-    /// 0.05 rad/s]`.
+    /// 0.05 rad/s, 0.01, 0.01]`.
     pub state_std0: [T; NX],
     /// Measurement noise.
     pub noise: SensorNoise<T>,
@@ -555,8 +556,8 @@ impl<T: Float> VehicleSettings<T> {
                 empty.iz * f(5.0),
                 empty.ix * f(5.0),
             ],
-            qs: [f(0.015), f(0.0015), f(0.0003), f(3e-6), f(0.0006)],
-            state_std0: [f(1.0), f(0.3), f(0.05), f(0.02), f(0.05)],
+            qs: [f(0.015), f(0.0015), f(0.0003), f(3e-6), f(0.0006), f(1e-5), f(1e-5)],
+            state_std0: [f(1.0), f(0.3), f(0.05), f(0.02), f(0.05), f(0.01), f(0.01)],
             noise: SensorNoise::default(),
             gate: f(25.0),
             gate_max_consecutive: 10,
@@ -576,7 +577,13 @@ impl<T: Float> VehicleSettings<T> {
         Self::new(T::of(2.7), Inertial::unladen())
     }
 
-    fn dual_settings<const NPF: usize>(&self, idx: &[usize; NPF]) -> DualSettings<T, NX, NY, NPF> {
+    /// The filter's settings for the parameters `idx`; `relaxes`: whether the model's relaxed
+    /// slips move (otherwise their process noise is zero).
+    fn dual_settings<const NPF: usize>(
+        &self,
+        idx: &[usize; NPF],
+        relaxes: bool,
+    ) -> DualSettings<T, NX, NY, NPF> {
         let pick = |a: &[T; NP], sq: bool| {
             SVector::<T, NPF>::from_fn(|i, _| if sq { a[idx[i]] * a[idx[i]] } else { a[idx[i]] })
         };
@@ -586,7 +593,14 @@ impl<T: Float> VehicleSettings<T> {
         });
         DualSettings {
             ps0: SVector::from_fn(|i, _| self.state_std0[i] * self.state_std0[i]),
-            qs: SVector::from_fn(|i, _| self.qs[i]),
+            qs: SVector::from_fn(|i, _| {
+                let slip = i == sx::SLIP_FRONT || i == sx::SLIP_REAR;
+                if slip && !relaxes {
+                    T::ZERO
+                } else {
+                    self.qs[i]
+                }
+            }),
             r: self.noise.r(),
             pp0: pick(&self.param_std0, true),
             qp0: pick(&self.param_walk0, true),
@@ -673,18 +687,19 @@ impl<T: Float> VehicleEstimator<T> {
         let integrator = settings.integrator;
         let excitation = settings.excitation;
         let input_var = settings.noise.input_var(model.vehicle.steering_ratio);
+        let relaxes = model.relaxes();
         Ok(match settings.coupling {
             Coupling::ParallelAxis => {
                 let map = Coupled { empty: settings.empty, shape: settings.load_shape };
                 let m = VehicleModel { model, integrator, map, excitation, input_var };
-                let s = settings.dual_settings(&[px::MASS, px::B, px::HS]);
+                let s = settings.dual_settings(&[px::MASS, px::B, px::HS], relaxes);
                 let i = &settings.initial;
                 let p0 = SVector::<T, NP_COUPLED>::new(i.mass, i.b, i.hs);
                 VehicleEstimator::Coupled(DualEkf::new(m, s, x0, p0)?)
             }
             Coupling::Independent => {
                 let m = VehicleModel { model, integrator, map: Independent, excitation, input_var };
-                let s = settings.dual_settings(&[px::MASS, px::B, px::HS, px::IZ, px::IX]);
+                let s = settings.dual_settings(&[px::MASS, px::B, px::HS, px::IZ, px::IX], relaxes);
                 let p0 = SVector::<T, NP>::from_fn(|i, _| settings.initial.to_array()[i]);
                 VehicleEstimator::Independent(DualEkf::new(m, s, x0, p0)?)
             }

@@ -15,14 +15,14 @@
 //! - RMS errors over every stepped record, in the order of [`RMS_NAMES`] (thesis Tables 6-1 /
 //!   6-2): `ax`, `ay` of the CoG without gravity, roll rate, roll, yaw rate, and the sideslip,
 //!   which is undefined at standstill and compared only above [`SIDESLIP_MIN_SPEED`];
-//! - NEES: `e^T Ps^-1 e` of the state filter against the true state, averaged over the run
-//!   (5 for a consistent filter);
+//! - NEES: `e^T Ps^-1 e` of the state filter's rigid-body states ([`NV`]: `vx, vy, r, phi,
+//!   p`) against the true state, averaged over the run (5 for a consistent filter);
 //! - final parameter errors in % of the truth, and whether the truth lies within the final
 //!   +-2 sigma bound.
 
 use super::{LoadCase, SimRecord, SimRun};
 use crate::filter::{Estimate, VehicleEstimator, VehicleReport, VehicleSettings};
-use crate::vehicle::state::{sx, NP, NU, NX, NY};
+use crate::vehicle::state::{sx, NP, NU, NV, NX, NY};
 use crate::vehicle::FourDof;
 use crate::Error;
 use nalgebra::{SMatrix, SVector};
@@ -127,9 +127,11 @@ pub fn run_case(
         if n_cmp == 6 {
             n_beta += 1.0;
         }
-        let xt = SVector::<f64, NX>::from([t.vx, t.vy, t.yaw_rate, t.roll, t.roll_rate]);
-        let err = e.state - xt;
-        let pcov: SMatrix<f64, NX, NX> = f.state_cov();
+        // NEES over the rigid-body states (the truth has no axle-level relaxed slips).
+        let xt = SVector::<f64, NV>::from([t.vx, t.vy, t.yaw_rate, t.roll, t.roll_rate]);
+        let err = e.state.fixed_rows::<NV>(0) - xt;
+        let full: SMatrix<f64, NX, NX> = f.state_cov();
+        let pcov = full.fixed_view::<NV, NV>(0, 0).into_owned();
         if let Some(inv) = pcov.try_inverse() {
             nees += (err.transpose() * inv * err)[(0, 0)];
         }

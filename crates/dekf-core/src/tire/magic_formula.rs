@@ -528,3 +528,18 @@ impl<T: Float> MagicFormula<T> {
         Lateral { fy0: mf_sin(by, cy, dy, ey, ay) + svy, kya, shy, svy, by, cy, muy }
     }
 }
+
+impl<T: Float> MagicFormula<T> {
+    /// The cornering stiffness `K_ya = dFy / d(tan alpha)` at zero slip and camber and load
+    /// `fz` [N per unit slip] (Pacejka 2012 4.E25; MF 5.2: 2006 4.E25 with `PKY4 = 2`), with
+    /// the sign of the `.tir` fit (negative for `PKY1 < 0`). The tyre's lateral relaxation
+    /// length is `|K_ya| / C_y` with `C_y` the `.tir`'s `LATERAL_STIFFNESS` (Pacejka 2012
+    /// sec. 7.2). Generic over the scalar, so the vehicle model differentiates it.
+    pub fn cornering_stiffness<S: Real<Prim = T>>(&self, fz: S) -> S {
+        // Above VXLOW (no low-speed reduction), so the value is the tyre's own.
+        let vcx = S::cst(Real::abs(self.coeffs.vxlow) + T::ONE);
+        let inp = TireInput { kappa: S::zero(), tan_alpha: S::zero(), gamma: S::zero(), fz, vcx };
+        let b = self.basic(&inp);
+        self.fy0(&b, S::zero(), S::zero()).kya
+    }
+}

@@ -1,6 +1,6 @@
 //! The 4-DOF vehicle model: longitudinal, lateral, yaw and roll (thesis section 4.1).
 //!
-//! States `x = [vx, vy, r, phi, p]`, inputs `u = [delta, omega_fl, omega_fr, omega_rl,
+//! States `x = [vx, vy, r, phi, p, s_f, s_r]` (the relaxed slips `s` below), inputs `u = [delta, omega_fl, omega_fr, omega_rl,
 //! omega_rr]`, parameters `p = [m, b, hs, iz, ix]` (layouts in [`super::state`]).
 //!
 //! # From the thesis' SAE axes to ISO 8855
@@ -50,6 +50,21 @@
 //! force in body axes, pitch then roll). Without this term a pitch gradient of
 //! 0.15 deg/(m/s^2) makes `ax_sensor` 2.6 % larger than `ax` whenever the van accelerates or
 //! brakes, which the longitudinal balance `m ax = sum Fx` turns into a 2.6 % mass bias.
+//!
+//! # Lateral tyre relaxation (coupled form, [`VehicleParams::lateral_relaxation`]; not in the thesis)
+//! A tyre builds its side force over a rolling distance, the relaxation length
+//! `sigma = |K_ya(Fz)| / C_y` (Pacejka 2012 sec. 7.2: cornering stiffness over the carcass'
+//! lateral stiffness, the `.tir`'s `LATERAL_STIFFNESS`; about 0.38 m for the thesis tyre, a
+//! time constant of 17 ms at 80 km/h). Each axle has one relaxed slip state `s_a`, the first-
+//! order lag of its wheels' mean kinematic slip `tan(alpha_a)` in the slip-velocity form of
+//! Pacejka 2012 eq. 7.10 with the regularised speed `D` of the slips:
+//! `s_a' = D_a (tan(alpha_a) - s_a) / sigma_a`, `sigma_a` at the axle's static load
+//! `m g c / (2 l)` (front) or `m g b / (2 l)` (rear). Each wheel's tyre then sees its own
+//! kinematic slip shifted by the axle's lag, `tan(alpha_i) + s_a - tan(alpha_a)`, so the
+//! left-right differences (track, Ackermann) stay kinematic. In steady state `s_a =
+//! tan(alpha_a)` and the model is the one without relaxation. The rate `D / sigma` is about
+//! 60 1/s at 80 km/h: forward Euler is stable for `dt D / sigma < 2`, at 100 Hz up to about
+//! 270 km/h, at 50 Hz up to about 135 km/h. Off, `s_a' = 0` and the slips are kinematic.
 //!
 //! # Low speed and standstill
 //! The thesis notes slip is undefined at `v = 0`. Slip denominators are regularised,
@@ -107,7 +122,8 @@ pub struct Outputs<S> {
     pub fz: [S; NW],
     /// Longitudinal slips `kappa` [-].
     pub kappa: [S; NW],
-    /// Slip angles `alpha` [rad] (ISO-W sign: negative for the front wheels in a left turn).
+    /// Slip angles `alpha` [rad] the tyres see (ISO-W sign: negative for the front wheels in a
+    /// left turn): relaxed when [`VehicleParams::lateral_relaxation`] is on.
     pub alpha: [S; NW],
     /// Tyre longitudinal forces in body axes [N].
     pub fx_body: [S; NW],
@@ -126,6 +142,15 @@ impl<T: Float> FourDof<T> {
     /// The thesis van with the thesis tyre.
     pub fn thesis_van() -> Self {
         Self { vehicle: VehicleParams::default(), tire: crate::tire::thesis_van() }
+    }
+
+    /// Whether the tyres' lateral relaxation is on: the coupled form with
+    /// [`VehicleParams::lateral_relaxation`] and a `.tir` `LATERAL_STIFFNESS` (module docs).
+    /// Otherwise the relaxed-slip states [`sx::SLIP_FRONT`], [`sx::SLIP_REAR`] are constant.
+    pub fn relaxes(&self) -> bool {
+        self.vehicle.form == ModelForm::Coupled
+            && self.vehicle.lateral_relaxation
+            && self.tire.coeffs.lateral_stiffness > T::ZERO
     }
 
     /// Evaluates the model at `(x, u, p)`. Generic over the state and parameter scalar, so
@@ -190,6 +215,8 @@ impl<T: Float> FourDof<T> {
         let mut kappa = [S::zero(); NW];
         let mut tan_alpha = [S::zero(); NW];
         let mut vcx = [S::zero(); NW];
+        // The regularised slip denominators `D`.
+        let mut den = [S::zero(); NW];
         for i in 0..NW {
             let vxb = vx - r * ys[i];
             let vyb = vy + r * xs[i];
@@ -197,10 +224,33 @@ impl<T: Float> FourDof<T> {
                 Some((s, co)) => (vxb * co + vyb * s, vyb * co - vxb * s),
                 None => (vxb, vyb),
             };
-            let inv_d = S::one() / (vxw.sq().sq() + v0_4).sqrt().sqrt();
+            den[i] = (vxw.sq().sq() + v0_4).sqrt().sqrt();
+            let inv_d = S::one() / den[i];
             kappa[i] = (omegas[i].scale(v.wheel_radius) - vxw) * inv_d;
             tan_alpha[i] = vyw * inv_d;
             vcx[i] = vxw;
+        }
+
+        let front_static = m * g * c / (l + l);
+        let rear_static = m * g * b / (l + l);
+        // Lateral relaxation per axle (module docs): the lag states' derivatives, and each
+        // wheel's slip shifted by its axle's lag.
+        let mut slip_dot = [S::zero(); 2];
+        if self.relaxes() {
+            let c_y = self.tire.coeffs.lateral_stiffness;
+            let axles = [
+                (wheel::FL, wheel::FR, sx::SLIP_FRONT, front_static),
+                (wheel::RL, wheel::RR, sx::SLIP_REAR, rear_static),
+            ];
+            for (a, (il, ir, state, fz_static)) in axles.into_iter().enumerate() {
+                let kinematic = (tan_alpha[il] + tan_alpha[ir]) * k(half);
+                let d = (den[il] + den[ir]) * k(half);
+                let sigma = self.tire.cornering_stiffness(fz_static).abs() / k(c_y);
+                let lag = x[state] - kinematic;
+                slip_dot[a] = -(d * lag) / sigma;
+                tan_alpha[il] += lag;
+                tan_alpha[ir] += lag;
+            }
         }
 
         let mirror = |i: usize| match self.tire.side {
@@ -244,8 +294,6 @@ impl<T: Float> FourDof<T> {
 
         let (tf, tr) = (k(v.track_front), k(v.track_rear));
         let ms = m - k(v.unsprung_mass);
-        let front_static = m * g * c / (l + l);
-        let rear_static = m * g * b / (l + l);
         // Vertical loads for given force sums (the load-transfer loop's unknowns).
         let loads = |fx: S, fy_front: S, fy_rear: S| -> [S; NW] {
             // Longitudinal transfer through the total CoG height h (NOTES item 11).
@@ -302,6 +350,8 @@ impl<T: Float> FourDof<T> {
         xdot[sx::VX] = ax + vy * r;
         xdot[sx::YAW_RATE] = yaw_moment / iz;
         xdot[sx::ROLL] = roll_rate;
+        xdot[sx::SLIP_FRONT] = slip_dot[0];
+        xdot[sx::SLIP_REAR] = slip_dot[1];
         let (ay_sensor, ax_sensor, pitch) = match v.form {
             ModelForm::Thesis => {
                 // Eq. 4.8 (ISO form): roll about the axle plane, sprung mass at hs.

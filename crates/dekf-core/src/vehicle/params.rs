@@ -86,6 +86,13 @@ pub struct VehicleParams<T> {
     /// thesis). Default 1. In a tight turn the difference matters: at a 25 m radius the inner
     /// wheel steers 0.0067 rad more than the outer, a third of the slip angle at 2 m/s^2.
     pub ackermann: T,
+    /// Lateral tyre relaxation (coupled form): the slip angle each axle's tyres see lags the
+    /// kinematic one by the relaxation length `sigma = |K_ya(Fz)| / C_y` (the states
+    /// [`super::state::sx::SLIP_FRONT`], [`super::state::sx::SLIP_REAR`]; module docs of
+    /// [`super::four_dof`]). Needs the `.tir`'s `LATERAL_STIFFNESS` `C_y`: without it (0) the
+    /// relaxation is off whatever this says. Off, the two states are constant and unused.
+    /// Default off.
+    pub lateral_relaxation: bool,
 }
 
 impl<T: Float> Default for VehicleParams<T> {
@@ -109,6 +116,7 @@ impl<T: Float> Default for VehicleParams<T> {
             air_density: T::of(1.2),
             pitch_stiffness: T::of(350_000.0),
             ackermann: T::ONE,
+            lateral_relaxation: false,
         }
     }
 }
@@ -195,6 +203,7 @@ impl<T: Float> VehicleParams<T> {
             ackermann: U::of(self.ackermann.as_f64()),
             drag_area: U::of(self.drag_area.as_f64()),
             air_density: U::of(self.air_density.as_f64()),
+            lateral_relaxation: self.lateral_relaxation,
         }
     }
 }

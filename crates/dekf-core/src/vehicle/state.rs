@@ -3,8 +3,12 @@
 //!
 //! All quantities in ISO 8855 vehicle axes (x forward, y left, z up), SI units.
 
-/// Number of states `NX`.
-pub const NX: usize = 5;
+/// Number of states `NX`: the rigid-body states of the 4-DOF model ([`NV`]) and the relaxed
+/// lateral slips of the two axles' tyres.
+pub const NX: usize = 7;
+/// Number of rigid-body states `NV` (thesis Table 4-1: `vx, vy, r, phi, p`), the first `NV`
+/// entries of the state. Their truth is what the validation scores (RMS errors, NEES).
+pub const NV: usize = 5;
 /// Number of inputs `NU`.
 pub const NU: usize = 5;
 /// Number of estimable inertial parameters `NP`.
@@ -26,8 +30,15 @@ pub mod sx {
     pub const ROLL: usize = 3;
     /// Roll rate `p` [rad/s].
     pub const ROLL_RATE: usize = 4;
+    /// Relaxed lateral slip `tan(alpha')` of the front tyres [-] (first-order tyre relaxation,
+    /// Pacejka 2012 sec. 7.2; the axle's mean over its two wheels, in the left wheel's ISO-W
+    /// sign: negative in a left turn). See [`crate::vehicle::four_dof`].
+    pub const SLIP_FRONT: usize = 5;
+    /// Relaxed lateral slip `tan(alpha')` of the rear tyres [-].
+    pub const SLIP_REAR: usize = 6;
     /// Names in index order (for logs and reports).
-    pub const NAMES: [&str; super::NX] = ["vx", "vy", "yaw_rate", "roll", "roll_rate"];
+    pub const NAMES: [&str; super::NX] =
+        ["vx", "vy", "yaw_rate", "roll", "roll_rate", "slip_front", "slip_rear"];
 }
 
 /// Input indices (thesis 5.3.2).

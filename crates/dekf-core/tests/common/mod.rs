@@ -52,7 +52,8 @@ pub fn dlc_4dof_noise(
     let model = FourDof::<f64>::thesis_van();
     let p: [f64; NP] = truth.to_array();
     let mut rng = Rng(seed);
-    let mut x = [v, 0.0, 0.0, 0.0, 0.0];
+    let mut x = [0.0; NX];
+    x[sx::VX] = v;
     let r = model.vehicle.wheel_radius;
     let (t_end, dt_sim, every) = (10.0, 1e-3, 10);
     let n = (t_end / dt_sim) as usize;
