@@ -10,6 +10,7 @@ mod mass_spring;
 
 use common::Rng;
 use dekf_core::filter::ekf::CorrectionOptions;
+use dekf_core::filter::vehicle::NXA;
 use dekf_core::filter::{
     Convergence, Coupling, CovarianceUpdate, Decision, DualEkf, DualModel, DualSettings, Ekf,
     EkfModel, Freeze, Observation, ParamInnovation, ParamJacobian, StepLinearization, Transition,
@@ -711,6 +712,7 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
         map: Independent,
         excitation: Excitation::default(),
         input_var: noise.input_var(ratio),
+        accel_bias: false,
     };
     let p = Inertial::<f64>::unladen().to_array();
     let dt = 0.01;
@@ -719,9 +721,10 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
         let x = [vx, 0.1, 0.05, 0.01, 0.0];
         let w = vx / 0.35;
         let u = [0.02, w, w * 1.001, w * 1.01, w * 1.012];
-        let obs = vm.observation(&SVector::from(x), &SVector::from(u), &SVector::from(p)).unwrap();
-        let tr =
-            vm.transition(&SVector::from(x), &SVector::from(u), &SVector::from(p), dt).unwrap();
+        let xa = SVector::<f64, NXA>::from_fn(|i, _| x.get(i).copied().unwrap_or(0.0));
+        let obs = vm.observation(&xa, &SVector::from(u), &SVector::from(p)).unwrap();
+        let tr = vm.transition(&xa, &SVector::from(u), &SVector::from(p), dt).unwrap();
+        let tr_q = tr.q_input.fixed_view::<5, 5>(0, 0).into_owned();
         let var = noise.input_var(ratio);
         let mut r_fd = [0.0; 4];
         let mut gu = SMatrix::<f64, 5, 5>::zeros();
@@ -754,7 +757,9 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
         }
         let q_fd = gu * SMatrix::<f64, 5, 5>::from_diagonal(&var) * gu.transpose();
         let scale = q_fd.abs().max();
-        assert!((tr.q_input - q_fd).abs().max() <= 1e-5 * scale, "{} vs {}", tr.q_input, q_fd);
+        assert!((tr_q - q_fd).abs().max() <= 1e-5 * scale, "{} vs {}", tr.q_input, q_fd);
+        // The bias states take no input noise.
+        assert!(tr.q_input.fixed_rows::<2>(5).iter().all(|v| *v == 0.0));
         r_ax.push(obs.r_input[yx::AX]);
     }
     // At 5 m/s the wheel-speed noise dominates the accelerometer's own 0.15 m/s^2.
@@ -821,9 +826,10 @@ fn the_drift_transition_is_the_euler_step_to_first_order() {
         map: Independent,
         excitation: Excitation::default(),
         input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
+        accel_bias: true,
     };
     let p0 = SVector::from(Load::<f64>::load1().apply(&Inertial::unladen()).to_array());
-    let x0 = SVector::from([20.0, 0.3, 0.25, 0.03, 0.05]);
+    let x0 = SVector::from([20.0, 0.3, 0.25, 0.03, 0.05, 0.02, -0.01]);
     let w = 20.0 / 0.35;
     let u = SVector::from([0.04, w * 1.01, w * 0.99, w * 1.02, w * 0.995]);
     let dt = 0.01;
@@ -841,7 +847,7 @@ fn the_drift_transition_is_the_euler_step_to_first_order() {
     let qs = exact.q_input.abs().max();
     assert!((at.q_input - exact.q_input).abs().max() <= 1e-12 * qs);
     // Away from it: second-order error in the state and parameter offsets.
-    let dx = SVector::from([0.2, 0.05, 0.02, 0.004, 0.02]);
+    let dx = SVector::from([0.2, 0.05, 0.02, 0.004, 0.02, 0.01, 0.01]);
     let dp = SVector::from([150.0, 0.03, 0.04, 60.0, 40.0]);
     let err = |k: f64| {
         let (x, p) = (x0 + dx * k, p0 + dp * k);

@@ -5,7 +5,6 @@ use crate::arrays::{fixed, mat, out1, out2, view1, view2};
 use crate::error::{BindError, BindResult};
 use crate::params::{slip_mode, PySettings, PyVehicleParams};
 use crate::tire::PyTire;
-use dekf_core::filter::vehicle::ParamMap;
 use dekf_core::filter::{Decision, Freeze, VehicleEstimator, VehicleReport, VehicleSettings};
 use dekf_core::vehicle::state::{NP, NU, NW, NX, NY};
 use dekf_core::vehicle::{FourDof, Inertial, Integrator};
@@ -559,10 +558,7 @@ impl PyDualEkf {
     /// The state covariance (5, 5).
     #[getter]
     fn state_cov<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-        let c: SMatrix<f64, NX, NX> = match &self.est {
-            VehicleEstimator::Coupled(f) => *f.state_cov(),
-            VehicleEstimator::Independent(f) => *f.state_cov(),
-        };
+        let c: SMatrix<f64, NX, NX> = self.est.state_cov();
         Ok(mat(py, &c)?)
     }
 
@@ -570,13 +566,7 @@ impl PyDualEkf {
     /// through the coupling's Jacobian).
     #[getter]
     fn param_cov<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-        let c: SMatrix<f64, NP, NP> = match &self.est {
-            VehicleEstimator::Coupled(f) => {
-                let (_, j) = f.model().map.to_model(f.params());
-                j * f.param_cov() * j.transpose()
-            }
-            VehicleEstimator::Independent(f) => *f.param_cov(),
-        };
+        let c: SMatrix<f64, NP, NP> = self.est.param_cov();
         Ok(mat(py, &c)?)
     }
 

@@ -509,18 +509,8 @@ impl ReplayState {
         let x5: [f64; NX] = core::array::from_fn(|i| e.state[i]);
         let derived = model.eval(&x5, &core::array::from_fn(|i| u[i]), &p5);
         let stamp = Stamp::from_nanos(t);
-        let ps = match est {
-            VehicleEstimator::Coupled(f) => {
-                let (_, j) =
-                    dekf_core::filter::vehicle::ParamMap::to_model(&f.model().map, f.params());
-                j * f.param_cov() * j.transpose()
-            }
-            VehicleEstimator::Independent(f) => *f.param_cov(),
-        };
-        let xs = match est {
-            VehicleEstimator::Coupled(f) => *f.state_cov(),
-            VehicleEstimator::Independent(f) => *f.state_cov(),
-        };
+        let ps = est.param_cov();
+        let xs = est.state_cov();
         let flat = |m: &nalgebra::SMatrix<f64, 5, 5>| -> [f64; 25] {
             core::array::from_fn(|k| m[(k / 5, k % 5)])
         };

@@ -27,6 +27,17 @@ use nalgebra::{SMatrix, SVector};
 /// without this limit 0.3017, with it at 1.5 / 2 / 3 v0: 0.2649 / 0.2645 / 0.2643.
 pub const SHARED_MIN_SPEED: f64 = 3.0;
 
+/// Number of accelerometer bias states `[b_ax, b_ay]` appended to the vehicle state in the
+/// filter ([`AccelBias`]).
+pub const NB: usize = 2;
+/// The filter's state dimension: the vehicle state `[vx, vy, r, phi, p]` (layout
+/// [`crate::vehicle::state::sx`]), then the accelerometer biases `[b_ax, b_ay]`.
+pub const NXA: usize = NX + NB;
+/// Index of the `ax` accelerometer bias in the filter state.
+pub const BIAS_AX: usize = NX;
+/// Index of the `ay` accelerometer bias in the filter state.
+pub const BIAS_AY: usize = NX + 1;
+
 /// Number of parameters of the coupled parameterisation `[m, b, hs]`.
 pub const NP_COUPLED: usize = 3;
 
@@ -169,6 +180,10 @@ pub struct VehicleModel<T: Float, C> {
     /// mapped into the process and measurement noise through `df/du` and `dh/du`
     /// ([`SensorNoise::input_var`]).
     pub input_var: SVector<T, NU>,
+    /// Whether the accelerometer bias states enter the measurement (`y_ax += b_ax`,
+    /// `y_ay += b_ay`); without, they are decoupled from everything and stay at their initial
+    /// value, and the filter is the 5-state filter.
+    pub accel_bias: bool,
 }
 
 impl<T: Float, C> VehicleModel<T, C> {
@@ -192,19 +207,30 @@ impl<T: Float, C> VehicleModel<T, C> {
         })
     }
 
-    /// The observation of a linearisation, with the parameter map's Jacobian `j`.
+    /// The observation of a linearisation at the filter state `x`, with the parameter map's
+    /// Jacobian `j`: the model's `h` plus the accelerometer biases.
     fn observation_of<const NPF: usize>(
         &self,
+        x: &SVector<T, NXA>,
         lin: &Linearization<T>,
         j: &SMatrix<T, NP, NPF>,
-    ) -> Result<Observation<T, NX, NY, NPF>, Error> {
+    ) -> Result<Observation<T, NXA, NY, NPF>, Error> {
         check(&lin.h, "measurement prediction")?;
         check(&lin.dhdx, "measurement Jacobian")?;
         let h_p = lin.dhdp * j;
         check(&h_p, "measurement parameter Jacobian")?;
         let r_input = self.input_measurement_noise(&lin.dhdu);
         check(&r_input, "measurement input Jacobian")?;
-        Ok(Observation { y: lin.h, h_x: lin.dhdx, h_p, r_input })
+        let mut y = lin.h;
+        let mut h_x = SMatrix::<T, NY, NXA>::zeros();
+        h_x.fixed_view_mut::<NY, NX>(0, 0).copy_from(&lin.dhdx);
+        if self.accel_bias {
+            y[yx::AX] += x[BIAS_AX];
+            y[yx::AY] += x[BIAS_AY];
+            h_x[(yx::AX, BIAS_AX)] = T::ONE;
+            h_x[(yx::AY, BIAS_AY)] = T::ONE;
+        }
+        Ok(Observation { y, h_x, h_p, r_input })
     }
 }
 
@@ -219,54 +245,88 @@ fn check<T: Float, const R: usize, const C: usize>(
     }
 }
 
+/// The vehicle part of the filter state.
+fn vehicle_state<T: Float>(x: &SVector<T, NXA>) -> [T; NX] {
+    core::array::from_fn(|i| x[i])
+}
+
+/// A vehicle-state vector `(NX)` and a bias block (`NB`) as one filter vector.
+fn pad_vec<T: Float>(v: &SVector<T, NX>, bias: [T; NB]) -> SVector<T, NXA> {
+    SVector::from_fn(|i, _| if i < NX { v[i] } else { bias[i - NX] })
+}
+
+/// A vehicle-state matrix `(NX x NX)` with the bias block `d I` (`NB x NB`), as one filter
+/// matrix (no cross terms: the biases do not move with the vehicle).
+fn pad_mat<T: Float>(m: &SMatrix<T, NX, NX>, d: T) -> SMatrix<T, NXA, NXA> {
+    let mut out = SMatrix::<T, NXA, NXA>::zeros();
+    out.fixed_view_mut::<NX, NX>(0, 0).copy_from(m);
+    for i in NX..NXA {
+        out[(i, i)] = d;
+    }
+    out
+}
+
+/// A vehicle-state row block `(NX x C)` padded with zero bias rows.
+fn pad_rows<T: Float, const C: usize>(m: &SMatrix<T, NX, C>) -> SMatrix<T, NXA, C> {
+    let mut out = SMatrix::<T, NXA, C>::zeros();
+    out.fixed_view_mut::<NX, C>(0, 0).copy_from(m);
+    out
+}
+
 fn arr<T: Float, const N: usize>(v: &SVector<T, N>) -> [T; N] {
     let mut a = [T::ZERO; N];
     a.copy_from_slice(v.as_slice());
     a
 }
 
-impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NX, NU, NY, NPF>
+impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, NPF>
     for VehicleModel<T, C>
 {
     fn transition(
         &self,
-        x: &SVector<T, NX>,
+        x: &SVector<T, NXA>,
         u: &SVector<T, NU>,
         p: &SVector<T, NPF>,
         dt: T,
-    ) -> Result<Transition<T, NX, NPF>, Error> {
+    ) -> Result<Transition<T, NXA, NPF>, Error> {
         let (p5, j) = self.map.to_model(p);
-        let s = self.model.step_linearized(&arr(x), &arr(u), &p5, dt, self.integrator);
+        let s = self.model.step_linearized(&vehicle_state(x), &arr(u), &p5, dt, self.integrator);
         check(&s.x, "model transition")?;
         check(&s.f_x, "model transition Jacobian")?;
         let f_p = s.f_p * j;
         check(&f_p, "model parameter Jacobian")?;
         let q_input = self.input_process_noise(&s.f_u);
         check(&q_input, "model input Jacobian")?;
-        Ok(Transition { x: s.x, f_x: s.f_x, f_p, q_input })
+        // The biases are constant over the step (their random walk is in `qs`).
+        Ok(Transition {
+            x: pad_vec(&s.x, [x[BIAS_AX], x[BIAS_AY]]),
+            f_x: pad_mat(&s.f_x, T::ONE),
+            f_p: pad_rows(&f_p),
+            q_input: pad_mat(&q_input, T::ZERO),
+        })
     }
 
     fn observation(
         &self,
-        x: &SVector<T, NX>,
+        x: &SVector<T, NXA>,
         u: &SVector<T, NU>,
         p: &SVector<T, NPF>,
-    ) -> Result<Observation<T, NX, NY, NPF>, Error> {
+    ) -> Result<Observation<T, NXA, NY, NPF>, Error> {
         let (p5, j) = self.map.to_model(p);
-        let (lin, _) = self.model.linearize(&arr(x), &arr(u), &p5);
-        self.observation_of(&lin, &j)
+        let (lin, _) = self.model.linearize(&vehicle_state(x), &arr(u), &p5);
+        self.observation_of(x, &lin, &j)
     }
 
     fn observation_and_drift(
         &self,
-        x: &SVector<T, NX>,
+        x: &SVector<T, NXA>,
         u: &SVector<T, NU>,
         p: &SVector<T, NPF>,
-    ) -> Result<(Observation<T, NX, NY, NPF>, Option<Drift<T, NX, NPF>>), Error> {
+    ) -> Result<(Observation<T, NXA, NY, NPF>, Option<Drift<T, NXA, NPF>>), Error> {
         let (p5, j) = self.map.to_model(p);
         // One evaluation gives f, h and all their Jacobians (`FourDof::linearize`).
-        let (lin, _) = self.model.linearize(&arr(x), &arr(u), &p5);
-        let obs = self.observation_of(&lin, &j)?;
+        let (lin, _) = self.model.linearize(&vehicle_state(x), &arr(u), &p5);
+        let obs = self.observation_of(x, &lin, &j)?;
         // Below a few times the slip regularisation's speed the slips are strongly curved in
         // vx (`kappa = (omega r - Vcx) / D`), and the first-order drift would be off: the next
         // prediction linearises afresh (SHARED_MIN_SPEED).
@@ -281,20 +341,28 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NX, NU, NY, N
         // Euler: dx_k/du = dt df/du, so Gu Su Gu^T = dt^2 (df/du) Su (df/du)^T.
         let q_input = self.input_process_noise(&lin.dfdu);
         check(&q_input, "model input Jacobian")?;
-        let drift = Drift { x0: *x, p0: *p, f0: lin.f, f_x: lin.dfdx, f_p, q_input };
+        let drift = Drift {
+            x0: *x,
+            p0: *p,
+            f0: pad_vec(&lin.f, [T::ZERO; NB]),
+            f_x: pad_mat(&lin.dfdx, T::ZERO),
+            f_p: pad_rows(&f_p),
+            q_input: pad_mat(&q_input, T::ZERO),
+        };
         Ok((obs, Some(drift)))
     }
 
     fn excitation(
         &self,
-        x_prev: &SVector<T, NX>,
-        x_pred: &SVector<T, NX>,
+        x_prev: &SVector<T, NXA>,
+        x_pred: &SVector<T, NXA>,
         y_pred: &SVector<T, NY>,
         dt: T,
     ) -> [bool; NPF] {
         // Both parameterisations list their parameters in the order of `px`: the coupled
         // `[m, b, hs]` take their own gates (`iz`, `ix` follow them).
-        let g5 = self.excitation.gate5(x_prev, x_pred, y_pred, dt);
+        let (a, b) = (SVector::from(vehicle_state(x_prev)), SVector::from(vehicle_state(x_pred)));
+        let g5 = self.excitation.gate5(&a, &b, y_pred, dt);
         core::array::from_fn(|i| g5.get(i).copied().unwrap_or(false))
     }
 }
@@ -422,6 +490,27 @@ pub enum Coupling {
     Independent,
 }
 
+/// Estimation of the accelerometer biases `[b_ax, b_ay]` (a constant per run, for a MEMS IMU
+/// about 0.02 m/s^2): two random-walk states of the state filter that the measurement adds,
+/// `y_ax = ax_sensor + b_ax`, `y_ay = ay_sensor + b_ay`. A constant bias is a correlated
+/// error that the white measurement noise `R` cannot describe; unestimated, the parameter
+/// filter absorbs it (on the truth simulator's DLC with load 2 it is the worst mass error:
+/// 4.5 %, 2.1 % without accelerometer biases; `docs/diagnosis.md` section 7).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccelBias<T> {
+    /// Prior standard deviation of each bias [m/s^2] (the IMU's bias specification).
+    pub std0: T,
+    /// Random-walk spectral density of each bias, standard deviation per sqrt(s)
+    /// [m/s^2 / sqrt(s)] (bias instability; `qs = walk^2`).
+    pub walk: T,
+}
+
+impl<T: Float> Default for AccelBias<T> {
+    fn default() -> Self {
+        Self { std0: T::of(0.02), walk: T::of(0.0005) }
+    }
+}
+
 /// Settings of the vehicle estimator, SI units, in the order of the log format's parameters.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VehicleSettings<T: Float> {
@@ -500,6 +589,8 @@ pub struct VehicleSettings<T: Float> {
     pub integrator: Integrator,
     /// Model linearisations per step ([`StepLinearization`]). Default: separate (two).
     pub linearization: StepLinearization,
+    /// Accelerometer bias estimation; `None`: not estimated (the biases are held at zero).
+    pub accel_bias: Option<AccelBias<T>>,
 }
 
 impl<T: Float> VehicleSettings<T> {
@@ -544,6 +635,7 @@ impl<T: Float> VehicleSettings<T> {
             excitation: Excitation::default(),
             integrator: Integrator::Euler,
             linearization: StepLinearization::Separate,
+            accel_bias: None,
         }
     }
 
@@ -552,7 +644,7 @@ impl<T: Float> VehicleSettings<T> {
         Self::new(T::of(2.7), Inertial::unladen())
     }
 
-    fn dual_settings<const NPF: usize>(&self, idx: &[usize; NPF]) -> DualSettings<T, NX, NY, NPF> {
+    fn dual_settings<const NPF: usize>(&self, idx: &[usize; NPF]) -> DualSettings<T, NXA, NY, NPF> {
         let pick = |a: &[T; NP], sq: bool| {
             SVector::<T, NPF>::from_fn(|i, _| if sq { a[idx[i]] * a[idx[i]] } else { a[idx[i]] })
         };
@@ -561,8 +653,18 @@ impl<T: Float> VehicleSettings<T> {
             w * w
         });
         DualSettings {
-            ps0: SVector::from_fn(|i, _| self.state_std0[i] * self.state_std0[i]),
-            qs: SVector::from_fn(|i, _| self.qs[i]),
+            // Without bias estimation the bias states are decoupled (no measurement sees
+            // them, no noise moves them): any positive prior variance leaves them at zero.
+            ps0: SVector::from_fn(|i, _| match (i < NX, &self.accel_bias) {
+                (true, _) => self.state_std0[i] * self.state_std0[i],
+                (false, Some(b)) => b.std0 * b.std0,
+                (false, None) => T::ONE,
+            }),
+            qs: SVector::from_fn(|i, _| match (i < NX, &self.accel_bias) {
+                (true, _) => self.qs[i],
+                (false, Some(b)) => b.walk * b.walk,
+                (false, None) => T::ZERO,
+            }),
             r: self.noise.r(),
             pp0: pick(&self.param_std0, true),
             qp0: pick(&self.param_walk0, true),
@@ -599,15 +701,19 @@ pub struct Estimate<T: Float> {
     pub params: SVector<T, NP>,
     /// Parameter standard deviations (derived ones propagated through the coupling).
     pub params_std: SVector<T, NP>,
+    /// Accelerometer biases `[b_ax, b_ay]` [m/s^2] (zero when not estimated).
+    pub accel_bias: SVector<T, NB>,
+    /// Their standard deviations (zero when not estimated).
+    pub accel_bias_std: SVector<T, NB>,
 }
 
 /// The vehicle Dual EKF in either parameterisation.
 #[derive(Clone, Debug)]
 pub enum VehicleEstimator<T: Float> {
     /// `[m, b, hs]` estimated, inertias coupled.
-    Coupled(DualEkf<T, VehicleModel<T, Coupled<T>>, NX, NU, NY, NP_COUPLED>),
+    Coupled(DualEkf<T, VehicleModel<T, Coupled<T>>, NXA, NU, NY, NP_COUPLED>),
     /// All five estimated.
-    Independent(DualEkf<T, VehicleModel<T, Independent>, NX, NU, NY, NP>),
+    Independent(DualEkf<T, VehicleModel<T, Independent>, NXA, NU, NY, NP>),
 }
 
 /// The step report in five-parameter form.
@@ -634,9 +740,14 @@ impl<T: Float> VehicleEstimator<T> {
         model.vehicle.validate()?;
         settings.initial.validate(&model.vehicle)?;
         settings.empty.validate(&model.vehicle)?;
-        let mut x0 = SVector::<T, NX>::zeros();
+        let mut x0 = SVector::<T, NXA>::zeros();
         x0[sx::VX] = vx0;
         settings.noise.validate()?;
+        if let Some(b) = &settings.accel_bias {
+            super::check_sign(&[b.std0], "accel_bias.std0", true)?;
+            super::check_sign(&[b.walk], "accel_bias.walk", false)?;
+        }
+        let accel_bias = settings.accel_bias.is_some();
         // Standard deviations are squared into variances below: a negative one must not pass.
         for (name, a) in [
             ("param_std0", &settings.param_std0),
@@ -652,14 +763,21 @@ impl<T: Float> VehicleEstimator<T> {
         Ok(match settings.coupling {
             Coupling::ParallelAxis => {
                 let map = Coupled { empty: settings.empty, shape: settings.load_shape };
-                let m = VehicleModel { model, integrator, map, excitation, input_var };
+                let m = VehicleModel { model, integrator, map, excitation, input_var, accel_bias };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS]);
                 let i = &settings.initial;
                 let p0 = SVector::<T, NP_COUPLED>::new(i.mass, i.b, i.hs);
                 VehicleEstimator::Coupled(DualEkf::new(m, s, x0, p0)?)
             }
             Coupling::Independent => {
-                let m = VehicleModel { model, integrator, map: Independent, excitation, input_var };
+                let m = VehicleModel {
+                    model,
+                    integrator,
+                    map: Independent,
+                    excitation,
+                    input_var,
+                    accel_bias,
+                };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS, px::IZ, px::IX]);
                 let p0 = SVector::<T, NP>::from_fn(|i, _| settings.initial.to_array()[i]);
                 VehicleEstimator::Independent(DualEkf::new(m, s, x0, p0)?)
@@ -683,23 +801,53 @@ impl<T: Float> VehicleEstimator<T> {
 
     /// The current estimate in five-parameter form.
     pub fn estimate(&self) -> Estimate<T> {
+        let sd = |v: T| Real::sqrt(v.max(T::ZERO));
+        let (x, ps, params) = match self {
+            VehicleEstimator::Coupled(f) => {
+                (f.state(), f.state_cov(), SVector::from(f.model().map.to_model(f.params()).0))
+            }
+            VehicleEstimator::Independent(f) => (f.state(), f.state_cov(), *f.params()),
+        };
+        let params_std = self.param_cov().diagonal().map(sd);
+        let on = self.accel_bias_estimated();
+        Estimate {
+            state: SVector::from(vehicle_state(x)),
+            state_std: SVector::from_fn(|i, _| sd(ps[(i, i)])),
+            params,
+            params_std,
+            accel_bias: SVector::from_fn(|i, _| if on { x[NX + i] } else { T::ZERO }),
+            accel_bias_std: SVector::from_fn(
+                |i, _| if on { sd(ps[(NX + i, NX + i)]) } else { T::ZERO },
+            ),
+        }
+    }
+
+    /// The covariance of the vehicle state `[vx, vy, r, phi, p]` `(NX x NX)`.
+    pub fn state_cov(&self) -> SMatrix<T, NX, NX> {
+        let p = match self {
+            VehicleEstimator::Coupled(f) => f.state_cov(),
+            VehicleEstimator::Independent(f) => f.state_cov(),
+        };
+        p.fixed_view::<NX, NX>(0, 0).into_owned()
+    }
+
+    /// The covariance of the five parameters `[m, b, hs, iz, ix]` `(NP x NP)` (coupled:
+    /// propagated through the coupling's Jacobian).
+    pub fn param_cov(&self) -> SMatrix<T, NP, NP> {
         match self {
             VehicleEstimator::Coupled(f) => {
-                let (p5, j) = f.model().map.to_model(f.params());
-                let cov = j * f.param_cov() * j.transpose();
-                Estimate {
-                    state: *f.state(),
-                    state_std: f.state_cov().diagonal().map(|v| Real::sqrt(v.max(T::ZERO))),
-                    params: SVector::from_fn(|i, _| p5[i]),
-                    params_std: cov.diagonal().map(|v| Real::sqrt(v.max(T::ZERO))),
-                }
+                let (_, j) = f.model().map.to_model(f.params());
+                j * f.param_cov() * j.transpose()
             }
-            VehicleEstimator::Independent(f) => Estimate {
-                state: *f.state(),
-                state_std: f.state_cov().diagonal().map(|v| Real::sqrt(v.max(T::ZERO))),
-                params: *f.params(),
-                params_std: f.param_cov().diagonal().map(|v| Real::sqrt(v.max(T::ZERO))),
-            },
+            VehicleEstimator::Independent(f) => *f.param_cov(),
+        }
+    }
+
+    /// Whether the accelerometer biases are estimated ([`VehicleSettings::accel_bias`]).
+    pub fn accel_bias_estimated(&self) -> bool {
+        match self {
+            VehicleEstimator::Coupled(f) => f.model().accel_bias,
+            VehicleEstimator::Independent(f) => f.model().accel_bias,
         }
     }
 
@@ -719,10 +867,14 @@ impl<T: Float> VehicleEstimator<T> {
         }
     }
 
-    /// Restarts the state at speed `vx` keeping the parameters (e.g. after a gap in the data).
+    /// Restarts the state at speed `vx` keeping the parameters and the bias estimates (e.g.
+    /// after a gap in the data); the covariance restarts from its initial value.
     pub fn reset_state(&mut self, vx: T) -> Result<(), Error> {
-        let mut x = SVector::<T, NX>::zeros();
+        let bias = self.estimate().accel_bias;
+        let mut x = SVector::<T, NXA>::zeros();
         x[sx::VX] = vx;
+        x[BIAS_AX] = bias[0];
+        x[BIAS_AY] = bias[1];
         match self {
             VehicleEstimator::Coupled(f) => f.reset_state(x),
             VehicleEstimator::Independent(f) => f.reset_state(x),

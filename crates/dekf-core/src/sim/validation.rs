@@ -129,10 +129,7 @@ pub fn run_case(
         }
         let xt = SVector::<f64, NX>::from([t.vx, t.vy, t.yaw_rate, t.roll, t.roll_rate]);
         let err = e.state - xt;
-        let pcov: SMatrix<f64, NX, NX> = match &f {
-            VehicleEstimator::Coupled(g) => *g.state_cov(),
-            VehicleEstimator::Independent(g) => *g.state_cov(),
-        };
+        let pcov: SMatrix<f64, NX, NX> = f.state_cov();
         if let Some(inv) = pcov.try_inverse() {
             nees += (err.transpose() * inv * err)[(0, 0)];
         }
