@@ -13,7 +13,7 @@
 //!
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
 //! `FRS` (front roll share), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
-//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `NOABIAS` (no accelerometer bias states), `ABIAS_STD0`, `ABIAS_WALK`, `SHARED` (one
+//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `SHARED` (one
 //! linearisation per step), `ONESTEP` (the thesis' one-step
 //! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator's knobs of
 //! `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`, `NOBIAS`);
@@ -141,6 +141,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if env_set("ONESTEP") {
         settings.param_jacobian = dekf_core::filter::ParamJacobian::OneStep;
+    }
+    if env_set("ABIAS") {
+        settings.accel_bias = Some(dekf_core::filter::AccelBias::default());
     }
     if env_set("NOABIAS") {
         settings.accel_bias = None;
