@@ -12,7 +12,9 @@ What it reproduces of dekf's Dual EKF with the parameter filter frozen
   through the input Jacobians of the step (Gu, at the prediction's linearisation point) and
   of the measurement (Hu, at the prior), computed here from the settings;
 - Joseph-form update (filterpy's EKF.update is Joseph form too);
-- row 0 only sets the time.
+- row 0 only sets the time;
+- the state is dekf's 7: the rigid-body 5 and the axles' relaxed tyre slips, whose process
+  noise is zero when the model does not relax (`relaxation=False`), as in dekf.
 
 `linearize(x, u, p, dt)` gives the model: `dekf.linearize` (the compiled model) or
 `vehicle_reference.FourDof.linearize` (the NumPy model); it must return the keys
@@ -26,25 +28,31 @@ from filterpy.kalman import ExtendedKalmanFilter
 
 
 def state_ekf(linearize, settings, steering_ratio: float, t, u, z, p, vx0: float,
-              steps: int | None = None, record: bool = True) -> tuple[np.ndarray, np.ndarray]:
+              steps: int | None = None, record: bool = True,
+              relaxation: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Runs `steps` steps (default: all of t); returns the states and their standard
-    deviations, (steps + 1, 5) each, row 0 the initial state. `record=False` (for timing)
-    skips recording them: the rows after row 0 are then left unset."""
+    deviations, (steps + 1, 7) each, row 0 the initial state. `record=False` (for timing)
+    skips recording them: the rows after row 0 are then left unset. `relaxation`: whether
+    the model `linearize` relaxes the tyre slips (states 5 and 6)."""
     n = len(t) - 1 if steps is None else steps
-    ekf = ExtendedKalmanFilter(dim_x=5, dim_z=4)
-    ekf.x = np.array([[vx0, 0.0, 0.0, 0.0, 0.0]]).T
+    nx = len(settings.state_std0)
+    ekf = ExtendedKalmanFilter(dim_x=nx, dim_z=4)
+    ekf.x = np.zeros((nx, 1))
+    ekf.x[0, 0] = vx0
     ekf.P = np.diag(np.square(settings.state_std0))
-    qs = np.asarray(settings.qs)
+    qs = np.array(settings.qs, float)
+    if not relaxation:
+        qs[5:] = 0.0
     r0 = np.square([settings.yaw_rate_std, settings.ay_std, settings.roll_rate_std,
                     settings.ax_std])
     su = np.square([settings.steering_std / steering_ratio] + [settings.wheel_speed_std] * 4)
-    states = np.empty((n + 1, 5))
-    stds = np.empty((n + 1, 5))
+    states = np.empty((n + 1, nx))
+    stds = np.empty((n + 1, nx))
     states[0], stds[0] = ekf.x.ravel(), np.sqrt(np.diag(ekf.P))
     for k in range(1, n + 1):
         dt = t[k] - t[k - 1]
         lin = linearize(ekf.x.ravel(), u[k - 1] if k >= 2 else u[k], p, dt)
-        x_next = lin["x_next"].reshape(5, 1)
+        x_next = lin["x_next"].reshape(nx, 1)
         ekf.predict_x = lambda _u=0, x_next=x_next: setattr(ekf, "x", x_next)
         ekf.F = lin["F"]
         ekf.Q = np.diag(qs * dt) + lin["Gu"] @ np.diag(su) @ lin["Gu"].T

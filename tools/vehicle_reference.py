@@ -12,14 +12,20 @@ Two uses:
 2. The realistic peer of dekf in `python/bench/speed.py`: what a vehicle-dynamics engineer who
    picks filterpy writes, a NumPy model whose Jacobians come from complex-step
    differentiation (Squire and Trapp 1998, `f'(x) = Im f(x + i h) / h`, exact to rounding for
-   analytic code), all 10 directions (5 states, 5 inputs) evaluated at once as one
-   vectorised call over an (11, ...) complex array.
+   analytic code), all 12 directions (7 states, 5 inputs) evaluated at once as one
+   vectorised call over a (13, ...) complex array.
 
 Scope: MF 6.x tyre files, zero camber, pure slip (dekf's default, `SlipMode::Pure`), the
 coupled model form (dekf's default, `ModelForm::Coupled`), forward-Euler discretisation. The
 non-analytic pieces (|x|, sgn, min) act on the real part, so the complex step stays exact.
 
-Layouts (ISO 8855, SI): x = [vx, vy, yaw_rate, roll, roll_rate], u = [delta (road wheel, rad),
+Lateral tyre relaxation (`relaxation=True`, four_dof.rs module docs): per axle a relaxed
+slip s_a, s_a' = D_a (tan(alpha_a) - s_a) / sigma_a with sigma_a = |K_ya(Fz_static)| / C_y
+(Pacejka 2012 sec. 7.2; C_y the .tir's LATERAL_STIFFNESS), each wheel seeing its kinematic
+slip shifted by s_a - tan(alpha_a).
+
+Layouts (ISO 8855, SI): x = [vx, vy, yaw_rate, roll, roll_rate, slip_front, slip_rear],
+u = [delta (road wheel, rad),
 omega_fl, omega_fr, omega_rl, omega_rr (rad/s)], p = [m, b, hs, iz, ix], y = [yaw_rate,
 ay_sensor, roll_rate, ax_sensor]; wheels in the order fl, fr, rl, rr.
 """
@@ -96,8 +102,16 @@ class PureTyre:
         self.kya0 = c("PKY1") * self.fz0p * (1.0 + c("PPY1") * dpi) * c("LKY")
         self.kya_den = c("PKY2") * (1.0 + c("PPY2") * dpi)
         self.dt0 = (self.r0 / self.fz0p) * c("LTR") * (1.0 - c("PPZ1") * dpi)
+        # Not through c(): its fallback for an absent key starting with "L" is a scale
+        # factor's 1.
+        self.c_y = float(t.values.get("LATERAL_STIFFNESS", 0.0))
         if c("LMUV") != 0.0:
             raise ValueError(f"{path}: LMUV != 0 (slip-speed friction decay) is not supported")
+
+    def cornering_stiffness(self, fz):
+        """K_ya at zero camber (4.E25)."""
+        c = self.c
+        return self.kya0 * np.sin(c("PKY4") * np.arctan((fz / self.fz0p) / self.kya_den))
 
     def forces(self, kappa, tan_alpha, fz, vcx):
         """(Fx0, Fy0, Mz0) in ISO-W; any broadcastable shapes, real or complex."""
@@ -157,10 +171,13 @@ class PureTyre:
 class FourDof:
     """The coupled 4-DOF model (four_dof.rs module docs) over a leading batch axis."""
 
-    def __init__(self, vehicle: dict, tyre: PureTyre, side: str) -> None:
+    def __init__(self, vehicle: dict, tyre: PureTyre, side: str,
+                 relaxation: bool = False) -> None:
         """`vehicle`: the keys of `dekf.VehicleParams().to_dict()`; missing ones of
-        MODEL_CONSTANTS take its values. `side`: the side the tyre file is fitted for."""
+        MODEL_CONSTANTS take its values. `side`: the side the tyre file is fitted for.
+        `relaxation`: the tyres' lateral relaxation."""
         v = {**MODEL_CONSTANTS, **vehicle}
+        self.relaxation = relaxation and tyre.c_y > 0.0
         if v.get("form", "coupled") != "coupled" or v.get("slip_mode", "pure") != "pure":
             raise ValueError("only the coupled form with pure slip is implemented")
         self.v = v
@@ -172,9 +189,9 @@ class FourDof:
                             v["track_rear"], -v["track_rear"]]) * 0.5
 
     def eval(self, x, u, p):
-        """xdot (n, 5) and y (n, 4) for x (n, 5), u (n, 5), p (5,) or (n, 5)."""
+        """xdot (n, 7) and y (n, 4) for x (n, 7), u (n, 5), p (5,) or (n, 5)."""
         v = self.v
-        vx, vy, r, phi, rr = (x[:, i:i + 1] for i in range(5))
+        vx, vy, r, phi, rr, s_f, s_r = (x[:, i:i + 1] for i in range(7))
         p = np.broadcast_to(p, (x.shape[0], 5))
         m, b, hs, iz, ix = (p[:, i:i + 1] for i in range(5))
         delta = u[:, 0:1]
@@ -201,17 +218,32 @@ class FourDof:
         vyb = vy + r * xs
         vxw = vxb * co + vyb * s
         vyw = vyb * co - vxb * s
-        inv_d = 1.0 / np.sqrt(np.sqrt(vxw**4 + v["low_speed"] ** 4))
-        kappa = (omega * v["wheel_radius"] - vxw) * inv_d
-        tan_alpha = vyw * inv_d * self.mirror
+        den = np.sqrt(np.sqrt(vxw**4 + v["low_speed"] ** 4))
+        kappa = (omega * v["wheel_radius"] - vxw) / den
+        slip = vyw / den  # vehicle side (the left wheel's ISO-W sign)
+
+        fs = m * g * c / (2.0 * lw)
+        rs = m * g * b / (2.0 * lw)
+        # lateral relaxation per axle: the lag of the axle's mean slip
+        slip_dot = []
+        if self.relaxation:
+            shifted = []
+            for cols, s_ax, fz_static in (((0, 1), s_f, fs), ((2, 3), s_r, rs)):
+                kin = slip[:, cols].mean(axis=1, keepdims=True)
+                dd = den[:, cols].mean(axis=1, keepdims=True)
+                sigma = _abs(self.tyre.cornering_stiffness(fz_static)) / self.tyre.c_y
+                slip_dot.append(dd * (kin - s_ax) / sigma)
+                shifted.append(slip[:, cols] + (s_ax - kin))
+            slip = np.concatenate(shifted, axis=1)
+        else:
+            slip_dot = [0.0 * s_f, 0.0 * s_r]
+        tan_alpha = slip * self.mirror
 
         def tyres(fz):
             fx, fy, mz = self.tyre.forces(kappa, tan_alpha, fz, vxw)
             fy = fy * self.mirror
             return fx * co - fy * s, fx * s + fy * co, mz * self.mirror
 
-        fs = m * g * c / (2.0 * lw)
-        rs = m * g * b / (2.0 * lw)
         elastic = phi * v["roll_stiffness"] + rr * v["roll_damping"]
         sf = v["front_roll_share"]
         rw = v["wheel_radius"]
@@ -259,25 +291,30 @@ class FourDof:
         ay_sensor = a_sy * cp + vert * sp
         ax_sensor = ax * ct - (g + a_sz) * st
 
-        xdot = np.concatenate([ax + vy * r, a_y - vx * r, yaw / iz, rr, p_dot], axis=1)
+        xdot = np.concatenate([ax + vy * r, a_y - vx * r, yaw / iz, rr, p_dot, *slip_dot],
+                              axis=1)
         y = np.concatenate([r, ay_sensor, rr, ax_sensor], axis=1)
         return xdot, y
 
     def linearize(self, x, u, p, dt):
         """Euler step and Jacobians at one point, by complex step over (x, u): the keys of
         `dekf.linearize` that a state EKF needs."""
-        pert = np.zeros((11, 10), complex)
-        pert[np.arange(1, 11), np.arange(10)] = 1j * STEP
-        xc = np.asarray(x, float)[None, :] + pert[:, :5]
-        uc = np.asarray(u, float)[None, :] + pert[:, 5:]
+        nx, nu = 7, 5
+        x = np.asarray(x, float)
+        if x.shape == (5,):  # the rigid-body states alone: the relaxed slips at 0
+            x = np.concatenate([x, [0.0, 0.0]])
+        pert = np.zeros((nx + nu + 1, nx + nu), complex)
+        pert[np.arange(1, nx + nu + 1), np.arange(nx + nu)] = 1j * STEP
+        xc = x[None, :] + pert[:, :nx]
+        uc = np.asarray(u, float)[None, :] + pert[:, nx:]
         xdot, y = self.eval(xc, uc, np.asarray(p, float))
         f = xdot[0].real
-        jf = xdot[1:].imag.T / STEP  # (5, 10)
-        jh = y[1:].imag.T / STEP  # (4, 10)
-        eye = np.eye(5)
+        jf = xdot[1:].imag.T / STEP  # (7, 12)
+        jh = y[1:].imag.T / STEP  # (4, 12)
+        eye = np.eye(nx)
         return {
-            "f": f, "x_next": np.asarray(x, float) + dt * f,
-            "dfdx": jf[:, :5], "dfdu": jf[:, 5:],
-            "F": eye + dt * jf[:, :5], "Gu": dt * jf[:, 5:],
-            "h": y[0].real, "H": jh[:, :5], "dhdu": jh[:, 5:],
+            "f": f, "x_next": x + dt * f,
+            "dfdx": jf[:, :nx], "dfdu": jf[:, nx:],
+            "F": eye + dt * jf[:, :nx], "Gu": dt * jf[:, nx:],
+            "h": y[0].real, "H": jh[:, :nx], "dhdu": jh[:, nx:],
         }

@@ -97,12 +97,13 @@ def time_filterpy(settings: dekf.Settings, t, u, z, vx0, steps: int, linearize=N
 
 def time_filterpy_floor(steps: int) -> float:
     """filterpy's EKF with a free model: constant F, H, Q, R and no model call."""
-    ekf = ExtendedKalmanFilter(dim_x=5, dim_z=4)
-    ekf.x = np.zeros((5, 1))
-    ekf.P = np.eye(5)
+    nx = len(dekf.Settings().state_std0)  # dekf's state dimension
+    ekf = ExtendedKalmanFilter(dim_x=nx, dim_z=4)
+    ekf.x = np.zeros((nx, 1))
+    ekf.P = np.eye(nx)
     ekf.R = np.eye(4) * 0.01
-    f_mat = np.eye(5)
-    h_mat = np.zeros((4, 5))
+    f_mat = np.eye(nx)
+    h_mat = np.zeros((4, nx))
     h_mat[0, 2] = h_mat[1, 1] = h_mat[2, 4] = h_mat[3, 0] = 1.0
     zero = np.zeros((4, 1))
     start = time.perf_counter()
@@ -110,7 +111,7 @@ def time_filterpy_floor(steps: int) -> float:
         x_next = ekf.x.copy()
         ekf.predict_x = lambda _u=0, x_next=x_next: setattr(ekf, "x", x_next)
         ekf.F = f_mat
-        ekf.Q = np.eye(5) * 1e-4
+        ekf.Q = np.eye(nx) * 1e-4
         ekf.predict()
         ekf.update(zero, lambda _x: h_mat, lambda x: h_mat @ x)
     return (time.perf_counter() - start) / steps

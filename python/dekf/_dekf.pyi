@@ -112,6 +112,7 @@ class Settings:
     integrator: str
     linearization: str
     slip: str
+    relaxation: bool
     initial: Optional[list[float]]
     qs: list[float]
     state_std0: list[float]
@@ -185,7 +186,8 @@ class DualEkf:
     failed step (non-positive or non-finite dt, non-finite input, numerical failure) leaves
     the filter unchanged and is flagged ``ok = False``.
 
-    Returned arrays: ``state (n,5)``, ``state_std (n,5)``, ``params (n,5)``,
+    Returned arrays: ``state (n,7)``, ``state_std (n,7)`` (``vx, vy, yaw_rate, roll,
+    roll_rate, slip_front, slip_rear``), ``params (n,5)``,
     ``params_std (n,5)``, ``nis (n,)``, ``nis_each (n,4)``, ``innovation (n,4)``,
     ``used (n,)`` int64, ``decisions (n,4)`` int8 (0 used, 1 missing, 2 rejected, -1 no
     step), ``params_updated (n,5)`` bool, ``ok (n,)`` bool, ``sideslip (n,)``; with
@@ -254,12 +256,16 @@ def linearize(
     tire: Optional[Tire] = None,
     slip: Optional[str] = None,
     integrator: str = "euler",
+    relaxation: bool = False,
 ) -> Dict[str, Any]:
-    """One model step and its Jacobians (``slip``: None is the model's default).
+    """One model step and its Jacobians (``slip``: None is the model's default;
+    ``relaxation``: the tyres' lateral relaxation).
 
-    Keys: ``x_next`` (5,), ``F`` = dx_next/dx (5,5), ``G`` = dx_next/dp (5,5), ``Gu`` =
-    dx_next/du (5,5) (discrete); ``f`` = dx/dt (5,), ``dfdx``, ``dfdp``, ``dfdu``
-    (continuous); ``h`` (4,), ``H`` = dh/dx (4,5), ``dhdp`` (4,5), ``dhdu`` (4,5); outputs
+    ``x``: the 7 states ``[vx, vy, yaw_rate, roll, roll_rate, slip_front, slip_rear]`` (the
+    relaxed lateral slips of the axles' tyres), or the first 5 (the slips then 0).
+    Keys: ``x_next`` (7,), ``F`` = dx_next/dx (7,7), ``G`` = dx_next/dp (7,5), ``Gu`` =
+    dx_next/du (7,5) (discrete); ``f`` = dx/dt (7,), ``dfdx``, ``dfdp``, ``dfdu``
+    (continuous); ``h`` (4,), ``H`` = dh/dx (4,7), ``dhdp`` (4,5), ``dhdu`` (4,5); outputs
     ``ax``, ``ay``, ``ay_sensor``, ``ax_sensor``, ``pitch``, ``sideslip``, ``ltr`` (float)
     and ``fz``, ``kappa``, ``alpha`` (4,).
     """

@@ -12,7 +12,7 @@ import dekf
 from conftest import vx0_of
 
 KEYS = {
-    "state": ((5,), np.float64), "state_std": ((5,), np.float64),
+    "state": ((7,), np.float64), "state_std": ((7,), np.float64),
     "params": ((5,), np.float64), "params_std": ((5,), np.float64),
     "nis": ((), np.float64), "nis_each": ((4,), np.float64),
     "innovation": ((4,), np.float64), "used": ((), np.int64),
@@ -191,7 +191,7 @@ def test_numpy_interop(dlc: dict) -> None:
     assert f.steps == 0 and f.time is None
     # Empty input is fine.
     e = f.run(np.zeros(0), np.zeros((0, 5)), np.zeros((0, 4)))
-    assert e["state"].shape == (0, 5)
+    assert e["state"].shape == (0, 7)
     # Outputs own their memory and are writable.
     assert want["state"].flags.c_contiguous and want["state"].flags.writeable
 
@@ -257,23 +257,31 @@ def test_shared_linearization_follows_the_separate_filter(dlc: dict) -> None:
     assert worst < 0.2, worst
 
 
-def test_linearize_against_finite_differences() -> None:
-    x = np.array([20.0, 0.3, 0.15, 0.02, 0.01])
+@pytest.mark.parametrize("relaxation", [False, True])
+def test_linearize_against_finite_differences(relaxation: bool) -> None:
+    # [vx, vy, yaw_rate, roll, roll_rate, slip_front, slip_rear]
+    x = np.array([20.0, 0.3, 0.15, 0.02, 0.01, -0.01, 0.004])
     w = 20.0 / 0.35
     u = np.array([0.03, w, w, w * 1.01, w * 1.01])
     p = np.array([3000.0, 1.35, 0.5, 3300.0, 1200.0])
     dt = 0.01
-    lin = dekf.linearize(x, u, p, dt)
-    assert lin["F"].shape == (5, 5) and lin["G"].shape == (5, 5) and lin["H"].shape == (4, 5)
-    assert lin["dhdp"].shape == (4, 5) and lin["x_next"].shape == (5,) and lin["h"].shape == (4,)
+
+    def lz(xx, uu, pp, dtt=dt, **kw):  # type: ignore[no-untyped-def]
+        return dekf.linearize(xx, uu, pp, dtt, relaxation=relaxation, **kw)
+
+    lin = lz(x, u, p)
+    assert lin["F"].shape == (7, 7) and lin["G"].shape == (7, 5) and lin["H"].shape == (4, 7)
+    assert lin["dhdp"].shape == (4, 5) and lin["x_next"].shape == (7,) and lin["h"].shape == (4,)
     np.testing.assert_allclose(lin["x_next"], x + dt * lin["f"], rtol=1e-14)   # Euler
-    np.testing.assert_allclose(lin["F"], np.eye(5) + dt * lin["dfdx"], rtol=1e-12, atol=1e-15)
-    for j in range(5):
+    np.testing.assert_allclose(lin["F"], np.eye(7) + dt * lin["dfdx"], rtol=1e-12, atol=1e-15)
+    # The relaxed slips move only with relaxation.
+    assert (np.any(lin["f"][5:] != 0.0)) == relaxation
+    for j in range(7):
         hstep = 1e-6 * max(1.0, abs(x[j]))
         xp, xm = x.copy(), x.copy()
         xp[j] += hstep
         xm[j] -= hstep
-        lp, lm = dekf.linearize(xp, u, p, dt), dekf.linearize(xm, u, p, dt)
+        lp, lm = lz(xp, u, p), lz(xm, u, p)
         np.testing.assert_allclose((lp["x_next"] - lm["x_next"]) / (2 * hstep), lin["F"][:, j],
                                    rtol=1e-5, atol=1e-7)
         np.testing.assert_allclose((lp["h"] - lm["h"]) / (2 * hstep), lin["H"][:, j],
@@ -283,19 +291,24 @@ def test_linearize_against_finite_differences() -> None:
         pp, pm = p.copy(), p.copy()
         pp[j] += hstep
         pm[j] -= hstep
-        lp, lm = dekf.linearize(x, u, pp, dt), dekf.linearize(x, u, pm, dt)
+        lp, lm = lz(x, u, pp), lz(x, u, pm)
         np.testing.assert_allclose((lp["x_next"] - lm["x_next"]) / (2 * hstep), lin["G"][:, j],
                                    rtol=1e-5, atol=1e-9)
     # Measurement order [yaw_rate, ay, roll_rate, ax]: yaw and roll rates are states.
     assert lin["h"][0] == x[2] and lin["h"][2] == x[4]
     assert lin["fz"].shape == (4,) and isinstance(lin["ay"], float) and isinstance(lin["sideslip"], float)
-    rk = dekf.linearize(x, u, p, dt, integrator="rk4", slip="combined")
+    rk = lz(x, u, p, integrator="rk4", slip="combined")
     assert not np.allclose(rk["x_next"], lin["x_next"], rtol=1e-12, atol=0)
     d = dekf.linearize(x, u)  # p: the empty vehicle
-    assert d["x_next"].shape == (5,)
-    f = dekf.DualEkf(vx0=20.0)
+    assert d["x_next"].shape == (7,)
+    # The five rigid-body states alone: the relaxed slips are 0.
+    x5 = dekf.linearize(x[:5], u, p, dt, relaxation=relaxation)
+    x0 = x.copy()
+    x0[5:] = 0.0
+    np.testing.assert_array_equal(x5["x_next"], lz(x0, u, p)["x_next"])
+    f = dekf.DualEkf(vx0=20.0, settings=dekf.Settings(relaxation=relaxation))
     np.testing.assert_array_equal(f.linearize(x, u, p, dt)["F"], lin["F"])
-    assert f.linearize(x, u)["F"].shape == (5, 5)
+    assert f.linearize(x, u)["F"].shape == (7, 7)
 
 
 def test_linearize_errors() -> None:
@@ -309,7 +322,7 @@ def test_linearize_errors() -> None:
         dekf.linearize([np.nan, 0, 0, 0, 0], u)
     with pytest.raises(dekf.NumericalError):
         dekf.linearize(x, [0, np.inf, 0, 0, 0])
-    with pytest.raises(ValueError, match="5 elements"):
+    with pytest.raises(ValueError, match="7 elements"):
         dekf.linearize(x[:3], u)
     with pytest.raises(ValueError, match="integrator"):
         dekf.linearize(x, u, integrator="heun")

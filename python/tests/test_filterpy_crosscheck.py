@@ -21,12 +21,13 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
 import filterpy_peer  # noqa: E402
 
 
-@pytest.mark.parametrize("maneuver", ["dlc", "constant-radius"])
-def test_state_ekf_matches_filterpy(maneuver: str, dlc: dict) -> None:
+@pytest.mark.parametrize("maneuver,relaxation",
+                         [("dlc", False), ("constant-radius", False), ("dlc", True)])
+def test_state_ekf_matches_filterpy(maneuver: str, relaxation: bool, dlc: dict) -> None:
     sim = dlc if maneuver == "dlc" else dekf.simulate(maneuver, "load2", seed=5)
     n = min(len(sim["t"]), 3000)
     t, u, z = sim["t"][:n], sim["u"][:n], sim["z"][:n]
-    settings = dekf.Settings(freeze=True, gate=float("inf"))
+    settings = dekf.Settings(freeze=True, gate=float("inf"), relaxation=relaxation)
     vx0 = vx0_of(sim)
     f = dekf.DualEkf(settings=settings, vx0=vx0)
     out = f.run(t, u, z)
@@ -34,10 +35,14 @@ def test_state_ekf_matches_filterpy(maneuver: str, dlc: dict) -> None:
     # The input noise is on, so Q and R carry the input Jacobians' terms.
     assert settings.steering_std > 0 and settings.wheel_speed_std > 0
 
-    states, stds = filterpy_peer.state_ekf(dekf.linearize, settings,
-                                           dekf.VehicleParams().steering_ratio, t, u, z,
-                                           f.params, vx0)
+    def lin(x, u, p, dt):  # type: ignore[no-untyped-def]
+        return dekf.linearize(x, u, p, dt, relaxation=relaxation)
+
+    states, stds = filterpy_peer.state_ekf(lin, settings, dekf.VehicleParams().steering_ratio,
+                                           t, u, z, f.params, vx0, relaxation=relaxation)
     np.testing.assert_allclose(stds[1:], out["state_std"][1:], rtol=1e-7, atol=1e-12)
     np.testing.assert_allclose(states, out["state"], rtol=0.0, atol=1e-9)
     # Not a trivial agreement: the filter moved the state a lot.
     assert np.ptp(out["state"][:, 2]) > 0.02
+    # With relaxation the relaxed slips move too; without, they stay at 0.
+    assert (np.ptp(out["state"][:, 5]) > 1e-3) == relaxation

@@ -90,7 +90,7 @@ def test_settings_defaults_and_kwargs() -> None:
     assert all(v > 0 for v in (s.yaw_rate_std, s.ay_std, s.roll_rate_std, s.ax_std))
     assert s.wheel_speed_std > 0 and s.steering_std > 0
     assert dekf.Settings(wheel_speed_std=0.0, steering_std=0.0).wheel_speed_std == 0.0
-    assert len(s.qs) == 5 and len(s.state_std0) == 5
+    assert len(s.qs) == 7 and len(s.state_std0) == 7
     t = dekf.Settings(coupling="independent", gate=math.inf, freeze=True, integrator="rk4",
                       slip="combined", param_jacobian="one-step", initial=[3000, 1.4, 0.6, 3500, 1300])
     assert t.coupling == "independent" and math.isinf(t.gate) and t.freeze
@@ -113,8 +113,8 @@ def test_settings_errors() -> None:
         dekf.Settings(param_jacobian="other")
     with pytest.raises(TypeError, match="unexpected keyword"):
         dekf.Settings(gatee=3.0)
-    with pytest.raises(ValueError, match="length 5"):
-        dekf.Settings(qs=[1.0, 2.0])  # five values needed
+    with pytest.raises(ValueError, match="length 7"):
+        dekf.Settings(qs=[1.0, 2.0])  # seven values needed
     with pytest.raises(dekf.InvalidParameterError, match="wheel_speed"):
         dekf.Settings(wheel_speed_std=-0.1)
     with pytest.raises(dekf.InvalidParameterError, match="pitch_stiffness"):

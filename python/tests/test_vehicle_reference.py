@@ -51,12 +51,18 @@ POINTS = [
 KEYS = ["f", "x_next", "dfdx", "dfdu", "F", "Gu", "h", "H", "dhdu"]
 
 
+@pytest.mark.parametrize("relaxation", [False, True])
 @pytest.mark.parametrize("point", range(len(POINTS)))
-def test_model_and_jacobians_match(model: ref.FourDof, point: int) -> None:
+def test_model_and_jacobians_match(model: ref.FourDof, point: int, relaxation: bool) -> None:
     assert "front_roll_share" in dekf.VehicleParams().to_dict()  # read by the reference
     x, u, p = POINTS[point]
     dt = 0.01
-    want = dekf.linearize(x, u, p, dt)
+    if relaxation:
+        # Relaxed slips behind the kinematic ones (a steer transient).
+        x = x + [0.6 * u[0] - 0.01, 0.005]
+        model = ref.FourDof(dekf.VehicleParams().to_dict(), model.tyre,
+                            dekf.Tire.thesis().side, relaxation=True)
+    want = dekf.linearize(x, u, p, dt, relaxation=relaxation)
     got = model.linearize(x, u, p, dt)
     for key in KEYS:
         w, g = np.asarray(want[key]), got[key]

@@ -88,6 +88,10 @@ pub struct TireSection {
     pub tir: Option<String>,
     /// Slip in the estimator's tyre ([`SlipMode::name`]; default: the core's).
     pub slip: Option<String>,
+    /// Lateral tyre relaxation in the estimator's model
+    /// ([`VehicleParams::lateral_relaxation`]; default: the core's). Needs the `.tir`'s
+    /// `LATERAL_STIFFNESS`.
+    pub relaxation: Option<bool>,
 }
 
 /// `[filter]`.
@@ -268,7 +272,15 @@ impl ConfigFile {
             None => VehicleParams::<f64>::default().slip_mode,
             Some(name) => named("[tire] slip", name, &SlipMode::ALL, SlipMode::name)?,
         };
-        let vehicle = VehicleParams { slip_mode, ..v.vehicle_params() };
+        let lateral_relaxation =
+            tire_sect.relaxation.unwrap_or(VehicleParams::<f64>::default().lateral_relaxation);
+        if lateral_relaxation && !(tire.coeffs.lateral_stiffness > 0.0) {
+            bail!(
+                "[tire] relaxation = true: the tyre ({tire_source}) has no LATERAL_STIFFNESS, \
+                 which sets the relaxation length; set relaxation = false or use a .tir with it"
+            );
+        }
+        let vehicle = VehicleParams { slip_mode, lateral_relaxation, ..v.vehicle_params() };
         vehicle.validate().map_err(|e| anyhow::anyhow!("[vehicle] {e}"))?;
         let to_inertial =
             |i: &InertialSection| Inertial { mass: i.mass, b: i.b, hs: i.hs, iz: i.iz, ix: i.ix };
@@ -399,6 +411,7 @@ ix = {ix:?}
 [tire]
 # tir = "path/to/tyre.tir" # optional, relative to this file; default: the built-in thesis tyre
 slip = "{slip}"              # "pure" (the thesis) or "combined"
+relaxation = {relax}          # lateral tyre relaxation, length |K_ya(Fz)| / LATERAL_STIFFNESS of the .tir
 
 [filter]
 coupling = "parallel-axis" # "parallel-axis": estimate mass, b, hs and derive iz, ix; or "independent"
@@ -428,6 +441,7 @@ truth = "/truth"
         kt = core.pitch_stiffness,
         frs = core.front_roll_share,
         slip = core.slip_mode.name(),
+        relax = core.lateral_relaxation,
         nyr = noise.yaw_rate,
         nay = noise.ay,
         nrr = noise.roll_rate,
@@ -559,6 +573,42 @@ mod tests {
             "linearization = \"twice\"",
         ));
         assert!(e.contains("[filter] linearization") && e.contains("\"shared\""), "{e}");
+    }
+
+    #[test]
+    fn relaxation_key() {
+        let default = VehicleParams::<f64>::default().lateral_relaxation;
+        for on in [false, true] {
+            let text = with(&format!("relaxation = {default}"), &format!("relaxation = {on}"));
+            let c = ConfigFile::parse(&text, "v").unwrap().build(Path::new("."), None).unwrap();
+            assert_eq!(c.model.vehicle.lateral_relaxation, on);
+            assert_eq!(c.model.relaxes(), on);
+        }
+        let e = build_err(&with(&format!("relaxation = {default}"), "relaxation = \"yes\""));
+        assert!(e.contains("relaxation"), "{e}");
+    }
+
+    #[test]
+    fn relaxation_without_lateral_stiffness_is_an_error_naming_the_tyre() {
+        let dir = std::env::temp_dir().join(format!("dekf-relax-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let tir = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../data/tires/thesis_van_205_60R15_MF62.tir"
+        ))
+        .unwrap();
+        let stripped: String = tir
+            .lines()
+            .filter(|l| !l.trim_start().starts_with("LATERAL_STIFFNESS"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        std::fs::write(dir.join("no_cy.tir"), stripped).unwrap();
+        let default = VehicleParams::<f64>::default().lateral_relaxation;
+        let text = with("# tir = \"path/to/tyre.tir\"", "tir = \"no_cy.tir\"")
+            .replace(&format!("relaxation = {default}"), "relaxation = true");
+        let e = ConfigFile::parse(&text, "v").unwrap().build(&dir, None).unwrap_err().to_string();
+        assert!(e.contains("LATERAL_STIFFNESS") && e.contains("no_cy.tir"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! boundary goes through [`mat_rows`].
 
 use crate::error::{BindError, BindResult};
+use dekf_core::vehicle::state::{NV, NX};
 use nalgebra::SMatrix;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{
@@ -87,6 +88,25 @@ pub fn fixed<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> BindResult<[
     v.as_slice()
         .try_into()
         .map_err(|_| BindError::Value(format!("`{name}` must have {N} elements; got {}", v.len())))
+}
+
+/// A model state: `NX` numbers (layout `sx`), or the `NV` rigid-body states alone with the
+/// relaxed tyre slips at zero (the state before relaxation was modelled).
+pub fn state(obj: &Bound<'_, PyAny>, name: &str) -> BindResult<[f64; NX]> {
+    let v: Vec<f64> = obj.extract().map_err(|_| {
+        BindError::Type(format!(
+            "`{name}` must be a sequence of {NX} (or {NV}) numbers; got {}",
+            describe(obj)
+        ))
+    })?;
+    if v.len() == NX || v.len() == NV {
+        Ok(core::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0)))
+    } else {
+        Err(BindError::Value(format!(
+            "`{name}` must have {NX} elements (or {NV}: the relaxed slips then 0); got {}",
+            v.len()
+        )))
+    }
 }
 
 /// A row-major copy of a matrix.

@@ -1,7 +1,7 @@
 //! `DualEkf` (the vehicle estimator `VehicleEstimator`) and `linearize` (the 4-DOF model's
 //! one-step transition and measurement with their exact Jacobians).
 
-use crate::arrays::{fixed, mat, out1, out2, view1, view2};
+use crate::arrays::{fixed, mat, out1, out2, state, view1, view2};
 use crate::error::{BindError, BindResult};
 use crate::params::{slip_mode, PySettings, PyVehicleParams};
 use crate::tire::PyTire;
@@ -50,7 +50,14 @@ pub fn model_and_settings(
 ) -> BindResult<(FourDof<f64>, VehicleSettings<f64>)> {
     let mut v = vehicle.core();
     v.slip_mode = slip_mode(&settings.slip)?;
-    Ok((FourDof { vehicle: v, tire: tire.mf.clone() }, settings.core(vehicle)?))
+    v.lateral_relaxation = settings.relaxation;
+    let model = FourDof { vehicle: v, tire: tire.mf.clone() };
+    if settings.relaxation && !model.relaxes() {
+        return Err(BindError::Value(
+            "relaxation=True needs the tyre's LATERAL_STIFFNESS (the .tir file has none)".into(),
+        ));
+    }
+    Ok((model, settings.core(vehicle)?))
 }
 
 /// The estimator of the given vehicle, tyre and settings, at speed `vx0`.
@@ -301,7 +308,7 @@ fn lin_dict<'py>(
 /// The model's one-step transition and measurement with their exact Jacobians at `(x, u, p)`
 /// over `dt` (see the type stubs for the keys).
 #[pyfunction]
-#[pyo3(signature = (x, u, p=None, dt=0.01, *, vehicle=None, tire=None, slip=None, integrator="euler"))]
+#[pyo3(signature = (x, u, p=None, dt=0.01, *, vehicle=None, tire=None, slip=None, integrator="euler", relaxation=false))]
 pub fn linearize<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
@@ -312,12 +319,14 @@ pub fn linearize<'py>(
     tire: Option<PyRef<'py, PyTire>>,
     slip: Option<&str>,
     integrator: &str,
+    relaxation: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let v = vehicle.map(|v| v.clone()).unwrap_or_else(PyVehicleParams::thesis);
     let mut core = v.core();
     if let Some(name) = slip {
         core.slip_mode = slip_mode(name)?;
     }
+    core.lateral_relaxation = relaxation;
     let mf = tire.map(|t| t.mf.clone()).unwrap_or_else(dekf_core::tire::thesis_van);
     let model = FourDof { vehicle: core, tire: mf };
     let p = match p {
@@ -325,10 +334,10 @@ pub fn linearize<'py>(
         None => v.empty().to_array(),
     };
     let integ = crate::params::integrator(integrator)?;
-    Ok(lin_dict(py, &model, integ, fixed::<NX>(x, "x")?, fixed::<NU>(u, "u")?, p, dt)?)
+    Ok(lin_dict(py, &model, integ, state(x, "x")?, fixed::<NU>(u, "u")?, p, dt)?)
 }
 
-/// The vehicle Dual EKF: state `[vx, vy, yaw_rate, roll, roll_rate]` and parameters
+/// The vehicle Dual EKF: state `[vx, vy, yaw_rate, roll, roll_rate, slip_front, slip_rear]` and parameters
 /// `[mass, b, hs, iz, ix]` from inputs `[steer, omega_fl, omega_fr, omega_rl, omega_rr]` and
 /// measurements `[yaw_rate, ay, roll_rate, ax]`.
 #[pyclass(module = "dekf._dekf", name = "DualEkf")]
@@ -380,7 +389,8 @@ impl PyDualEkf {
         let est = VehicleEstimator::new(cfg.model.clone(), &cfg.settings, vx0)
             .map_err(BindError::from)?;
         let vehicle = PyVehicleParams::from_config(&cfg);
-        let settings = PySettings::from_core(&cfg.settings, cfg.model.vehicle.slip_mode);
+        let mut settings = PySettings::from_core(&cfg.settings, cfg.model.vehicle.slip_mode);
+        settings.relaxation = cfg.model.vehicle.lateral_relaxation;
         let tire = PyTire::from_model(cfg.model.tire.clone(), cfg.tire_source.clone());
         Ok(Self { est, vehicle, tire, freeze_on_reset: false, settings, last_t: None })
     }
@@ -499,15 +509,7 @@ impl PyDualEkf {
             None => core::array::from_fn(|i| self.est.estimate().params[i]),
         };
         let integ = integrator_of(&self.est);
-        Ok(lin_dict(
-            py,
-            self.est.model(),
-            integ,
-            fixed::<NX>(x, "x")?,
-            fixed::<NU>(u, "u")?,
-            p,
-            dt,
-        )?)
+        Ok(lin_dict(py, self.est.model(), integ, state(x, "x")?, fixed::<NU>(u, "u")?, p, dt)?)
     }
 
     /// Freezes (`True`) or resumes (`False`) the parameter filter.
@@ -531,7 +533,7 @@ impl PyDualEkf {
         Ok(())
     }
 
-    /// The state estimate `[vx, vy, yaw_rate, roll, roll_rate]`.
+    /// The state estimate `[vx, vy, yaw_rate, roll, roll_rate, slip_front, slip_rear]`.
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vec_of(py, &self.est.estimate().state)
@@ -555,7 +557,7 @@ impl PyDualEkf {
         vec_of(py, &self.est.estimate().params_std)
     }
 
-    /// The state covariance (5, 5).
+    /// The state covariance (7, 7), layout of `state`.
     #[getter]
     fn state_cov<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
         let c: SMatrix<f64, NX, NX> = self.est.state_cov();

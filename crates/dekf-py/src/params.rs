@@ -339,10 +339,14 @@ pub struct PySettings {
     /// Tyre slip in the estimator's model: `"pure"` or `"combined"`.
     #[pyo3(get, set)]
     pub slip: String,
+    /// Lateral tyre relaxation in the estimator's model (needs the tyre's
+    /// `LATERAL_STIFFNESS`).
+    #[pyo3(get, set)]
+    pub relaxation: bool,
     /// Initial parameter guess `[mass, b, hs, iz, ix]`; None: the empty vehicle.
     #[pyo3(get, set)]
     pub initial: Option<[f64; NP]>,
-    /// State process noise spectral densities `[vx, vy, yaw_rate, roll, roll_rate]`
+    /// State process noise spectral densities `[vx, vy, yaw_rate, roll, roll_rate, slip_front, slip_rear]`
     /// (units^2/s): `Q = diag(qs) dt`.
     #[pyo3(get, set)]
     pub qs: [f64; NX],
@@ -369,7 +373,7 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 27] = [
+const SETTINGS_KEYS: [&str; 28] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
@@ -388,6 +392,7 @@ const SETTINGS_KEYS: [&str; 27] = [
     "integrator",
     "linearization",
     "slip",
+    "relaxation",
     "initial",
     "qs",
     "state_std0",
@@ -467,6 +472,7 @@ impl PySettings {
             .into(),
             linearization: s.linearization.name().into(),
             slip: slip.name().into(),
+            relaxation: dekf_core::vehicle::VehicleParams::<f64>::default().lateral_relaxation,
             initial: Some(s.initial.to_array()),
             qs: s.qs,
             state_std0: s.state_std0,
@@ -564,6 +570,7 @@ impl PySettings {
             "integrator" => self.integrator.clone().into_pyobject(py)?.into_any(),
             "linearization" => self.linearization.clone().into_pyobject(py)?.into_any(),
             "slip" => self.slip.clone().into_pyobject(py)?.into_any(),
+            "relaxation" => self.relaxation.into_pyobject(py)?.to_owned().into_any(),
             "initial" => self.initial.into_pyobject(py)?.into_any(),
             "qs" => self.qs.into_pyobject(py)?.into_any(),
             "state_std0" => self.state_std0.into_pyobject(py)?.into_any(),

@@ -317,6 +317,15 @@ fn config_metadata(cfg: &Config, args: &ReplayArgs) -> BTreeMap<String, String> 
         ("coupling".into(), format!("{:?}", s.coupling)),
         ("param_jacobian".into(), format!("{:?}", s.param_jacobian)),
         ("linearization".into(), s.linearization.name().into()),
+        (
+            "model".into(),
+            format!(
+                "slip={} lateral_relaxation={} front_roll_share={}",
+                cfg.model.vehicle.slip_mode.name(),
+                cfg.model.relaxes(),
+                cfg.model.vehicle.front_roll_share
+            ),
+        ),
         ("freeze_params".into(), args.freeze_params.to_string()),
         ("time_source".into(), format!("{:?}", args.time_source)),
         (
