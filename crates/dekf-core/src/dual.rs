@@ -151,6 +151,16 @@ impl<T: Float, const N: usize> Real for Dual<T, N> {
         Self { re: out.re, eps }
     }
     #[inline]
+    fn chain_grad<const K: usize>(val: T, grad: &[T; K], v: &[Self; K]) -> Self {
+        let mut eps = [T::ZERO; N];
+        for (dk, x) in grad.iter().zip(v.iter()) {
+            for (e, dx) in eps.iter_mut().zip(x.eps.iter()) {
+                *e += *dk * *dx;
+            }
+        }
+        Self { re: val, eps }
+    }
+    #[inline]
     fn is_constant(self) -> bool {
         self.eps.iter().all(|e| *e == T::ZERO)
     }

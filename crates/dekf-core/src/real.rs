@@ -133,6 +133,10 @@ pub trait Real:
     /// The chain rule back from local to global directions: value `out`, derivative
     /// `sum_k d out / d v_k * d v_k`, where `v` are the inputs given to [`Real::seed_local`].
     fn chain_local<const K: usize>(out: Self::Local<K>, v: &[Self; K]) -> Self;
+    /// The chain rule from an explicit local gradient: value `val`, derivative
+    /// `sum_k grad[k] * d v_k` (as [`Real::chain_local`] with `out` given by its value and
+    /// partial derivatives, e.g. hand-derived ones). For a plain float: `val`.
+    fn chain_grad<const K: usize>(val: Self::Prim, grad: &[Self::Prim; K], v: &[Self; K]) -> Self;
     /// Whether every derivative is zero (always true for a plain float).
     fn is_constant(self) -> bool;
 }
@@ -166,6 +170,10 @@ macro_rules! impl_float {
             #[inline(always)]
             fn chain_local<const K: usize>(out: Self, _v: &[Self; K]) -> Self {
                 out
+            }
+            #[inline(always)]
+            fn chain_grad<const K: usize>(val: $t, _grad: &[$t; K], _v: &[Self; K]) -> Self {
+                val
             }
             #[inline(always)]
             fn is_constant(self) -> bool {

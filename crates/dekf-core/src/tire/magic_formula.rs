@@ -27,6 +27,7 @@
 //!   `0.5 (1 - cos(pi |Vcx| / VXLOW))`, so a car at rest feels no force from the fit's offsets.
 
 use super::coefficients::MfCoefficients;
+use crate::dual::Dual;
 use crate::real::{Float, Real};
 
 /// Magic Formula version of a coefficient set (`.tir` `FITTYP`).
@@ -148,16 +149,6 @@ fn clip_e<S: Real>(e: S) -> S {
     e.min_val(S::one())
 }
 
-/// Which outputs of a pure-slip evaluation are wanted ([`MagicFormula::eval`]'s split).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Parts {
-    All,
-    /// `Fx` only.
-    Longitudinal,
-    /// `Fy` and `Mz` only.
-    Lateral,
-}
-
 /// Quantities shared between the force and moment equations of one evaluation.
 #[derive(Clone, Copy, Debug)]
 struct Basic<S> {
@@ -174,18 +165,111 @@ struct Basic<S> {
     cos_a: S,
     /// Low-speed reduction of the shifts and the residual torque, in `[0, 1]`.
     low: S,
+    /// `sgn(Vcx)` (the residual torque's, 4.E47).
+    sgn_vcx: S,
 }
 
-/// Intermediate results of the pure lateral force, needed by `Mz` and by combined slip.
+/// The coefficients of the pure longitudinal force (4.E9-4.E18), as functions of the load.
+#[derive(Clone, Copy, Debug)]
+struct Longitudinal<S> {
+    bx: S,
+    cx: S,
+    dx: S,
+    ex: S,
+    /// `kappa_x = kappa + SHx` (4.E10).
+    kx: S,
+    svx: S,
+    kxk: S,
+}
+
+/// The coefficients of the pure lateral force (4.E19-4.E30), needed by `Fy0`, `Mz` and
+/// combined slip.
 #[derive(Clone, Copy, Debug)]
 struct Lateral<S> {
-    fy0: S,
     kya: S,
     shy: S,
     svy: S,
     by: S,
     cy: S,
+    dy: S,
+    ey: S,
+    /// `alpha_y = alpha* + SHy` (4.E20).
+    ay: S,
     muy: S,
+}
+
+/// The coefficients of the pure aligning torque (4.E31-4.E49) that do not depend on the slip
+/// angle (for a constant camber: functions of the load).
+#[derive(Clone, Copy, Debug)]
+struct Trail<S> {
+    /// The camber of the aligning torque: MF 6.x `gamma*`, MF 5.2 `gamma_z = gamma LGAZ`.
+    gz: S,
+    /// `SHt` (4.E35): `alpha_t = alpha* + SHt`.
+    sht: S,
+    /// `Kya' = Kya + eps sgn(Kya)` (4.E39).
+    kya_p: S,
+    /// `SHf = SHy + SVy / Kya'` (4.E38): `alpha_r = alpha* + SHf`.
+    shf: S,
+    bt: S,
+    ct: S,
+    dt: S,
+    br: S,
+    /// `Dr / (cos'(alpha) low)` (4.E47).
+    dr0: S,
+    /// `Et = clip(et_a (1 + et_q atan(Bt Ct alpha_t)))` (4.E44): `et_a` the load polynomial,
+    /// `et_q = (QEZ4 + QEZ5 gamma_z) 2 / pi`.
+    et_a: S,
+    et_q: S,
+    r0: S,
+}
+
+/// A value with its partial derivatives in a slip (`kappa` or `alpha*`) and in `Fz`: the
+/// hand-derived pure-slip path of [`MagicFormula::eval`].
+#[derive(Clone, Copy, Debug)]
+struct Grad<T> {
+    v: T,
+    /// `d / d slip`.
+    s: T,
+    /// `d / d Fz`.
+    z: T,
+}
+
+/// A function of the load alone, with its derivative `d / d Fz`.
+type Dz<T> = Dual<T, 1>;
+
+/// `phi = C atan(B x - E (B x - atan(B x)))`, the argument of the magic formula's sine or
+/// cosine (in 4.E9, 4.E19 and 4.E33), with its derivatives by the chain rule, for
+/// `x = slip + shift(Fz)` (so `dx / d slip = 1`), `B`, `C` functions of the load and `E` a
+/// function of both (`Et`, 4.E44, depends on the slip angle):
+/// - `u = B x - E w`, `w = B x - atan(B x)`, `dw / d(B x) = (B x)^2 / (1 + (B x)^2)`;
+/// - `du = d(B x) (1 - E dw/d(Bx)) - w dE`, with `d(B x) / d slip = B` and
+///   `d(B x) / d Fz = B' x + B x'`;
+/// - `dphi = C du / (1 + u^2) + C' atan(u)`.
+///
+/// The value is computed by the same operations as [`mf_sin`], bit for bit.
+#[inline(always)]
+fn mf_phi<T: Float>(b: Dz<T>, c: Dz<T>, e: Grad<T>, x: Dz<T>) -> Grad<T> {
+    let bx = b.re * x.re;
+    let bx_z = b.eps[0] * x.re + b.re * x.eps[0];
+    let w = bx - Real::atan(bx);
+    let bx2 = bx * bx;
+    let g = T::ONE - e.v * (bx2 / (T::ONE + bx2));
+    let u = bx - e.v * w;
+    let u_s = b.re * g - e.s * w;
+    let u_z = bx_z * g - e.z * w;
+    let a = Real::atan(u);
+    let cr = c.re / (T::ONE + u * u);
+    Grad { v: c.re * a, s: cr * u_s, z: c.eps[0] * a + cr * u_z }
+}
+
+/// `D sin(phi) + SV` (4.E9 / 4.E19) with `phi` from [`mf_phi`] (`E` a function of the load
+/// only): `dF = D cos(phi) dphi + D' sin(phi) + SV'`.
+#[inline(always)]
+fn mf_sin_grad<T: Float>(b: Dz<T>, c: Dz<T>, d: Dz<T>, e: Dz<T>, x: Dz<T>, sv: Dz<T>) -> Grad<T> {
+    let phi = mf_phi(b, c, Grad { v: e.re, s: T::ZERO, z: e.eps[0] }, x);
+    let (sn, cs) = Real::sin_cos(phi.v);
+    let dc = d.re * cs;
+    Grad { v: d.re * sn + sv.re, s: dc * phi.s, z: d.eps[0] * sn + dc * phi.z + sv.eps[0] }
 }
 
 impl<T: Float> MagicFormula<T> {
@@ -202,8 +286,10 @@ impl<T: Float> MagicFormula<T> {
     /// - in pure slip where nothing depends on the speed ([`Self::speed_free`]: above `VXLOW`
     ///   and without the slip-speed friction decay `LMUV`, so the `Vcx` derivatives are zero),
     ///   `Fx0` in `(kappa, Fz)` and, separately, `Fy0` and `Mz0` in `(tan_alpha, Fz)` (pure
-    ///   slip does not couple them). This halves the tyre's derivative work in the default
-    ///   configuration.
+    ///   slip does not couple them), with hand-derived derivatives: the coefficients, functions
+    ///   of the load alone, carry one direction `d / d Fz`, and the slip enters through the
+    ///   magic formula kernels differentiated by hand (`pure_grad`). This is the default
+    ///   configuration's path.
     ///
     /// A camber input that carries derivatives takes the direct path.
     #[inline]
@@ -225,18 +311,104 @@ impl<T: Float> MagicFormula<T> {
             };
         }
         // Pure slip above VXLOW: Fx0 in (kappa, Fz), Fy0 and Mz0 in (tan_alpha, Fz).
-        type L<S> = <S as Real>::Local<2>;
-        let cst = |x: &S| <L<S> as Real>::cst(x.val());
-        let (vcx, gamma) = (cst(&inp.vcx), cst(&inp.gamma));
-        let v = [inp.kappa, inp.fz];
-        let l = S::seed_local(&v);
-        let local = TireInput { kappa: l[0], tan_alpha: cst(&inp.tan_alpha), gamma, fz: l[1], vcx };
-        let fx = S::chain_local(self.eval_parts::<_, false>(&local, Parts::Longitudinal).fx, &v);
-        let v = [inp.tan_alpha, inp.fz];
-        let l = S::seed_local(&v);
-        let local = TireInput { kappa: cst(&inp.kappa), tan_alpha: l[0], gamma, fz: l[1], vcx };
-        let f = self.eval_parts::<_, false>(&local, Parts::Lateral);
-        TireForces { fx, fy: S::chain_local(f.fy, &v), mz: S::chain_local(f.mz, &v) }
+        let Some([fx, fy, mz]) = self.pure_grad(inp) else {
+            return TireForces { fx: S::zero(), fy: S::zero(), mz: S::zero() };
+        };
+        let (vx, vy) = ([inp.kappa, inp.fz], [inp.tan_alpha, inp.fz]);
+        TireForces {
+            fx: S::chain_grad(fx.v, &[fx.s, fx.z], &vx),
+            fy: S::chain_grad(fy.v, &[fy.s, fy.z], &vy),
+            mz: S::chain_grad(mz.v, &[mz.s, mz.z], &vy),
+        }
+    }
+
+    /// The pure-slip forces where nothing depends on the speed ([`Self::speed_free`]), with
+    /// hand-derived derivatives: `Fx0` in `(kappa, Fz)`, `Fy0` and `Mz0` in `(alpha*, Fz)`;
+    /// `None` for a lifted wheel (zero forces). The camber is taken as a constant.
+    ///
+    /// The coefficients (`B, C, D, E, SH, SV`, `Kya`, the trail's `Bt, Ct, Dt, Br, Dr`) are
+    /// functions of the load alone: the same code as [`Self::eval_direct`] evaluates them
+    /// with one derivative direction, `d / d Fz`. The slip enters through the magic formula
+    /// kernels ([`mf_phi`], [`mf_sin_grad`]), `cos'(alpha)` and `Et`, differentiated by hand
+    /// below. Every value is computed by the same operations as [`Self::eval_direct`], bit
+    /// for bit; the derivatives agree to rounding.
+    fn pure_grad<S: Real<Prim = T>>(&self, inp: &TireInput<S>) -> Option<[Grad<T>; 3]> {
+        let fz = inp.fz.val();
+        // A lifted wheel (and a NaN load) carries no force, as in `eval_parts`.
+        if fz.partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
+            return None;
+        }
+        let k = Dz::<T>::constant;
+        let ta = inp.tan_alpha.val();
+        let inp1 = TireInput {
+            kappa: k(inp.kappa.val()),
+            tan_alpha: k(ta),
+            gamma: k(inp.gamma.val()),
+            fz: Dz::variable(fz, 0),
+            vcx: k(inp.vcx.val()),
+        };
+        let b = self.basic(&inp1);
+        // Fx0 (4.E9-4.E18).
+        let lon = self.fx0_coeffs(&b, inp1.kappa);
+        let fx = mf_sin_grad(lon.bx, lon.cx, lon.dx, lon.ex, lon.kx, lon.svx);
+        // Fy0 (4.E19-4.E30).
+        let lat = self.fy0_coeffs(&b, inp1.tan_alpha, b.gs);
+        let fy = mf_sin_grad(lat.by, lat.cy, lat.dy, lat.ey, lat.ay, lat.svy);
+        // Mz0 = -t0 Fy0' + Mzr0 (4.E31-4.E49).
+        let tr = self.trail_coeffs(&b, &lat);
+        // cos'(alpha) = (1 + alpha*^2)^(-1/2) (4.E6): d / d alpha* = -alpha* cos'^3.
+        let cos_a = b.cos_a.re;
+        let cos_a_s = -ta * cos_a * cos_a * cos_a;
+        let at = inp1.tan_alpha + tr.sht;
+        // Et (4.E44): clip(et_a (1 + et_q atan(q))), q = Bt Ct alpha_t, dq / d alpha* = Bt Ct.
+        let btct = tr.bt * tr.ct;
+        let q = btct * at;
+        let rq = T::ONE / (T::ONE + q.re * q.re);
+        let aq = Real::atan(q.re);
+        let n = T::ONE + tr.et_q.re * aq;
+        let n_s = tr.et_q.re * rq * btct.re;
+        let n_z = tr.et_q.eps[0] * aq + tr.et_q.re * rq * q.eps[0];
+        let et_v = tr.et_a.re * n;
+        let et = if T::ONE < et_v {
+            Grad { v: T::ONE, s: T::ZERO, z: T::ZERO } // clip_e (4.E14): E = 1, constant
+        } else {
+            Grad { v: et_v, s: tr.et_a.re * n_s, z: tr.et_a.eps[0] * n + tr.et_a.re * n_z }
+        };
+        // Pneumatic trail t0 = Dt cos(phi_t) cos'(alpha) (4.E33).
+        let pt = mf_phi(tr.bt, tr.ct, et, at);
+        let (sn, cs) = Real::sin_cos(pt.v);
+        let dt = tr.dt;
+        let g =
+            Grad { v: dt.re * cs, s: -dt.re * sn * pt.s, z: dt.eps[0] * cs - dt.re * sn * pt.z };
+        let t0 = Grad { v: g.v * cos_a, s: g.s * cos_a + g.v * cos_a_s, z: g.z * cos_a };
+        // Residual torque Mzr0 = Dr cos(atan(Br alpha_r)) (4.E36, Cr = 1), Dr (4.E47) with its
+        // factor cos'(alpha) and the low-speed reduction (1 here, a constant).
+        let low = b.low.re;
+        let (dr0, dr_v) = (tr.dr0, tr.dr0.re * cos_a * low);
+        let (dr_s, dr_z) = (dr0.re * cos_a_s * low, dr0.eps[0] * cos_a * low);
+        let ar = inp1.tan_alpha + tr.shf;
+        let r = tr.br * ar;
+        let ar_r = Real::atan(r.re);
+        let (sr, cr) = Real::sin_cos(ar_r);
+        let h = -sr / (T::ONE + r.re * r.re); // d cos(atan(r)) / dr
+        let mzr = Grad {
+            v: dr_v * cr,
+            s: dr_s * cr + dr_v * h * tr.br.re,
+            z: dr_z * cr + dr_v * h * r.eps[0],
+        };
+        // The lateral force the trail acts on: MF 6.x at zero camber (as in `eval_parts`).
+        let fyt = if self.version == MfVersion::Mf6x && b.gs != Dz::zero() {
+            let l0 = self.fy0_coeffs(&b, inp1.tan_alpha, Dz::zero());
+            mf_sin_grad(l0.by, l0.cy, l0.dy, l0.ey, l0.ay, l0.svy)
+        } else {
+            fy
+        };
+        let mz = Grad {
+            v: -t0.v * fyt.v + mzr.v,
+            s: -(t0.s * fyt.v + t0.v * fyt.s) + mzr.s,
+            z: -(t0.z * fyt.v + t0.v * fyt.z) + mzr.z,
+        };
+        Some([fx, fy, mz])
     }
 
     /// Whether no force or moment depends on the speed `vcx` [m/s] near it: `|vcx| >= VXLOW`
@@ -257,19 +429,16 @@ impl<T: Float> MagicFormula<T> {
         mode: SlipMode,
     ) -> TireForces<S> {
         match mode {
-            SlipMode::Pure => self.eval_parts::<_, false>(inp, Parts::All),
-            SlipMode::Combined => self.eval_parts::<_, true>(inp, Parts::All),
+            SlipMode::Pure => self.eval_parts::<_, false>(inp),
+            SlipMode::Combined => self.eval_parts::<_, true>(inp),
         }
     }
 
-    /// [`Self::eval_direct`] in pure (`COMBINED = false`) or combined slip; in pure slip
-    /// optionally only `Fx` or only `Fy, Mz` (the others zero). Combined slip always evaluates
-    /// everything. The mode is a constant so that a pure-only caller (the split of
-    /// [`Self::eval`]) compiles no combined-slip code.
+    /// [`Self::eval_direct`] in pure (`COMBINED = false`) or combined slip. The mode is a
+    /// constant so that a pure-only caller compiles no combined-slip code.
     fn eval_parts<S: Real<Prim = T>, const COMBINED: bool>(
         &self,
         inp: &TireInput<S>,
-        parts: Parts,
     ) -> TireForces<S> {
         let mode = if COMBINED { SlipMode::Combined } else { SlipMode::Pure };
         // A lifted wheel (and a NaN load) carries no force.
@@ -277,65 +446,20 @@ impl<T: Float> MagicFormula<T> {
             return TireForces { fx: S::zero(), fy: S::zero(), mz: S::zero() };
         }
         let b = self.basic(inp);
-        if mode == SlipMode::Pure && parts == Parts::Longitudinal {
-            return TireForces { fx: self.fx0(&b, inp.kappa).0, fy: S::zero(), mz: S::zero() };
-        }
         let c = &self.coeffs;
         let k = |x: T| S::cst(x);
-        let (fx0, kxk) = if mode == SlipMode::Pure && parts == Parts::Lateral {
-            (S::zero(), S::zero())
-        } else {
-            self.fx0(&b, inp.kappa)
-        };
-        let lat = self.fy0(&b, inp.tan_alpha, b.gs);
+        let (fx0, kxk) = self.fx0(&b, inp.kappa);
+        let (fy0, lat) = self.fy0(&b, inp.tan_alpha, b.gs);
         // Pneumatic trail and residual torque shares (4.E31-4.E49).
         let mf6 = self.version == MfVersion::Mf6x;
-        // The camber of the aligning torque: MF 6.x `gamma*`, MF 5.2 `gamma_z = gamma LGAZ`.
-        let gz = if mf6 { b.gs } else { b.gs * k(c.lgaz) };
-        let sht = k(c.qhz1) + k(c.qhz2) * b.dfz + (k(c.qhz3) + k(c.qhz4) * b.dfz) * gz;
+        let Trail { gz, sht, kya_p, shf, bt, ct, dt, br, dr0, et_a, et_q, r0 } =
+            self.trail_coeffs(&b, &lat);
         let at = inp.tan_alpha + sht;
-        let kya_p = guard(lat.kya);
-        let shf = lat.shy + lat.svy / kya_p;
         let ar = inp.tan_alpha + shf;
-        let bt = (k(c.qbz1) + k(c.qbz2) * b.dfz + k(c.qbz3) * b.dfz.sq())
-            * (S::one() + k(c.qbz4) * gz + k(c.qbz5) * gz.abs())
-            * k(c.lky)
-            / b.lmuy;
-        let ct = k(c.qcz1);
-        let r0 = k(c.unloaded_radius);
-        let dpi_z = if mf6 { S::one() - k(c.ppz1) * b.dpi } else { S::one() };
-        let dt = b.fz
-            * (k(c.qdz1) + k(c.qdz2) * b.dfz)
-            * dpi_z
-            * (S::one() + k(c.qdz3) * gz + k(c.qdz4) * gz.sq())
-            * (r0 / b.fz0p)
-            * k(c.ltr);
-        let br = k(c.qbz9) * k(c.lky) / b.lmuy + k(c.qbz10) * lat.by * lat.cy;
-        let dr = if mf6 {
-            b.fz * r0
-                * (((k(c.qdz6) + k(c.qdz7) * b.dfz) * k(c.lres))
-                    + ((k(c.qdz8) + k(c.qdz9) * b.dfz) * (S::one() + k(c.ppz2) * b.dpi)
-                        + (k(c.qdz10) + k(c.qdz11) * b.dfz) * b.gs.abs())
-                        * b.gs
-                        * k(c.lkzc))
-                * b.lmuy
-                * inp.vcx.sgn()
-        } else {
-            b.fz * r0
-                * ((k(c.qdz6) + k(c.qdz7) * b.dfz) * k(c.lres)
-                    + (k(c.qdz8) + k(c.qdz9) * b.dfz) * gz)
-                * b.lmuy
-        } * b.cos_a
-            * b.low;
+        let dr = dr0 * b.cos_a * b.low;
         // Et (4.E44) is the pure-slip trail's: its arctan keeps `alpha_t` also where the
         // trail is evaluated at the combined-slip `alpha_t,eq` (4.E73).
-        let et = clip_e(
-            (k(c.qez1) + k(c.qez2) * b.dfz + k(c.qez3) * b.dfz.sq())
-                * (S::one()
-                    + (k(c.qez4) + k(c.qez5) * gz)
-                        * S::lit(core::f64::consts::FRAC_2_PI)
-                        * (bt * ct * at).atan()),
-        );
+        let et = clip_e(et_a * (S::one() + et_q * (bt * ct * at).atan()));
         // Trail as a function of the (equivalent) trail slip `a` (4.E33, 4.E73).
         let trail = |a: S| {
             let bta = bt * a;
@@ -344,16 +468,13 @@ impl<T: Float> MagicFormula<T> {
         // The lateral force the trail acts on: MF 6.x evaluates it at zero camber. The shortcut
         // needs `gamma*` to be zero with zero derivative: `Fy0(gamma = 0)` does not depend on
         // `gamma`, a dual camber seeded at 0 must not bring `dFy0/dgamma` in.
-        let fy_trail_pure = if mf6 && b.gs != S::zero() {
-            self.fy0(&b, inp.tan_alpha, S::zero()).fy0
-        } else {
-            lat.fy0
-        };
+        let fy_trail_pure =
+            if mf6 && b.gs != S::zero() { self.fy0(&b, inp.tan_alpha, S::zero()).0 } else { fy0 };
         match mode {
             SlipMode::Pure => {
                 let t0 = trail(at);
                 let mzr0 = dr * (br * ar).atan().cos(); // Cr = 1 (4.E36)
-                TireForces { fx: fx0, fy: lat.fy0, mz: -t0 * fy_trail_pure + mzr0 }
+                TireForces { fx: fx0, fy: fy0, mz: -t0 * fy_trail_pure + mzr0 }
             }
             SlipMode::Combined => {
                 // Fx (4.E50-4.E57)
@@ -382,7 +503,7 @@ impl<T: Float> MagicFormula<T> {
                     * (k(c.rvy4) * inp.tan_alpha).atan().cos();
                 let svyk =
                     dvyk * (k(c.rvy5) * (k(c.rvy6) * inp.kappa).atan()).sin() * k(c.lvyka) * b.low;
-                let fy = gyk * lat.fy0 + svyk;
+                let fy = gyk * fy0 + svyk;
                 // Mz (4.E71-4.E78): equivalent slips, then trail, residual torque and Fx arm.
                 let ratio = kxk / kya_p;
                 let rk2 = ratio.sq() * inp.kappa.sq();
@@ -404,6 +525,50 @@ impl<T: Float> MagicFormula<T> {
                 TireForces { fx, fy, mz: -t * fy_trail + mzr + s * fx }
             }
         }
+    }
+
+    /// The slip-angle-free coefficients of the pure aligning torque (4.E31-4.E49), from the
+    /// shared quantities `b` and the lateral coefficients `lat`.
+    fn trail_coeffs<S: Real<Prim = T>>(&self, b: &Basic<S>, lat: &Lateral<S>) -> Trail<S> {
+        let c = &self.coeffs;
+        let k = |x: T| S::cst(x);
+        let mf6 = self.version == MfVersion::Mf6x;
+        let gz = if mf6 { b.gs } else { b.gs * k(c.lgaz) };
+        let sht = k(c.qhz1) + k(c.qhz2) * b.dfz + (k(c.qhz3) + k(c.qhz4) * b.dfz) * gz;
+        let kya_p = guard(lat.kya);
+        let shf = lat.shy + lat.svy / kya_p;
+        let bt = (k(c.qbz1) + k(c.qbz2) * b.dfz + k(c.qbz3) * b.dfz.sq())
+            * (S::one() + k(c.qbz4) * gz + k(c.qbz5) * gz.abs())
+            * k(c.lky)
+            / b.lmuy;
+        let ct = k(c.qcz1);
+        let r0 = k(c.unloaded_radius);
+        let dpi_z = if mf6 { S::one() - k(c.ppz1) * b.dpi } else { S::one() };
+        let dt = b.fz
+            * (k(c.qdz1) + k(c.qdz2) * b.dfz)
+            * dpi_z
+            * (S::one() + k(c.qdz3) * gz + k(c.qdz4) * gz.sq())
+            * (r0 / b.fz0p)
+            * k(c.ltr);
+        let br = k(c.qbz9) * k(c.lky) / b.lmuy + k(c.qbz10) * lat.by * lat.cy;
+        let dr0 = if mf6 {
+            b.fz * r0
+                * (((k(c.qdz6) + k(c.qdz7) * b.dfz) * k(c.lres))
+                    + ((k(c.qdz8) + k(c.qdz9) * b.dfz) * (S::one() + k(c.ppz2) * b.dpi)
+                        + (k(c.qdz10) + k(c.qdz11) * b.dfz) * b.gs.abs())
+                        * b.gs
+                        * k(c.lkzc))
+                * b.lmuy
+                * b.sgn_vcx
+        } else {
+            b.fz * r0
+                * ((k(c.qdz6) + k(c.qdz7) * b.dfz) * k(c.lres)
+                    + (k(c.qdz8) + k(c.qdz9) * b.dfz) * gz)
+                * b.lmuy
+        };
+        let et_a = k(c.qez1) + k(c.qez2) * b.dfz + k(c.qez3) * b.dfz.sq();
+        let et_q = (k(c.qez4) + k(c.qez5) * gz) * S::lit(core::f64::consts::FRAC_2_PI);
+        Trail { gz, sht, kya_p, shf, bt, ct, dt, br, dr0, et_a, et_q, r0 }
     }
 
     fn basic<S: Real<Prim = T>>(&self, inp: &TireInput<S>) -> Basic<S> {
@@ -434,11 +599,18 @@ impl<T: Float> MagicFormula<T> {
         } else {
             S::one()
         };
-        Basic { fz: inp.fz, fz0p, dfz, dpi, gs, lmuy, lmux, cos_a, low }
+        Basic { fz: inp.fz, fz0p, dfz, dpi, gs, lmuy, lmux, cos_a, low, sgn_vcx: inp.vcx.sgn() }
     }
 
     /// Pure longitudinal force `Fx0` (4.E9-4.E18) and the slip stiffness `Kxk`.
     fn fx0<S: Real<Prim = T>>(&self, b: &Basic<S>, kappa: S) -> (S, S) {
+        let l = self.fx0_coeffs(b, kappa);
+        (mf_sin(l.bx, l.cx, l.dx, l.ex, l.kx) + l.svx, l.kxk)
+    }
+
+    /// The coefficients of `Fx0` (4.E10-4.E18); only `kx` and the sign in `Ex` depend on the
+    /// slip.
+    fn fx0_coeffs<S: Real<Prim = T>>(&self, b: &Basic<S>, kappa: S) -> Longitudinal<S> {
         let c = &self.coeffs;
         let k = |x: T| S::cst(x);
         let mf6 = self.version == MfVersion::Mf6x;
@@ -466,12 +638,19 @@ impl<T: Float> MagicFormula<T> {
                 * (S::one() - k(c.pex4) * kx.sgn())
                 * k(c.lex),
         );
-        (mf_sin(bx, cx, dx, ex, kx) + svx, kxk)
+        Longitudinal { bx, cx, dx, ex, kx, svx, kxk }
     }
 
-    /// Pure lateral force `Fy0` with camber `gs` (MF 6.x: 4.E19-4.E30; MF 5.2: Pacejka 2006
-    /// 4.E19-4.E30 with `PKY4 = 2`, `PHY3`, and the `PVY3/4` camber shift).
-    fn fy0<S: Real<Prim = T>>(&self, b: &Basic<S>, tan_alpha: S, gs: S) -> Lateral<S> {
+    /// Pure lateral force `Fy0` with camber `gs`, and its coefficients.
+    fn fy0<S: Real<Prim = T>>(&self, b: &Basic<S>, tan_alpha: S, gs: S) -> (S, Lateral<S>) {
+        let l = self.fy0_coeffs(b, tan_alpha, gs);
+        (mf_sin(l.by, l.cy, l.dy, l.ey, l.ay) + l.svy, l)
+    }
+
+    /// The coefficients of `Fy0` with camber `gs` (MF 6.x: 4.E19-4.E30; MF 5.2: Pacejka 2006
+    /// 4.E19-4.E30 with `PKY4 = 2`, `PHY3`, and the `PVY3/4` camber shift); only `ay` and the
+    /// sign in `Ey` depend on the slip.
+    fn fy0_coeffs<S: Real<Prim = T>>(&self, b: &Basic<S>, tan_alpha: S, gs: S) -> Lateral<S> {
         let c = &self.coeffs;
         let k = |x: T| S::cst(x);
         let cy = k(c.pcy1 * c.lcy);
@@ -525,6 +704,6 @@ impl<T: Float> MagicFormula<T> {
         );
         let dy = muy * b.fz;
         let by = kya / guard(cy * dy);
-        Lateral { fy0: mf_sin(by, cy, dy, ey, ay) + svy, kya, shy, svy, by, cy, muy }
+        Lateral { kya, shy, svy, by, cy, dy, ey, ay, muy }
     }
 }
