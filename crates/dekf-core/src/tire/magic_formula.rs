@@ -151,11 +151,11 @@ fn clip_e<S: Real>(e: S) -> S {
 
 /// Quantities shared between the force and moment equations of one evaluation.
 #[derive(Clone, Copy, Debug)]
-struct Basic<S> {
+struct Basic<S: Real> {
     fz: S,
     fz0p: S,
     dfz: S,
-    dpi: S,
+    dpi: S::Prim,
     /// `gamma*` (MF 6.x: `sin(gamma)`), or `gamma` (MF 5.2).
     gs: S,
     /// `lambda*_mu y` and `lambda*_mu x`.
@@ -166,7 +166,7 @@ struct Basic<S> {
     /// Low-speed reduction of the shifts and the residual torque, in `[0, 1]`.
     low: S,
     /// `sgn(Vcx)` (the residual torque's, 4.E47).
-    sgn_vcx: S,
+    sgn_vcx: S::Prim,
 }
 
 /// The coefficients of the pure longitudinal force (4.E9-4.E18), as functions of the load.
@@ -529,46 +529,51 @@ impl<T: Float> MagicFormula<T> {
 
     /// The slip-angle-free coefficients of the pure aligning torque (4.E31-4.E49), from the
     /// shared quantities `b` and the lateral coefficients `lat`.
+    ///
+    /// Here and in the other coefficient functions, a product with a coefficient is written
+    /// `x.scale(coefficient)` (cheaper than a product with a constant dual number) and
+    /// products of coefficients are formed in the primitive type: the same floating-point
+    /// operations on the same operands, so the same values bit for bit.
+    #[inline(always)]
     fn trail_coeffs<S: Real<Prim = T>>(&self, b: &Basic<S>, lat: &Lateral<S>) -> Trail<S> {
         let c = &self.coeffs;
         let k = |x: T| S::cst(x);
         let mf6 = self.version == MfVersion::Mf6x;
-        let gz = if mf6 { b.gs } else { b.gs * k(c.lgaz) };
-        let sht = k(c.qhz1) + k(c.qhz2) * b.dfz + (k(c.qhz3) + k(c.qhz4) * b.dfz) * gz;
+        let dfz = b.dfz;
+        let gz = if mf6 { b.gs } else { b.gs.scale(c.lgaz) };
+        let sht = k(c.qhz1) + dfz.scale(c.qhz2) + (k(c.qhz3) + dfz.scale(c.qhz4)) * gz;
         let kya_p = guard(lat.kya);
         let shf = lat.shy + lat.svy / kya_p;
-        let bt = (k(c.qbz1) + k(c.qbz2) * b.dfz + k(c.qbz3) * b.dfz.sq())
-            * (S::one() + k(c.qbz4) * gz + k(c.qbz5) * gz.abs())
-            * k(c.lky)
+        let bt = ((k(c.qbz1) + dfz.scale(c.qbz2) + dfz.sq().scale(c.qbz3))
+            * (S::one() + gz.scale(c.qbz4) + gz.abs().scale(c.qbz5)))
+        .scale(c.lky)
             / b.lmuy;
         let ct = k(c.qcz1);
-        let r0 = k(c.unloaded_radius);
-        let dpi_z = if mf6 { S::one() - k(c.ppz1) * b.dpi } else { S::one() };
-        let dt = b.fz
-            * (k(c.qdz1) + k(c.qdz2) * b.dfz)
-            * dpi_z
-            * (S::one() + k(c.qdz3) * gz + k(c.qdz4) * gz.sq())
-            * (r0 / b.fz0p)
-            * k(c.ltr);
-        let br = k(c.qbz9) * k(c.lky) / b.lmuy + k(c.qbz10) * lat.by * lat.cy;
+        let r0 = c.unloaded_radius;
+        let dpi_z = if mf6 { T::ONE - c.ppz1 * b.dpi } else { T::ONE };
+        let dt = ((b.fz * (k(c.qdz1) + dfz.scale(c.qdz2))).scale(dpi_z)
+            * (S::one() + gz.scale(c.qdz3) + gz.sq().scale(c.qdz4)))
+        .scale(r0 / b.fz0p.val())
+        .scale(c.ltr);
+        let br = k(c.qbz9 * c.lky) / b.lmuy + lat.by.scale(c.qbz10) * lat.cy;
         let dr0 = if mf6 {
-            b.fz * r0
-                * (((k(c.qdz6) + k(c.qdz7) * b.dfz) * k(c.lres))
-                    + ((k(c.qdz8) + k(c.qdz9) * b.dfz) * (S::one() + k(c.ppz2) * b.dpi)
-                        + (k(c.qdz10) + k(c.qdz11) * b.dfz) * b.gs.abs())
-                        * b.gs
-                        * k(c.lkzc))
-                * b.lmuy
-                * b.sgn_vcx
+            (b.fz.scale(r0)
+                * ((k(c.qdz6) + dfz.scale(c.qdz7)).scale(c.lres)
+                    + (((k(c.qdz8) + dfz.scale(c.qdz9)).scale(T::ONE + c.ppz2 * b.dpi)
+                        + (k(c.qdz10) + dfz.scale(c.qdz11)) * b.gs.abs())
+                        * b.gs)
+                        .scale(c.lkzc))
+                * b.lmuy)
+                .scale(b.sgn_vcx)
         } else {
-            b.fz * r0
-                * ((k(c.qdz6) + k(c.qdz7) * b.dfz) * k(c.lres)
-                    + (k(c.qdz8) + k(c.qdz9) * b.dfz) * gz)
+            b.fz.scale(r0)
+                * ((k(c.qdz6) + dfz.scale(c.qdz7)).scale(c.lres)
+                    + (k(c.qdz8) + dfz.scale(c.qdz9)) * gz)
                 * b.lmuy
         };
-        let et_a = k(c.qez1) + k(c.qez2) * b.dfz + k(c.qez3) * b.dfz.sq();
-        let et_q = (k(c.qez4) + k(c.qez5) * gz) * S::lit(core::f64::consts::FRAC_2_PI);
-        Trail { gz, sht, kya_p, shf, bt, ct, dt, br, dr0, et_a, et_q, r0 }
+        let et_a = k(c.qez1) + dfz.scale(c.qez2) + dfz.sq().scale(c.qez3);
+        let et_q = (k(c.qez4) + gz.scale(c.qez5)).scale(T::of(core::f64::consts::FRAC_2_PI));
+        Trail { gz, sht, kya_p, shf, bt, ct, dt, br, dr0, et_a, et_q, r0: k(r0) }
     }
 
     fn basic<S: Real<Prim = T>>(&self, inp: &TireInput<S>) -> Basic<S> {
@@ -577,16 +582,13 @@ impl<T: Float> MagicFormula<T> {
         let mf6 = self.version == MfVersion::Mf6x;
         let fz0p = k(c.fnomin * c.lfzo);
         let dfz = (inp.fz - fz0p) / fz0p;
-        let dpi = if mf6 && c.nompres > T::ZERO {
-            S::cst((c.inflpres - c.nompres) / c.nompres)
-        } else {
-            S::zero()
-        };
+        let dpi =
+            if mf6 && c.nompres > T::ZERO { (c.inflpres - c.nompres) / c.nompres } else { T::ZERO };
         let gs = if mf6 { inp.gamma.sin() } else { inp.gamma };
         // lambda*_mu = LMU / (1 + LMUV Vs / V0) with the slip speed Vs = |Vcx| sqrt(k^2 + a*^2).
         let (lmux, lmuy) = if c.lmuv != T::ZERO && c.longvl > T::ZERO {
             let vs = inp.vcx.abs() * (inp.kappa.sq() + inp.tan_alpha.sq()).sqrt();
-            let den = S::one() + k(c.lmuv) * vs / k(c.longvl);
+            let den = S::one() + vs.scale(c.lmuv) / k(c.longvl);
             (k(c.lmux) / den, k(c.lmuy) / den)
         } else {
             (k(c.lmux), k(c.lmuy))
@@ -594,12 +596,13 @@ impl<T: Float> MagicFormula<T> {
         let cos_a = S::one() / (S::one() + inp.tan_alpha.sq()).sqrt();
         let v = inp.vcx.abs().val();
         let low = if c.vxlow > T::ZERO && v < c.vxlow {
-            let x = inp.vcx.abs() * S::cst(T::pi() / c.vxlow);
+            let x = inp.vcx.abs().scale(T::pi() / c.vxlow);
             (S::one() - x.cos()).scale(T::of(0.5))
         } else {
             S::one()
         };
-        Basic { fz: inp.fz, fz0p, dfz, dpi, gs, lmuy, lmux, cos_a, low, sgn_vcx: inp.vcx.sgn() }
+        let sgn_vcx = inp.vcx.sgn().val();
+        Basic { fz: inp.fz, fz0p, dfz, dpi, gs, lmuy, lmux, cos_a, low, sgn_vcx }
     }
 
     /// Pure longitudinal force `Fx0` (4.E9-4.E18) and the slip stiffness `Kxk`.
@@ -614,31 +617,34 @@ impl<T: Float> MagicFormula<T> {
         let c = &self.coeffs;
         let k = |x: T| S::cst(x);
         let mf6 = self.version == MfVersion::Mf6x;
+        let (dfz, dpi) = (b.dfz, b.dpi);
         let (gx, pres_mu, pres_k) = if mf6 {
             (
                 b.gs,
-                S::one() + k(c.ppx3) * b.dpi + k(c.ppx4) * b.dpi.sq(),
-                S::one() + k(c.ppx1) * b.dpi + k(c.ppx2) * b.dpi.sq(),
+                T::ONE + c.ppx3 * dpi + c.ppx4 * (dpi * dpi),
+                T::ONE + c.ppx1 * dpi + c.ppx2 * (dpi * dpi),
             )
         } else {
-            (b.gs * k(c.lgax), S::one(), S::one())
+            (b.gs.scale(c.lgax), T::ONE, T::ONE)
         };
-        let cx = k(c.pcx1 * c.lcx);
-        let mux =
-            (k(c.pdx1) + k(c.pdx2) * b.dfz) * pres_mu * (S::one() - k(c.pdx3) * gx.sq()) * b.lmux;
+        let cx = c.pcx1 * c.lcx;
+        let mux = (k(c.pdx1) + dfz.scale(c.pdx2)).scale(pres_mu)
+            * (S::one() - gx.sq().scale(c.pdx3))
+            * b.lmux;
         let dx = mux * b.fz;
-        let kxk =
-            b.fz * (k(c.pkx1) + k(c.pkx2) * b.dfz) * (k(c.pkx3) * b.dfz).exp() * pres_k * k(c.lkx);
-        let bx = kxk / guard(cx * dx);
-        let shx = (k(c.phx1) + k(c.phx2) * b.dfz) * k(c.lhx) * b.low;
-        let svx = b.fz * (k(c.pvx1) + k(c.pvx2) * b.dfz) * k(c.lvx) * b.lmux * b.low;
+        let kxk = (b.fz * (k(c.pkx1) + dfz.scale(c.pkx2)) * dfz.scale(c.pkx3).exp())
+            .scale(pres_k)
+            .scale(c.lkx);
+        let bx = kxk / guard(dx.scale(cx));
+        let shx = (k(c.phx1) + dfz.scale(c.phx2)).scale(c.lhx) * b.low;
+        let svx = (b.fz * (k(c.pvx1) + dfz.scale(c.pvx2))).scale(c.lvx) * b.lmux * b.low;
         let kx = kappa + shx;
         let ex = clip_e(
-            (k(c.pex1) + k(c.pex2) * b.dfz + k(c.pex3) * b.dfz.sq())
-                * (S::one() - k(c.pex4) * kx.sgn())
-                * k(c.lex),
+            (k(c.pex1) + dfz.scale(c.pex2) + dfz.sq().scale(c.pex3))
+                .scale(T::ONE - c.pex4 * kx.sgn().val())
+                .scale(c.lex),
         );
-        Longitudinal { bx, cx, dx, ex, kx, svx, kxk }
+        Longitudinal { bx, cx: k(cx), dx, ex, kx, svx, kxk }
     }
 
     /// Pure lateral force `Fy0` with camber `gs`, and its coefficients.
@@ -650,60 +656,57 @@ impl<T: Float> MagicFormula<T> {
     /// The coefficients of `Fy0` with camber `gs` (MF 6.x: 4.E19-4.E30; MF 5.2: Pacejka 2006
     /// 4.E19-4.E30 with `PKY4 = 2`, `PHY3`, and the `PVY3/4` camber shift); only `ay` and the
     /// sign in `Ey` depend on the slip.
+    #[inline(always)]
     fn fy0_coeffs<S: Real<Prim = T>>(&self, b: &Basic<S>, tan_alpha: S, gs: S) -> Lateral<S> {
         let c = &self.coeffs;
         let k = |x: T| S::cst(x);
-        let cy = k(c.pcy1 * c.lcy);
+        let (dfz, dpi, fz0p) = (b.dfz, b.dpi, b.fz0p.val());
+        let cy = c.pcy1 * c.lcy;
         // `gcam`: the camber the curvature factor sees (MF 6.x `gamma*`, MF 5.2 `gamma_y`).
         let (kya, shy, svy, muy, gcam) = if self.version == MfVersion::Mf6x {
-            let kya = k(c.pky1)
-                * b.fz0p
-                * (S::one() + k(c.ppy1) * b.dpi)
-                * (S::one() - k(c.pky3) * gs.abs())
-                * (k(c.pky4)
-                    * ((b.fz / b.fz0p)
-                        / ((k(c.pky2) + k(c.pky5) * gs.sq()) * (S::one() + k(c.ppy2) * b.dpi)))
-                        .atan())
-                .sin()
-                * k(c.lky);
-            let svyg = b.fz * (k(c.pvy3) + k(c.pvy4) * b.dfz) * gs * k(c.lkyc) * b.lmuy * b.low;
+            let den = (k(c.pky2) + gs.sq().scale(c.pky5)).scale(T::ONE + c.ppy2 * dpi);
+            let kya = ((S::one() - gs.abs().scale(c.pky3))
+                .scale(c.pky1 * fz0p * (T::ONE + c.ppy1 * dpi))
+                * ((b.fz / b.fz0p) / den).atan().scale(c.pky4).sin())
+            .scale(c.lky);
+            let svyg = (b.fz * (k(c.pvy3) + dfz.scale(c.pvy4)) * gs).scale(c.lkyc) * b.lmuy * b.low;
             let kyg0 =
-                b.fz * (k(c.pky6) + k(c.pky7) * b.dfz) * (S::one() + k(c.ppy5) * b.dpi) * k(c.lkyc);
-            let shy = (k(c.phy1) + k(c.phy2) * b.dfz) * k(c.lhy) * b.low
+                (b.fz * (k(c.pky6) + dfz.scale(c.pky7))).scale(T::ONE + c.ppy5 * dpi).scale(c.lkyc);
+            let shy = (k(c.phy1) + dfz.scale(c.phy2)).scale(c.lhy) * b.low
                 + (kyg0 * gs - svyg) / guard(kya);
-            let svy = b.fz * (k(c.pvy1) + k(c.pvy2) * b.dfz) * k(c.lvy) * b.lmuy * b.low + svyg;
-            let muy = (k(c.pdy1) + k(c.pdy2) * b.dfz)
-                * (S::one() + k(c.ppy3) * b.dpi + k(c.ppy4) * b.dpi.sq())
-                * (S::one() - k(c.pdy3) * gs.sq())
+            let svy = (b.fz * (k(c.pvy1) + dfz.scale(c.pvy2))).scale(c.lvy) * b.lmuy * b.low + svyg;
+            let muy = (k(c.pdy1) + dfz.scale(c.pdy2))
+                .scale(T::ONE + c.ppy3 * dpi + c.ppy4 * (dpi * dpi))
+                * (S::one() - gs.sq().scale(c.pdy3))
                 * b.lmuy;
             (kya, shy, svy, muy, gs)
         } else {
-            let gy = gs * k(c.lgay);
-            let kya = k(c.pky1)
-                * b.fz0p
-                * (S::lit(2.0) * (b.fz / (k(c.pky2) * b.fz0p)).atan()).sin()
-                * (S::one() - k(c.pky3) * gy.abs())
-                * k(c.lky);
-            let shy = (k(c.phy1) + k(c.phy2) * b.dfz) * k(c.lhy) * b.low + k(c.phy3) * gy;
+            let gy = gs.scale(c.lgay);
+            let kya =
+                ((b.fz / k(c.pky2 * fz0p)).atan().scale(T::of(2.0)).sin().scale(c.pky1 * fz0p)
+                    * (S::one() - gy.abs().scale(c.pky3)))
+                .scale(c.lky);
+            let shy = (k(c.phy1) + dfz.scale(c.phy2)).scale(c.lhy) * b.low + gy.scale(c.phy3);
             let svy = b.fz
-                * ((k(c.pvy1) + k(c.pvy2) * b.dfz) * k(c.lvy)
-                    + (k(c.pvy3) + k(c.pvy4) * b.dfz) * gy)
+                * ((k(c.pvy1) + dfz.scale(c.pvy2)).scale(c.lvy)
+                    + (k(c.pvy3) + dfz.scale(c.pvy4)) * gy)
                 * b.lmuy
                 * b.low;
-            let muy = (k(c.pdy1) + k(c.pdy2) * b.dfz) * (S::one() - k(c.pdy3) * gy.sq()) * b.lmuy;
+            let muy = (k(c.pdy1) + dfz.scale(c.pdy2)) * (S::one() - gy.sq().scale(c.pdy3)) * b.lmuy;
             (kya, shy, svy, muy, gy)
         };
         let ay = tan_alpha + shy;
         // Ey (4.E24): (PEY1 + PEY2 dfz)(1 + PEY5 g*^2 - (PEY3 + PEY4 g*) sgn(ay)) LEY
         let pey5_term =
-            if self.version == MfVersion::Mf6x { k(c.pey5) * gcam.sq() } else { S::zero() };
+            if self.version == MfVersion::Mf6x { gcam.sq().scale(c.pey5) } else { S::zero() };
         let ey = clip_e(
-            (k(c.pey1) + k(c.pey2) * b.dfz)
-                * (S::one() + pey5_term - (k(c.pey3) + k(c.pey4) * gcam) * ay.sgn())
-                * k(c.ley),
+            ((k(c.pey1) + dfz.scale(c.pey2))
+                * (S::one() + pey5_term - (k(c.pey3) + gcam.scale(c.pey4)).scale(ay.sgn().val())))
+            .scale(c.ley),
         );
         let dy = muy * b.fz;
-        let by = kya / guard(cy * dy);
+        let by = kya / guard(dy.scale(cy));
+        let cy = k(cy);
         Lateral { kya, shy, svy, by, cy, dy, ey, ay, muy }
     }
 }
