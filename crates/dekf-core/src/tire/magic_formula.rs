@@ -311,7 +311,14 @@ impl<T: Float> MagicFormula<T> {
             };
         }
         // Pure slip above VXLOW: Fx0 in (kappa, Fz), Fy0 and Mz0 in (tan_alpha, Fz).
-        let Some([fx, fy, mz]) = self.pure_grad(inp) else {
+        let values = TireInput {
+            kappa: inp.kappa.val(),
+            tan_alpha: inp.tan_alpha.val(),
+            gamma: inp.gamma.val(),
+            fz: inp.fz.val(),
+            vcx: inp.vcx.val(),
+        };
+        let Some([fx, fy, mz]) = self.pure_grad(&values) else {
             return TireForces { fx: S::zero(), fy: S::zero(), mz: S::zero() };
         };
         let (vx, vy) = ([inp.kappa, inp.fz], [inp.tan_alpha, inp.fz]);
@@ -332,20 +339,24 @@ impl<T: Float> MagicFormula<T> {
     /// kernels ([`mf_phi`], [`mf_sin_grad`]), `cos'(alpha)` and `Et`, differentiated by hand
     /// below. Every value is computed by the same operations as [`Self::eval_direct`], bit
     /// for bit; the derivatives agree to rounding.
-    fn pure_grad<S: Real<Prim = T>>(&self, inp: &TireInput<S>) -> Option<[Grad<T>; 3]> {
-        let fz = inp.fz.val();
+    ///
+    /// A function of the input values only, so one copy per precision whatever the caller's
+    /// number of directions (code size).
+    #[inline(never)]
+    fn pure_grad(&self, inp: &TireInput<T>) -> Option<[Grad<T>; 3]> {
+        let fz = inp.fz;
         // A lifted wheel (and a NaN load) carries no force, as in `eval_parts`.
         if fz.partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
             return None;
         }
         let k = Dz::<T>::constant;
-        let ta = inp.tan_alpha.val();
+        let ta = inp.tan_alpha;
         let inp1 = TireInput {
-            kappa: k(inp.kappa.val()),
+            kappa: k(inp.kappa),
             tan_alpha: k(ta),
-            gamma: k(inp.gamma.val()),
+            gamma: k(inp.gamma),
             fz: Dz::variable(fz, 0),
-            vcx: k(inp.vcx.val()),
+            vcx: k(inp.vcx),
         };
         let b = self.basic(&inp1);
         // Fx0 (4.E9-4.E18).
@@ -435,7 +446,9 @@ impl<T: Float> MagicFormula<T> {
     }
 
     /// [`Self::eval_direct`] in pure (`COMBINED = false`) or combined slip. The mode is a
-    /// constant so that a pure-only caller compiles no combined-slip code.
+    /// constant so that a pure-only caller compiles no combined-slip code. Not inlined: one
+    /// copy per scalar type and mode, whatever the callers (code size).
+    #[inline(never)]
     fn eval_parts<S: Real<Prim = T>, const COMBINED: bool>(
         &self,
         inp: &TireInput<S>,
@@ -656,7 +669,6 @@ impl<T: Float> MagicFormula<T> {
     /// The coefficients of `Fy0` with camber `gs` (MF 6.x: 4.E19-4.E30; MF 5.2: Pacejka 2006
     /// 4.E19-4.E30 with `PKY4 = 2`, `PHY3`, and the `PVY3/4` camber shift); only `ay` and the
     /// sign in `Ey` depend on the slip.
-    #[inline(always)]
     fn fy0_coeffs<S: Real<Prim = T>>(&self, b: &Basic<S>, tan_alpha: S, gs: S) -> Lateral<S> {
         let c = &self.coeffs;
         let k = |x: T| S::cst(x);
