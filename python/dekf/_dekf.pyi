@@ -109,6 +109,8 @@ class Settings:
     freeze: bool
     freeze_rel_std: Optional[list[float]]
     freeze_hold_steps: int
+    accel_bias_std: float
+    accel_bias_walk: float
     integrator: str
     linearization: str
     slip: str
@@ -190,7 +192,9 @@ class DualEkf:
     roll_rate, slip_front, slip_rear``), ``params (n,5)``,
     ``params_std (n,5)``, ``nis (n,)``, ``nis_each (n,4)``, ``innovation (n,4)``,
     ``used (n,)`` int64, ``decisions (n,4)`` int8 (0 used, 1 missing, 2 rejected, -1 no
-    step), ``params_updated (n,5)`` bool, ``ok (n,)`` bool, ``sideslip (n,)``; with
+    step), ``params_updated (n,5)`` bool, ``ok (n,)`` bool, ``sideslip (n,)``,
+    ``accel_bias (n,2)`` and ``accel_bias_std (n,2)`` (the accelerometer's ``ax``, ``ay``
+    biases, 0 when not estimated: ``Settings.accel_bias_std = 0``); with
     ``outputs=True`` also ``ax``, ``ay``, ``ay_sensor``, ``ax_sensor``, ``pitch``,
     ``ltr (n,)`` and ``fz (n,4)`` of the model at the estimate.
     """

@@ -18,6 +18,7 @@ KEYS = {
     "innovation": ((4,), np.float64), "used": ((), np.int64),
     "decisions": ((4,), np.int8), "params_updated": ((5,), np.bool_),
     "ok": ((), np.bool_), "sideslip": ((), np.float64),
+    "accel_bias": ((2,), np.float64), "accel_bias_std": ((2,), np.float64),
 }
 
 
@@ -328,3 +329,19 @@ def test_linearize_errors() -> None:
         dekf.linearize(x, u, integrator="heun")
     with pytest.raises(ValueError, match="slip"):
         dekf.linearize(x, u, slip="x")
+
+
+def test_accel_bias_setting(dlc: dict) -> None:
+    """The accelerometer biases are estimated by default and not with accel_bias_std = 0; the
+    estimate moves towards the simulator's bias (its truth is in the log's metadata only, so
+    here: it moves, and its standard deviation shrinks from the prior)."""
+    on = dekf.Settings()
+    assert on.accel_bias_std > 0 and on.accel_bias_walk > 0
+    r = dekf.DualEkf(settings=on, vx0=vx0_of(dlc)).run(dlc["t"], dlc["u"], dlc["z"])
+    assert np.all(r["accel_bias_std"][-1] < on.accel_bias_std)
+    assert np.any(np.abs(r["accel_bias"][-1]) > 1e-4)
+    off = dekf.Settings(accel_bias_std=0.0)
+    r0 = dekf.DualEkf(settings=off, vx0=vx0_of(dlc)).run(dlc["t"], dlc["u"], dlc["z"])
+    assert np.all(r0["accel_bias"] == 0.0) and np.all(r0["accel_bias_std"] == 0.0)
+    with pytest.raises(ValueError, match="accel_bias_std"):
+        dekf.DualEkf(settings=dekf.Settings(accel_bias_std=-1.0))

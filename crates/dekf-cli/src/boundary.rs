@@ -51,7 +51,10 @@ mod tests {
     /// turn left, and the model's outputs must read as the log's convention says.
     #[test]
     fn signs_of_every_channel() {
-        let model = FourDof::<f64>::thesis_van();
+        // The instantaneous signs through the tyres: without the tyres' relaxation (with it,
+        // the relaxed slips follow the steer; their sign is checked below).
+        let mut model = FourDof::<f64>::thesis_van();
+        model.vehicle.lateral_relaxation = false;
         let p = Inertial::<f64>::unladen().to_array();
         let w = 20.0 / 0.35;
         // Steering wheel positive = left: positive road-wheel angle, positive yaw acceleration.

@@ -7,7 +7,7 @@
 //! value given in the wrong unit (a wheelbase of 2700, in mm) is refused with a hint.
 
 use anyhow::{bail, Context, Result};
-use dekf_core::filter::{Coupling, StepLinearization, VehicleSettings};
+use dekf_core::filter::{AccelBias, Coupling, StepLinearization, VehicleSettings};
 use dekf_core::tire::{MagicFormula, SlipMode};
 use dekf_core::vehicle::{FourDof, Inertial, VehicleParams};
 use serde::{Deserialize, Serialize};
@@ -117,6 +117,11 @@ pub struct FilterSection {
     pub max_gap: Option<f64>,
     /// Model linearisations per step ([`StepLinearization::name`]; default: the core's).
     pub linearization: Option<String>,
+    /// Prior standard deviation of each accelerometer bias [m/s^2] (0: the biases are not
+    /// estimated; default: the core's [`AccelBias`]).
+    pub accel_bias_std: Option<f64>,
+    /// Random walk of each accelerometer bias [m/s^2 per sqrt(s)] (default: the core's).
+    pub accel_bias_walk: Option<f64>,
 }
 
 /// `[topics]`.
@@ -329,6 +334,10 @@ impl ConfigFile {
             zero_or_std("wheel_speed_std", f.wheel_speed_std, settings.noise.wheel_speed, 10.0)?;
         settings.noise.steering_wheel =
             zero_or_std("steering_std", f.steering_std, settings.noise.steering_wheel, 0.5)?;
+        let bias = settings.accel_bias.unwrap_or_default();
+        let std0 = zero_or_std("accel_bias_std", f.accel_bias_std, bias.std0, 1.0)?;
+        let walk = zero_or_std("accel_bias_walk", f.accel_bias_walk, bias.walk, 0.1)?;
+        settings.accel_bias = (std0 > 0.0).then_some(AccelBias { std0, walk });
         let max_gap = std_or("max_gap", f.max_gap, 0.5, 60.0)?;
         Ok(Config {
             model: FourDof { vehicle, tire },
@@ -377,6 +386,7 @@ pub fn default_toml() -> String {
     let e = &v.empty;
     let core = VehicleParams::<f64>::default();
     let noise = dekf_core::filter::SensorNoise::<f64>::default();
+    let bias = VehicleSettings::<f64>::thesis_van().accel_bias.unwrap_or_default();
     format!(
         r#"# dekf vehicle configuration. SI units throughout. Defaults: the thesis van
 # (thesis Appendix B and Table 5-1). Every key of [vehicle] and [vehicle.empty] is required,
@@ -422,6 +432,8 @@ ax_std = {nax:?}              # m/s^2
 wheel_speed_std = {ws:?}     # rad/s, wheel-speed sensor noise, carried into R and Q by the model (0: off)
 steering_std = {ss:?} # rad at the steering wheel (0.1 deg quantisation / sqrt(12); 0: off)
 max_gap = 0.5              # s, a longer gap between IMU samples restarts the state filter
+accel_bias_std = {abs:?}      # m/s^2, prior std of each accelerometer bias (ax, ay), estimated as a random walk (0: not estimated)
+accel_bias_walk = {abw:?}   # m/s^2 per sqrt(s), the biases' random walk
 linearization = "{lin}"    # "shared": one model linearisation per step (its f also serves the next prediction); "separate": two (textbook EKF)
 
 [topics]                   # input topics (the --topic-* flags win)
@@ -449,6 +461,8 @@ truth = "/truth"
         ws = noise.wheel_speed,
         ss = noise.steering_wheel,
         lin = VehicleSettings::<f64>::thesis_van().linearization.name(),
+        abs = bias.std0,
+        abw = bias.walk,
         m = e.mass,
         b = e.b,
         hs = e.hs,
@@ -609,6 +623,24 @@ mod tests {
         let e = ConfigFile::parse(&text, "v").unwrap().build(&dir, None).unwrap_err().to_string();
         assert!(e.contains("LATERAL_STIFFNESS") && e.contains("no_cy.tir"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn accel_bias_keys() {
+        let d = VehicleSettings::<f64>::thesis_van().accel_bias.unwrap();
+        let c = ConfigFile::parse(&default_toml(), "v").unwrap().build(Path::new("."), None);
+        assert_eq!(c.unwrap().settings.accel_bias, Some(d));
+        let key = format!("accel_bias_std = {:?}", d.std0);
+        let off = with(&key, "accel_bias_std = 0.0");
+        let c = ConfigFile::parse(&off, "v").unwrap().build(Path::new("."), None).unwrap();
+        assert_eq!(c.settings.accel_bias, None);
+        let other = with(&key, "accel_bias_std = 0.05");
+        let c = ConfigFile::parse(&other, "v").unwrap().build(Path::new("."), None).unwrap();
+        assert_eq!(c.settings.accel_bias.unwrap().std0, 0.05);
+        for bad in ["accel_bias_std = -0.1", "accel_bias_std = 5.0", "accel_bias_std = nan"] {
+            let e = build_err(&with(&key, bad));
+            assert!(e.contains("[filter] accel_bias_std"), "{e}");
+        }
     }
 
     #[test]

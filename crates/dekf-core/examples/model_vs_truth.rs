@@ -3,8 +3,8 @@
 //!
 //! `cargo run --release -p dekf-core --features sim --example model_vs_truth -- dlc load1`
 //!
-//! Model knobs: `SLIP`, `FRS` (the model's front roll share), `RELAXMODEL` (the model's
-//! lateral tyre relaxation; its relaxed slips at the simulator's), `LAG=sigma` (the steering
+//! Model knobs: `SLIP`, `FRS` (the model's front roll share), `RELAXMODEL` / `NORELAX` (the
+//! model's lateral tyre relaxation on / off; its relaxed slips at the simulator's), `LAG=sigma` (the steering
 //! through a lag of sigma / vx: a steering-only stand-in for tyre relaxation). Truth knobs:
 //! those of `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`,
 //! `NOBIAS`). Output: `TRACE`, `TRACE2`, `TRACE3`, `AXERR` (samples with an ax error
@@ -31,8 +31,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(v) = env_f64("FRS") {
         model.vehicle.front_roll_share = v;
     }
-    // RELAXMODEL=1: the model's lateral tyre relaxation on.
-    model.vehicle.lateral_relaxation = env_set("RELAXMODEL");
+    // RELAXMODEL / NORELAX: the model's lateral tyre relaxation on / off (default: on).
+    if env_set("RELAXMODEL") {
+        model.vehicle.lateral_relaxation = true;
+    }
+    if env_set("NORELAX") {
+        model.vehicle.lateral_relaxation = false;
+    }
     // SLIP=pure|combined (default: the model's default).
     if let Some(m) =
         std::env::var("SLIP").ok().and_then(|s| dekf_core::tire::SlipMode::from_name(&s))

@@ -12,7 +12,7 @@
 //! [--maneuver dlc|constant-radius|route]`
 //!
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
-//! `FRS` (front roll share), `RELAXMODEL` (lateral tyre relaxation), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
+//! `FRS` (front roll share), `RELAXMODEL` / `NORELAX` (lateral tyre relaxation on / off), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
 //! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `SHARED` (one
 //! linearisation per step), `ONESTEP` (the thesis' one-step
 //! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator's knobs of
@@ -50,6 +50,9 @@ fn model() -> FourDof<f64> {
     }
     if env_set("RELAXMODEL") {
         model.vehicle.lateral_relaxation = true;
+    }
+    if env_set("NORELAX") {
+        model.vehicle.lateral_relaxation = false;
     }
     if env_set("THESISFORM") {
         model.vehicle.form = dekf_core::vehicle::ModelForm::Thesis;

@@ -280,10 +280,17 @@ fn straight_free_rolling_has_no_lateral_or_yaw_acceleration() {
 
 #[test]
 fn signs_left_turn_driving_braking() {
-    let model = FourDof::<f64>::thesis_van();
+    let relaxed = FourDof::<f64>::thesis_van();
+    assert!(relaxed.relaxes());
+    // The instantaneous signs through the tyres: without relaxation (with it, the tyres see
+    // the steer only as the relaxed slips follow, whose sign is checked after).
+    let mut model = relaxed.clone();
+    model.vehicle.lateral_relaxation = false;
     let p = Inertial::<f64>::unladen().to_array();
     // Steer left from straight running: front tyres push left, yaw accelerates left.
     let (x, u) = rolling(20.0, 0.03);
+    let slip_rate = relaxed.eval(&x, &u, &p).xdot;
+    assert!(slip_rate[sx::SLIP_FRONT] < 0.0 && slip_rate[sx::SLIP_REAR].abs() < 1e-12);
     let out = model.eval(&x, &u, &p);
     assert!(out.alpha[wheel::FL] < 0.0 && out.alpha[wheel::FR] < 0.0);
     assert!(out.fy_body[wheel::FL] > 0.0 && out.fy_body[wheel::FR] > 0.0);

@@ -100,6 +100,9 @@ struct Rows {
     params_updated: Vec<bool>,
     ok: Vec<bool>,
     sideslip: Vec<f64>,
+    /// Accelerometer bias estimates `(ax, ay)` and their standard deviations.
+    accel_bias: Vec<f64>,
+    accel_bias_std: Vec<f64>,
     /// Model outputs at the estimate (`outputs=True`).
     derived: Option<Derived>,
 }
@@ -131,6 +134,8 @@ impl Rows {
             params_updated: Vec::with_capacity(n * NP),
             ok: Vec::with_capacity(n),
             sideslip: c(1),
+            accel_bias: c(2),
+            accel_bias_std: c(2),
             derived: outputs.then(|| Derived {
                 ax: c(1),
                 ay: c(1),
@@ -157,6 +162,8 @@ impl Rows {
         self.params.extend_from_slice(e.params.as_slice());
         self.params_std.extend_from_slice(e.params_std.as_slice());
         self.sideslip.push(dekf_cli::boundary::sideslip(&e.state));
+        self.accel_bias.extend_from_slice(e.accel_bias.as_slice());
+        self.accel_bias_std.extend_from_slice(e.accel_bias_std.as_slice());
         match rep {
             Some(Ok(r)) => {
                 self.ok.push(true);
@@ -457,6 +464,8 @@ impl PyDualEkf {
         d.set_item("params_updated", out2(py, rows.params_updated, NP)?)?;
         d.set_item("ok", out1(py, rows.ok))?;
         d.set_item("sideslip", out1(py, rows.sideslip))?;
+        d.set_item("accel_bias", out2(py, rows.accel_bias, 2)?)?;
+        d.set_item("accel_bias_std", out2(py, rows.accel_bias_std, 2)?)?;
         if let Some(o) = rows.derived {
             d.set_item("ax", out1(py, o.ax))?;
             d.set_item("ay", out1(py, o.ay))?;

@@ -329,6 +329,13 @@ pub struct PySettings {
     /// Steps the automatic-freeze criterion must hold.
     #[pyo3(get, set)]
     pub freeze_hold_steps: u32,
+    /// Prior standard deviation of each accelerometer bias `(ax, ay)` [m/s^2]; 0: the biases
+    /// are not estimated.
+    #[pyo3(get, set)]
+    pub accel_bias_std: f64,
+    /// Random walk of each accelerometer bias [m/s^2 per sqrt(s)].
+    #[pyo3(get, set)]
+    pub accel_bias_walk: f64,
     /// `"euler"` or `"rk4"`.
     #[pyo3(get, set)]
     pub integrator: String,
@@ -373,7 +380,7 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 28] = [
+const SETTINGS_KEYS: [&str; 30] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
@@ -389,6 +396,8 @@ const SETTINGS_KEYS: [&str; 28] = [
     "freeze",
     "freeze_rel_std",
     "freeze_hold_steps",
+    "accel_bias_std",
+    "accel_bias_walk",
     "integrator",
     "linearization",
     "slip",
@@ -465,6 +474,8 @@ impl PySettings {
             freeze: false,
             freeze_rel_std: s.freeze_rel_std,
             freeze_hold_steps: s.freeze_hold_steps,
+            accel_bias_std: s.accel_bias.map_or(0.0, |b| b.std0),
+            accel_bias_walk: s.accel_bias.unwrap_or_default().walk,
             integrator: match s.integrator {
                 Integrator::Euler => "euler",
                 Integrator::Rk4 => "rk4",
@@ -532,6 +543,17 @@ impl PySettings {
         s.param_r_scale = self.param_r_scale;
         s.freeze_rel_std = self.freeze_rel_std;
         s.freeze_hold_steps = self.freeze_hold_steps;
+        for (name, v) in
+            [("accel_bias_std", self.accel_bias_std), ("accel_bias_walk", self.accel_bias_walk)]
+        {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(BindError::Value(format!("{name} = {v}: must be finite and >= 0")));
+            }
+        }
+        s.accel_bias = (self.accel_bias_std > 0.0).then_some(dekf_core::filter::AccelBias {
+            std0: self.accel_bias_std,
+            walk: self.accel_bias_walk,
+        });
         if let Some(i) = self.initial {
             s.initial = Inertial::from_array(&i);
         }
@@ -567,6 +589,8 @@ impl PySettings {
             "freeze" => self.freeze.into_pyobject(py)?.to_owned().into_any(),
             "freeze_rel_std" => self.freeze_rel_std.into_pyobject(py)?.into_any(),
             "freeze_hold_steps" => self.freeze_hold_steps.into_pyobject(py)?.into_any(),
+            "accel_bias_std" => self.accel_bias_std.into_pyobject(py)?.into_any(),
+            "accel_bias_walk" => self.accel_bias_walk.into_pyobject(py)?.into_any(),
             "integrator" => self.integrator.clone().into_pyobject(py)?.into_any(),
             "linearization" => self.linearization.clone().into_pyobject(py)?.into_any(),
             "slip" => self.slip.clone().into_pyobject(py)?.into_any(),

@@ -318,6 +318,13 @@ fn config_metadata(cfg: &Config, args: &ReplayArgs) -> BTreeMap<String, String> 
         ("param_jacobian".into(), format!("{:?}", s.param_jacobian)),
         ("linearization".into(), s.linearization.name().into()),
         (
+            "accel_bias".into(),
+            match &s.accel_bias {
+                Some(b) => format!("std0={} walk={}", b.std0, b.walk),
+                None => "not estimated".into(),
+            },
+        ),
+        (
             "model".into(),
             format!(
                 "slip={} lateral_relaxation={} front_roll_share={}",
@@ -546,6 +553,8 @@ impl ReplayState {
                 ltr: derived.ltr,
                 slip_front: e.state[sx::SLIP_FRONT],
                 slip_rear: e.state[sx::SLIP_REAR],
+                ax_bias: e.accel_bias[0],
+                ay_bias: e.accel_bias[1],
                 vx_std: e.state_std[sx::VX],
                 vy_std: e.state_std[sx::VY],
                 yaw_rate_std: e.state_std[sx::YAW_RATE],
@@ -553,6 +562,8 @@ impl ReplayState {
                 roll_rate_std: e.state_std[sx::ROLL_RATE],
                 slip_front_std: e.state_std[sx::SLIP_FRONT],
                 slip_rear_std: e.state_std[sx::SLIP_REAR],
+                ax_bias_std: e.accel_bias_std[0],
+                ay_bias_std: e.accel_bias_std[1],
                 covariance: flat(&xs),
             }),
         )?;

@@ -162,6 +162,11 @@ pub struct StateMsg {
     pub slip_front: f64,
     /// The same for the rear tyres [-].
     pub slip_rear: f64,
+    /// Estimated bias of the accelerometer's `ax` [m/s^2] (the reading is `ax_sensor` plus
+    /// it; 0 when the biases are not estimated).
+    pub ax_bias: f64,
+    /// Estimated bias of the accelerometer's `ay` [m/s^2].
+    pub ay_bias: f64,
     /// [m/s]
     pub vx_std: f64,
     /// [m/s]
@@ -176,6 +181,10 @@ pub struct StateMsg {
     pub slip_front_std: f64,
     /// [-]
     pub slip_rear_std: f64,
+    /// [m/s^2]
+    pub ax_bias_std: f64,
+    /// [m/s^2]
+    pub ay_bias_std: f64,
     /// The rigid-body states' covariance (`vx, vy, yaw_rate, roll, roll_rate`, the channel
     /// metadata's order), 5 x 5 row-major.
     pub covariance: [f64; 25],
@@ -349,6 +358,8 @@ pub fn schema(name: &str) -> Option<Value> {
                 ("ltr", num("-, positive when the left wheels carry more")),
                 ("slip_front", num("-, relaxed lateral slip tan(alpha') of the front tyres, left wheel's ISO-W sign")),
                 ("slip_rear", num("-, relaxed lateral slip tan(alpha') of the rear tyres, left wheel's ISO-W sign")),
+                ("ax_bias", num("m/s^2, estimated accelerometer bias: the ax reading is ax_sensor + ax_bias")),
+                ("ay_bias", num("m/s^2, estimated accelerometer bias: the ay reading is ay_sensor + ay_bias")),
                 ("vx_std", num("m/s")),
                 ("vy_std", num("m/s")),
                 ("yaw_rate_std", num("rad/s")),
@@ -356,6 +367,8 @@ pub fn schema(name: &str) -> Option<Value> {
                 ("roll_rate_std", num("rad/s")),
                 ("slip_front_std", num("-")),
                 ("slip_rear_std", num("-")),
+                ("ax_bias_std", num("m/s^2")),
+                ("ay_bias_std", num("m/s^2")),
                 ("covariance", array(25, "5x5 row-major")),
             ],
         ),

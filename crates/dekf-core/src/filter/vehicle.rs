@@ -30,7 +30,7 @@ pub const SHARED_MIN_SPEED: f64 = 3.0;
 /// Number of accelerometer bias states `[b_ax, b_ay]` appended to the vehicle state in the
 /// filter ([`AccelBias`]).
 pub const NB: usize = 2;
-/// The filter's state dimension: the vehicle state `[vx, vy, r, phi, p]` (layout
+/// The filter's state dimension: the vehicle state `[vx, vy, r, phi, p, s_f, s_r]` (layout
 /// [`crate::vehicle::state::sx`]), then the accelerometer biases `[b_ax, b_ay]`.
 pub const NXA: usize = NX + NB;
 /// Index of the `ax` accelerometer bias in the filter state.
@@ -182,7 +182,7 @@ pub struct VehicleModel<T: Float, C> {
     pub input_var: SVector<T, NU>,
     /// Whether the accelerometer bias states enter the measurement (`y_ax += b_ax`,
     /// `y_ay += b_ay`); without, they are decoupled from everything and stay at their initial
-    /// value, and the filter is the 5-state filter.
+    /// value, and the filter is the vehicle-state filter.
     pub accel_bias: bool,
 }
 
@@ -615,6 +615,14 @@ pub struct VehicleSettings<T: Float> {
     /// Model linearisations per step ([`StepLinearization`]). Default: separate (two).
     pub linearization: StepLinearization,
     /// Accelerometer bias estimation; `None`: not estimated (the biases are held at zero).
+    /// Default on ([`AccelBias::default`]). Measured on the truth simulator's double lane
+    /// change, 20 seeds, together with the model's tyre relaxation
+    /// ([`crate::vehicle::VehicleParams::lateral_relaxation`], also on by default): worst mass
+    /// error 6.1 / 2.3 / 1.8 % (unladen / load 1 / load 2) against 5.5 / 2.1 / 4.5 % with
+    /// neither, every parameter's 2-sigma bound holding in 100 % of the runs (was 85 % for
+    /// `ix` with load 1), the state filter's NEES 1.5 / 53 / 6.6 (was 8.0 / 170 / 28), the
+    /// sideslip RMS error 0.0003 / 0.0038 / 0.0008 rad (was 0.0007 / 0.0056 / 0.0014).
+    /// Unladen the mean mass error moved from -0.8 to -3.3 % (docs/diagnosis.md section 9).
     pub accel_bias: Option<AccelBias<T>>,
 }
 
@@ -660,7 +668,7 @@ impl<T: Float> VehicleSettings<T> {
             excitation: Excitation::default(),
             integrator: Integrator::Euler,
             linearization: StepLinearization::Separate,
-            accel_bias: None,
+            accel_bias: Some(AccelBias::default()),
         }
     }
 

@@ -91,7 +91,12 @@ pub struct VehicleParams<T> {
     /// [`super::state::sx::SLIP_FRONT`], [`super::state::sx::SLIP_REAR`]; module docs of
     /// [`super::four_dof`]). Needs the `.tir`'s `LATERAL_STIFFNESS` `C_y`: without it (0) the
     /// relaxation is off whatever this says. Off, the two states are constant and unused.
-    /// Default off.
+    /// Default on: on the truth simulator (first-order relaxation per wheel) it halves the
+    /// model's error at the true states on the double lane change with load 1 (RMS error of
+    /// the roll acceleration 0.21 -> 0.10 rad/s^2, of `vy'` 0.26 -> 0.13 m/s^2, with combined
+    /// slip and the simulator's roll share), and with the accelerometer bias states it is
+    /// the default estimator's configuration (measurements at
+    /// [`crate::filter::VehicleSettings::accel_bias`]).
     pub lateral_relaxation: bool,
 }
 
@@ -116,7 +121,7 @@ impl<T: Float> Default for VehicleParams<T> {
             air_density: T::of(1.2),
             pitch_stiffness: T::of(350_000.0),
             ackermann: T::ONE,
-            lateral_relaxation: false,
+            lateral_relaxation: true,
         }
     }
 }
