@@ -98,7 +98,11 @@ def test_reference_detects_a_wrong_constant(model: ref.FourDof) -> None:
 def test_filterpy_on_the_reference_model_matches_dekf(model: ref.FourDof, dlc: dict) -> None:
     n = 400
     t, u, z = dlc["t"][:n], dlc["u"][:n], dlc["z"][:n]
-    settings = dekf.Settings(freeze=True, gate=float("inf"))
+    # dekf's default model (tyre relaxation on); the peer has no accelerometer bias states.
+    settings = dekf.Settings(freeze=True, gate=float("inf"), accel_bias_std=0.0)
+    assert settings.relaxation
+    model = ref.FourDof(dekf.VehicleParams().to_dict(), model.tyre, dekf.Tire.thesis().side,
+                        relaxation=True)
     vx0 = vx0_of(dlc)
     f = dekf.DualEkf(settings=settings, vx0=vx0)
     out = f.run(t, u, z)
@@ -106,7 +110,7 @@ def test_filterpy_on_the_reference_model_matches_dekf(model: ref.FourDof, dlc: d
     # The peer of python/bench/speed.py: filterpy with every model value from the NumPy model.
     states, stds = filterpy_peer.state_ekf(model.linearize, settings,
                                            dekf.VehicleParams().steering_ratio, t, u, z,
-                                           f.params, vx0)
+                                           f.params, vx0, relaxation=True)
     np.testing.assert_allclose(states, out["state"], rtol=0.0, atol=1e-8)
     np.testing.assert_allclose(stds, out["state_std"], rtol=1e-7, atol=1e-12)
     assert np.ptp(out["state"][:, 2]) > 0.02
