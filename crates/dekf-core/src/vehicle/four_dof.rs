@@ -62,7 +62,8 @@
 //! `m g c / (2 l)` (front) or `m g b / (2 l)` (rear). Each wheel's tyre then sees its own
 //! kinematic slip shifted by the axle's lag, `tan(alpha_i) + s_a - tan(alpha_a)`, so the
 //! left-right differences (track, Ackermann) stay kinematic. In steady state `s_a =
-//! tan(alpha_a)` and the model is the one without relaxation. The rate `D / sigma` is about
+//! tan(alpha_a)` and the model is the one without relaxation (`sigma` is bounded below by
+//! [`MIN_RELAXATION_LENGTH`]). The rate `D / sigma` is about
 //! 60 1/s at 80 km/h: forward Euler is stable for `dt D / sigma < 2`, at 100 Hz up to about
 //! 270 km/h, at 50 Hz up to about 135 km/h. Off, `s_a' = 0` and the slips are kinematic.
 //!
@@ -86,6 +87,9 @@ use super::params::{ModelForm, VehicleParams};
 use super::state::{px, sx, ux, wheel, NP, NU, NW, NX, NY};
 use crate::real::{Float, Real};
 use crate::tire::{MagicFormula, TireInput, TireSide};
+
+/// Lower bound of the tyres' lateral relaxation length [m] (module docs).
+pub const MIN_RELAXATION_LENGTH: f64 = 0.05;
 
 /// The 4-DOF vehicle model: fixed vehicle data and one tyre model for all four wheels.
 #[derive(Clone, Debug, PartialEq)]
@@ -246,6 +250,13 @@ impl<T: Float> FourDof<T> {
                 let kinematic = (tan_alpha[il] + tan_alpha[ir]) * k(half);
                 let d = (den[il] + den[ir]) * k(half);
                 let sigma = self.tire.cornering_stiffness(fz_static).abs() / k(c_y);
+                // A floor (the simulator's) keeps the lag finite for a tyre whose cornering
+                // stiffness vanishes; the thesis tyre's sigma is 0.38 m.
+                let sigma = if sigma.val() < T::of(MIN_RELAXATION_LENGTH) {
+                    k(T::of(MIN_RELAXATION_LENGTH))
+                } else {
+                    sigma
+                };
                 let lag = x[state] - kinematic;
                 slip_dot[a] = -(d * lag) / sigma;
                 tan_alpha[il] += lag;
