@@ -2,6 +2,7 @@
 #![no_std]
 
 use dekf_core::tire::{thesis_van, SlipMode, TireInput};
+use dekf_core::vehicle::state::{sx, NX};
 use dekf_core::vehicle::{FourDof, Inertial, Integrator};
 
 /// Lateral force of the thesis tyre at `tan(alpha)` and `Fz` (f32).
@@ -16,7 +17,8 @@ pub extern "C" fn dekf_tire_fy(tan_alpha: f32, fz: f32) -> f32 {
 #[no_mangle]
 pub extern "C" fn dekf_model_step(vx: f64, steer: f64, dt: f64) -> f64 {
     let model = FourDof::<f64>::thesis_van();
-    let x = [vx, 0.0, 0.0, 0.0, 0.0];
+    let mut x = [0.0; NX];
+    x[sx::VX] = vx;
     let w = vx / model.vehicle.wheel_radius;
     let u = [steer, w, w, w, w];
     let p = Inertial::<f64>::unladen().to_array();

@@ -79,9 +79,11 @@ def time_rust_run(settings: dekf.Settings, t, u, z, vx0) -> float:
 
 def numpy_model() -> vehicle_reference.FourDof:
     tir = REPO / "data" / "tires" / "thesis_van_205_60R15_MF62.tir"
+    # dekf's default model: with the tyres' lateral relaxation.
     return vehicle_reference.FourDof(dekf.VehicleParams().to_dict(),
                                      vehicle_reference.PureTyre(str(tir)),
-                                     dekf.Tire.thesis().side)
+                                     dekf.Tire.thesis().side,
+                                     relaxation=dekf.Settings().relaxation)
 
 
 def time_filterpy(settings: dekf.Settings, t, u, z, vx0, steps: int, linearize=None) -> float:
@@ -91,7 +93,7 @@ def time_filterpy(settings: dekf.Settings, t, u, z, vx0, steps: int, linearize=N
     ratio = dekf.VehicleParams().steering_ratio
     start = time.perf_counter()
     filterpy_peer.state_ekf(linearize or dekf.linearize, settings, ratio, t, u, z, p, vx0,
-                            steps=steps, record=False)
+                            steps=steps, record=False, relaxation=settings.relaxation)
     return (time.perf_counter() - start) / steps
 
 

@@ -5,7 +5,8 @@ ISO 8855 vehicle axes (x forward, y left, z up).
 
 Vector layouts (``crates/dekf-core/src/vehicle/state.rs``):
 
-- state ``[vx, vy, yaw_rate, roll, roll_rate]``
+- state ``[vx, vy, yaw_rate, roll, roll_rate, slip_front, slip_rear]`` (the last two: the axles'
+  relaxed tyre slips; ``linearize`` also takes the first five)
 - input ``[steer (road-wheel angle, rad), omega_fl, omega_fr, omega_rl, omega_rr]``
 - measurement ``[yaw_rate, ay, roll_rate, ax]``
 - parameters ``[mass, b, hs, iz, ix]``

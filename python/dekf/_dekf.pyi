@@ -260,10 +260,10 @@ def linearize(
     tire: Optional[Tire] = None,
     slip: Optional[str] = None,
     integrator: str = "euler",
-    relaxation: bool = False,
+    relaxation: Optional[bool] = None,
 ) -> Dict[str, Any]:
-    """One model step and its Jacobians (``slip``: None is the model's default;
-    ``relaxation``: the tyres' lateral relaxation).
+    """One model step and its Jacobians (``slip``, ``relaxation`` (the tyres' lateral
+    relaxation): None is the model's default).
 
     ``x``: the 7 states ``[vx, vy, yaw_rate, roll, roll_rate, slip_front, slip_rear]`` (the
     relaxed lateral slips of the axles' tyres), or the first 5 (the slips then 0).

@@ -78,12 +78,13 @@ def test_front_roll_share_reaches_the_model() -> None:
     x, u, p = POINTS[1]
     veh = dekf.VehicleParams(front_roll_share=0.62)
     ref_model = ref.FourDof(veh.to_dict(), ref.PureTyre(str(TIR)), dekf.Tire.thesis().side)
-    want = dekf.linearize(x, u, p, 0.01, vehicle=veh)
+    want = dekf.linearize(x, u, p, 0.01, vehicle=veh, relaxation=False)
     got = ref_model.linearize(x, u, p, 0.01)
     for key in ("f", "dfdx", "h", "H"):
         scale = float(np.max(np.abs(want[key])))
         np.testing.assert_allclose(got[key], want[key], rtol=1e-9, atol=1e-9 * scale, err_msg=key)
-    assert not np.allclose(want["f"], dekf.linearize(x, u, p, 0.01)["f"], rtol=1e-6, atol=0)
+    assert not np.allclose(want["f"], dekf.linearize(x, u, p, 0.01, relaxation=False)["f"],
+                           rtol=1e-6, atol=0)
 
 
 def test_reference_detects_a_wrong_constant(model: ref.FourDof) -> None:
@@ -91,7 +92,7 @@ def test_reference_detects_a_wrong_constant(model: ref.FourDof) -> None:
     x, u, p = POINTS[1]
     wrong = ref.FourDof({**dekf.VehicleParams().to_dict(), "air_density": 1.2 * 1.02,
                          "roll_damping": 8000.0 * 1.02}, model.tyre, dekf.Tire.thesis().side)
-    want = dekf.linearize(x, u, p, 0.01)
+    want = dekf.linearize(x, u, p, 0.01, relaxation=False)
     assert not np.allclose(wrong.linearize(x, u, p, 0.01)["f"], want["f"], rtol=1e-6, atol=0)
 
 

@@ -7,6 +7,7 @@
 use core::mem::MaybeUninit;
 use dekf_core::filter::{VehicleEstimator, VehicleSettings};
 use dekf_core::tire::{thesis_van, SlipMode, TireInput};
+use dekf_core::vehicle::state::{NU, NX};
 use dekf_core::vehicle::{FourDof, Inertial, Integrator};
 use nalgebra::SVector;
 
@@ -48,7 +49,7 @@ pub unsafe extern "C" fn dekf_estimator_init(
 pub unsafe extern "C" fn dekf_estimator_step(
     est: *mut VehicleEstimator<f32>,
     dt: f32,
-    u: *const [f32; 5],
+    u: *const [f32; NU],
     z: *const [f32; 4],
 ) -> i32 {
     // SAFETY: the caller guarantees the pointers are valid.
@@ -78,12 +79,12 @@ pub unsafe extern "C" fn dekf_estimator_params(
 /// One Euler step of the model with its exact Jacobians (f32); returns `dvy_k/dvy`.
 ///
 /// # Safety
-/// `x` and `u` point to 5 floats each.
+/// `x` points to `NX` (7) floats, `u` to `NU` (5).
 #[cfg(feature = "model")]
 #[no_mangle]
 pub unsafe extern "C" fn dekf_model_step_linearized(
-    x: *const [f32; 5],
-    u: *const [f32; 5],
+    x: *const [f32; NX],
+    u: *const [f32; NU],
     dt: f32,
 ) -> f32 {
     // SAFETY: the caller guarantees the pointers are valid.
@@ -96,10 +97,10 @@ pub unsafe extern "C" fn dekf_model_step_linearized(
 /// The plain model `f` (f32); returns `dvy/dt`.
 ///
 /// # Safety
-/// `x` and `u` point to 5 floats each.
+/// `x` points to `NX` (7) floats, `u` to `NU` (5).
 #[cfg(feature = "model")]
 #[no_mangle]
-pub unsafe extern "C" fn dekf_model_eval(x: *const [f32; 5], u: *const [f32; 5]) -> f32 {
+pub unsafe extern "C" fn dekf_model_eval(x: *const [f32; NX], u: *const [f32; NU]) -> f32 {
     // SAFETY: the caller guarantees the pointers are valid.
     let (x, u) = unsafe { (&*x, &*u) };
     let model = FourDof::<f32>::thesis_van();

@@ -315,7 +315,7 @@ fn lin_dict<'py>(
 /// The model's one-step transition and measurement with their exact Jacobians at `(x, u, p)`
 /// over `dt` (see the type stubs for the keys).
 #[pyfunction]
-#[pyo3(signature = (x, u, p=None, dt=0.01, *, vehicle=None, tire=None, slip=None, integrator="euler", relaxation=false))]
+#[pyo3(signature = (x, u, p=None, dt=0.01, *, vehicle=None, tire=None, slip=None, integrator="euler", relaxation=None))]
 pub fn linearize<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
@@ -326,14 +326,16 @@ pub fn linearize<'py>(
     tire: Option<PyRef<'py, PyTire>>,
     slip: Option<&str>,
     integrator: &str,
-    relaxation: bool,
+    relaxation: Option<bool>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let v = vehicle.map(|v| v.clone()).unwrap_or_else(PyVehicleParams::thesis);
     let mut core = v.core();
     if let Some(name) = slip {
         core.slip_mode = slip_mode(name)?;
     }
-    core.lateral_relaxation = relaxation;
+    if let Some(on) = relaxation {
+        core.lateral_relaxation = on;
+    }
     let mf = tire.map(|t| t.mf.clone()).unwrap_or_else(dekf_core::tire::thesis_van);
     let model = FourDof { vehicle: core, tire: mf };
     let p = match p {
