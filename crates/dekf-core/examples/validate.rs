@@ -13,8 +13,8 @@
 //!
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
 //! `FRS` (front roll share), `RELAXMODEL` / `NORELAX` (lateral tyre relaxation on / off), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
-//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `SHARED` (one
-//! linearisation per step), `ONESTEP` (the thesis' one-step
+//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `SHARED` / `SEPARATE` (one / two
+//! linearisations per step), `ONESTEP` (the thesis' one-step
 //! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator's knobs of
 //! `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`, `NOBIAS`);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
@@ -164,6 +164,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if env_set("SHARED") {
         settings.linearization = dekf_core::filter::StepLinearization::Shared;
+    }
+    if env_set("SEPARATE") {
+        settings.linearization = dekf_core::filter::StepLinearization::Separate;
     }
     if env_set("INDEP") {
         settings.coupling = dekf_core::filter::Coupling::Independent;
