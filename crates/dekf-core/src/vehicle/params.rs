@@ -61,7 +61,11 @@ pub struct VehicleParams<T> {
     /// (docs/diagnosis.md): while [`Self::front_roll_share`] is wrong (0.5 here, 0.55 in the
     /// simulator), combined slip alone makes the yaw balance worse (DLC, load 1: `r'` RMS
     /// error 0.216 against 0.145 rad/s^2; with both corrected 0.045). The DLC's remaining error
-    /// is then the tyres' lateral relaxation, which this model lacks.
+    /// was then the tyres' lateral relaxation, now [`Self::lateral_relaxation`]. With it and
+    /// the accelerometer bias states (20 DLC seeds), combined slip gives worst mass errors of
+    /// 3.0 / 1.1 / 1.5 % against pure slip's 6.1 / 2.3 / 1.8 %, but `b` -5.2 % with load 1 and
+    /// its 2-sigma bound holding in none of the runs (docs/diagnosis.md section 9): pure slip
+    /// stays the default.
     pub slip_mode: SlipMode,
     /// The form of the equations. Default [`ModelForm::Coupled`].
     pub form: ModelForm,
