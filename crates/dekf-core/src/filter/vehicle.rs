@@ -845,10 +845,7 @@ impl<T: Float> VehicleEstimator<T> {
     pub fn estimate(&self) -> Estimate<T> {
         let sd = |v: T| Real::sqrt(v.max(T::ZERO));
         let (params, cov) = self.params_and_cov();
-        let (x, ps) = match self {
-            VehicleEstimator::Coupled(f) => (f.state(), f.state_cov()),
-            VehicleEstimator::Independent(f) => (f.state(), f.state_cov()),
-        };
+        let (x, ps) = self.filter_state();
         let on = self.accel_bias_estimated();
         Estimate {
             state: SVector::from(vehicle_state(x)),
@@ -864,11 +861,15 @@ impl<T: Float> VehicleEstimator<T> {
 
     /// The covariance of the vehicle state (layout [`sx`]) `(NX x NX)`.
     pub fn state_cov(&self) -> SMatrix<T, NX, NX> {
-        let p = match self {
-            VehicleEstimator::Coupled(f) => f.state_cov(),
-            VehicleEstimator::Independent(f) => f.state_cov(),
-        };
-        p.fixed_view::<NX, NX>(0, 0).into_owned()
+        self.filter_state().1.fixed_view::<NX, NX>(0, 0).into_owned()
+    }
+
+    /// The filter's whole state, vehicle and biases (`NXA`), and its covariance.
+    fn filter_state(&self) -> (&SVector<T, NXA>, &SMatrix<T, NXA, NXA>) {
+        match self {
+            VehicleEstimator::Coupled(f) => (f.state(), f.state_cov()),
+            VehicleEstimator::Independent(f) => (f.state(), f.state_cov()),
+        }
     }
 
     /// The covariance of the five parameters `[m, b, hs, iz, ix]` `(NP x NP)` (coupled:
@@ -915,11 +916,11 @@ impl<T: Float> VehicleEstimator<T> {
     /// Restarts the state at speed `vx` keeping the parameters and the bias estimates (e.g.
     /// after a gap in the data); the covariance restarts from its initial value.
     pub fn reset_state(&mut self, vx: T) -> Result<(), Error> {
-        let bias = self.estimate().accel_bias;
+        let (old, _) = self.filter_state();
         let mut x = SVector::<T, NXA>::zeros();
         x[sx::VX] = vx;
-        x[BIAS_AX] = bias[0];
-        x[BIAS_AY] = bias[1];
+        x[BIAS_AX] = old[BIAS_AX];
+        x[BIAS_AY] = old[BIAS_AY];
         match self {
             VehicleEstimator::Coupled(f) => f.reset_state(x),
             VehicleEstimator::Independent(f) => f.reset_state(x),
