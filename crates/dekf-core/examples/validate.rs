@@ -13,7 +13,7 @@
 //!
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
 //! `FRS` (front roll share), `RELAXMODEL` / `NORELAX` (lateral tyre relaxation on / off), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
-//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `SHARED` / `SEPARATE` (one / two
+//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `NOTORQUE` (wheel torques not used), `TORQUE_REL`, `TORQUE_MINSPEED`, `TORQUE_MINACC`, `SHARED` / `SEPARATE` (one / two
 //! linearisations per step), `ONESTEP` (the thesis' one-step
 //! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator's knobs of
 //! `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`, `NOBIAS`);
@@ -160,6 +160,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         if let Some(v) = env_f64("ABIAS_WALK") {
             b.walk = v;
+        }
+    }
+    if env_set("NOTORQUE") {
+        settings.drive_torque = None;
+    }
+    if let Some(d) = settings.drive_torque.as_mut() {
+        if let Some(v) = env_f64("TORQUE_REL") {
+            d.rel_std = v;
+        }
+        if let Some(v) = env_f64("TORQUE_MINSPEED") {
+            d.min_speed = v;
+        }
+        if let Some(v) = env_f64("TORQUE_MINACC") {
+            d.min_accel = v;
         }
     }
     if env_set("SHARED") {

@@ -715,6 +715,8 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
         excitation: Excitation::default(),
         input_var: noise.input_var(ratio),
         accel_bias: false,
+        drive: None,
+        drive_noise: None,
     };
     let p = Inertial::<f64>::unladen().to_array();
     let dt = 0.01;
@@ -830,6 +832,8 @@ fn the_drift_transition_is_the_euler_step_to_first_order() {
         excitation: Excitation::default(),
         input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
         accel_bias: true,
+        drive: None,
+        drive_noise: None,
     };
     let p0 = SVector::from(Load::<f64>::load1().apply(&Inertial::unladen()).to_array());
     let x0 = SVector::from([20.0, 0.3, 0.25, 0.03, 0.05, -0.01, 0.004, 0.02, -0.01]);
@@ -917,4 +921,42 @@ fn the_shared_linearisation_follows_the_separate_filter() {
         assert_eq!(r1, r2);
         assert_eq!(shared.estimate(), copy.estimate());
     }
+}
+
+/// The wheel torques ([`VehicleEstimator::step_driven`]) change the step only when they are
+/// to be used: settings on, every torque finite, the speed at least `min_speed` and the
+/// measured `|ax|` at least `min_accel`. Otherwise the step is [`VehicleEstimator::step`]'s,
+/// bit for bit. When used, the `ax` innovation is the measurement minus the torques' `ax`.
+#[test]
+fn wheel_torques_are_used_only_when_usable() {
+    let truth = Load::<f64>::load1().apply(&Inertial::unladen());
+    let data = common::dlc_4dof(&truth, 80.0 / 3.6, 0.045, 3);
+    let torque = [0.0, 0.0, 700.0, 700.0];
+    let run = |s: &VehicleSettings<f64>, t: Option<[f64; 4]>| {
+        let mut f = VehicleEstimator::new(FourDof::thesis_van(), s, data[0].x[sx::VX]).unwrap();
+        let mut last = None;
+        for d in data.iter().take(200) {
+            let (u, z) = (SVector::from(d.u), SVector::from(d.z));
+            last = Some(f.step_driven(d.dt, &u, &z, t.as_ref()).unwrap());
+        }
+        (f.estimate(), last.unwrap())
+    };
+    let mut s = VehicleSettings::thesis_van();
+    let plain = run(&s, None);
+    // The smoke data cruise: |ax| stays below the default 0.5 m/s^2, the torques are unused.
+    assert_eq!(run(&s, Some(torque)), plain);
+    assert_eq!(run(&s, Some([f64::NAN, 0.0, 700.0, 700.0])), plain);
+    let mut off = s.clone();
+    off.drive_torque = None;
+    assert_eq!(run(&off, Some(torque)), plain);
+    let d = s.drive_torque.as_mut().unwrap();
+    d.min_accel = 0.0;
+    let mut slow = s.clone();
+    slow.drive_torque.as_mut().unwrap().min_speed = 100.0;
+    assert_eq!(run(&slow, Some(torque)), plain);
+    // Used: 1400 N m at the rear wheels is about 1.8 m/s^2 for the initial 2200 kg, which the
+    // cruise does not show: the `ax` innovations are negative and the mass goes up.
+    let (e, rep) = run(&s, Some(torque));
+    assert!(rep.innovation[yx::AX] < -0.05, "ax innovation {}", rep.innovation[yx::AX]);
+    assert!(e.params[px::MASS] > plain.0.params[px::MASS] + 100.0, "{:?}", e.params);
 }

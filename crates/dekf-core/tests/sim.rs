@@ -330,3 +330,45 @@ fn validation_scoring_counts_steps_and_refuses_an_empty_run() {
     let e = run_case(&empty, model, &settings, true, None).unwrap_err();
     assert!(e.to_string().contains("run.records"), "{e}");
 }
+
+/// The wheel torques of a run: with ideal sensors the measured torques are the truth's, and
+/// the estimator's drive-torque balance (`FourDof::eval_driven`: a lower-fidelity model, with
+/// the wheels' spin acceleration taken as `ax / r` and no slip dynamics) predicts the
+/// truth's longitudinal specific force from them at the true state on the straight
+/// acceleration and braking run with load 2. Reference: the simulator's own `ax_sensor`.
+/// Measured when written: RMS 0.036 m/s^2 above 2 m/s (the slip forces' `ax` at the same
+/// points: 0.125 m/s^2, with the model's pure slip); the bounds leave some margin.
+#[test]
+fn wheel_torques_predict_the_longitudinal_specific_force() {
+    use dekf_core::vehicle::state::{sx, yx, NX};
+    use dekf_core::vehicle::FourDof;
+    let r = run(Maneuver::from_name("accel-brake").unwrap(), LoadCase::Load2, |c| {
+        c.sensors = SensorSpec::ideal();
+    });
+    let mut model = FourDof::<f64>::thesis_van();
+    model.vehicle.lateral_relaxation = false;
+    let p = r.truth_params.to_array();
+    let (mut sq_drive, mut sq_slip, mut n) = (0.0, 0.0, 0.0);
+    for rec in &r.records {
+        let t = &rec.truth;
+        assert_eq!(rec.wheel_torques, t.wheel_torques);
+        if t.vx < 2.0 {
+            continue;
+        }
+        let mut x = [0.0; NX];
+        (x[sx::VX], x[sx::VY], x[sx::YAW_RATE]) = (t.vx, t.vy, t.yaw_rate);
+        (x[sx::ROLL], x[sx::ROLL_RATE]) = (t.roll, t.roll_rate);
+        let w = t.wheel_speeds;
+        let u = [t.road_wheel_angle, w[0], w[1], w[2], w[3]];
+        let driven = model.eval_driven(&x, &u, &p, Some(&rec.wheel_torques)).y[yx::AX];
+        let slip = model.eval(&x, &u, &p).y[yx::AX];
+        sq_drive += (driven - t.ax_sensor).powi(2);
+        sq_slip += (slip - t.ax_sensor).powi(2);
+        n += 1.0;
+    }
+    let (rms_drive, rms_slip) = ((sq_drive / n).sqrt(), (sq_slip / n).sqrt());
+    eprintln!("ax_sensor RMS: torques {rms_drive:.4}, slips {rms_slip:.4} m/s^2 ({n} samples)");
+    assert!(n > 1000.0);
+    assert!(rms_drive < 0.06, "torques: {rms_drive}");
+    assert!(rms_drive < 0.5 * rms_slip, "torques {rms_drive} against slips {rms_slip}");
+}

@@ -116,6 +116,11 @@ fn check_jacobian_abs<const R: usize, const C: usize>(
 }
 
 fn jacobians_match_finite_differences(mode: SlipMode, relax: bool, seed: u64) {
+    jacobians_match_finite_differences_driven(mode, relax, false, seed);
+}
+
+/// `driven`: with random wheel torques ([`FourDof::eval_driven`]), which change `h`.
+fn jacobians_match_finite_differences_driven(mode: SlipMode, relax: bool, driven: bool, seed: u64) {
     let mut model = FourDof::<f64>::thesis_van();
     model.vehicle.slip_mode = mode;
     model.vehicle.lateral_relaxation = relax;
@@ -123,17 +128,20 @@ fn jacobians_match_finite_differences(mode: SlipMode, relax: bool, seed: u64) {
     let mut rng = Rng(seed);
     for _ in 0..60 {
         let (x, u, p) = random_point(&mut rng);
-        let (lin, _) = model.linearize(&x, &u, &p);
-        let f_of_x = |xx: &[f64; NX]| model.eval(xx, &u, &p).xdot;
-        let h_of_x = |xx: &[f64; NX]| model.eval(xx, &u, &p).y;
-        let f_of_p = |pp: &[f64; NP]| model.eval(&x, &u, pp).xdot;
-        let h_of_p = |pp: &[f64; NP]| model.eval(&x, &u, pp).y;
+        let torque: [f64; 4] = core::array::from_fn(|_| rng.range(-2500.0, 1500.0));
+        let t = driven.then_some(&torque);
+        let (lin, out) = model.linearize_driven(&x, &u, &p, t);
+        assert_eq!(out.ax_drive.is_some(), driven);
+        let f_of_x = |xx: &[f64; NX]| model.eval_driven(xx, &u, &p, t).xdot;
+        let h_of_x = |xx: &[f64; NX]| model.eval_driven(xx, &u, &p, t).y;
+        let f_of_p = |pp: &[f64; NP]| model.eval_driven(&x, &u, pp, t).xdot;
+        let h_of_p = |pp: &[f64; NP]| model.eval_driven(&x, &u, pp, t).y;
         let cols_fx: [[f64; NX]; NX] = core::array::from_fn(|j| diff4(&f_of_x, &x, j));
         let cols_hx: [[f64; 4]; NX] = core::array::from_fn(|j| diff4(&h_of_x, &x, j));
         let cols_fp: [[f64; NX]; NP] = core::array::from_fn(|j| diff4(&f_of_p, &p, j));
         let cols_hp: [[f64; 4]; NP] = core::array::from_fn(|j| diff4(&h_of_p, &p, j));
-        let f_of_u = |uu: &[f64; NU]| model.eval(&x, uu, &p).xdot;
-        let h_of_u = |uu: &[f64; NU]| model.eval(&x, uu, &p).y;
+        let f_of_u = |uu: &[f64; NU]| model.eval_driven(&x, uu, &p, t).xdot;
+        let h_of_u = |uu: &[f64; NU]| model.eval_driven(&x, uu, &p, t).y;
         let cols_fu: [[f64; NX]; NU] = core::array::from_fn(|j| diff4(&f_of_u, &u, j));
         let cols_hu: [[f64; 4]; NU] = core::array::from_fn(|j| diff4(&h_of_u, &u, j));
         check_jacobian("df/dx", &lin.dfdx, &cols_fx, 1e-6);
@@ -143,7 +151,7 @@ fn jacobians_match_finite_differences(mode: SlipMode, relax: bool, seed: u64) {
         check_jacobian("df/du", &lin.dfdu, &cols_fu, 1e-6);
         check_jacobian("dh/du", &lin.dhdu, &cols_hu, 1e-6);
         // The value part of the dual evaluation is the plain evaluation, bit for bit.
-        let plain = model.eval(&x, &u, &p);
+        let plain = model.eval_driven(&x, &u, &p, t);
         for i in 0..NX {
             assert_eq!(lin.f[i], plain.xdot[i]);
         }
@@ -164,6 +172,12 @@ fn jacobians_combined_slip_match_finite_differences() {
 fn jacobians_with_tyre_relaxation_match_finite_differences() {
     jacobians_match_finite_differences(SlipMode::Pure, true, 11);
     jacobians_match_finite_differences(SlipMode::Combined, true, 12);
+}
+
+#[test]
+fn jacobians_with_wheel_torques_match_finite_differences() {
+    jacobians_match_finite_differences_driven(SlipMode::Pure, true, true, 21);
+    jacobians_match_finite_differences_driven(SlipMode::Combined, false, true, 22);
 }
 
 #[test]
@@ -309,6 +323,57 @@ fn signs_left_turn_driving_braking() {
     assert!(out.xdot[sx::VX] < -5.0, "a locked car decelerates: {}", out.xdot[sx::VX]);
     // Braking moves load to the front axle.
     assert!(out.fz[wheel::FL] > out.fz[wheel::RL]);
+}
+
+/// Drive torque (module docs of `four_dof`, "Drive torque"): the measurement's `ax` from the
+/// wheel torques' longitudinal balance. Reference: the hand formula `ax = (sum_i [cos(d_i)
+/// (T_i / r - f_r Fz_i) - sin(d_i) Fy_i] - drag) / (m + sum_i cos(d_i) I_w / r^2)` with
+/// `f_r = f_r0 (1 + |vx| / v_r)`, evaluated from the model's own loads and tyre forces (the
+/// wheel-frame `Fy` recovered from the body-frame forces), in the thesis form (parallel steer,
+/// no drag, no pitch: `y[AX] = ax`). Straight ahead it reduces to a number worked by hand:
+/// rear torques 800 N m each, 20 m/s, 2200 kg: `(1600 / 0.35 - 0.010 (1 + 20 / 44.7) 2200
+/// 9.81) / (2200 + 4 1.136 / 0.35^2) = 1.90383 m/s^2`. Tolerance 1e-12 relative (the same
+/// arithmetic in another order), 1e-5 m/s^2 for the hand number (its rounding).
+#[test]
+fn wheel_torques_give_ax_from_the_longitudinal_balance() {
+    let mut model = FourDof::<f64>::thesis_van();
+    model.vehicle.form = ModelForm::Thesis;
+    let v = model.vehicle.clone();
+    let p = Inertial::<f64>::unladen().to_array();
+    let m = p[px::MASS];
+    let (x, u) = rolling(20.0, 0.0);
+    let t = [0.0, 0.0, 800.0, 800.0];
+    let out = model.eval_driven(&x, &u, &p, Some(&t));
+    let a = out.ax_drive.expect("torques given");
+    assert!((a - 1.90383).abs() < 1e-5, "straight: {a}");
+    assert_eq!(out.y[yx::AX], a);
+    // Without torques the measurement is the slip forces' `ax`.
+    let plain = model.eval(&x, &u, &p);
+    assert!(plain.ax_drive.is_none());
+    assert_eq!(plain.y[yx::AX], plain.ax);
+    // Steered, braking at the front, driving at the rear, every wheel different.
+    let (mut x, mut u) = rolling(15.0, 0.06);
+    x[sx::VY] = 0.2;
+    x[sx::YAW_RATE] = 0.15;
+    u[ux::OMEGA_RL] *= 1.02;
+    let t = [-600.0, -450.0, 900.0, 700.0];
+    let out = model.eval_driven(&x, &u, &p, Some(&t));
+    let (rw, iw) = (v.wheel_radius, v.wheel_inertia);
+    let f_r = v.rolling_resistance * (1.0 + x[sx::VX].abs() / v.rolling_resistance_speed);
+    let (sd, cd) = u[ux::STEER].sin_cos();
+    let (mut force, mut spin) = (0.0, 0.0);
+    for i in 0..4 {
+        let (s, c) = if i < 2 { (sd, cd) } else { (0.0, 1.0) };
+        let fy = -out.fx_body[i] * s + out.fy_body[i] * c;
+        force += c * (t[i] / rw - f_r * out.fz[i]) - s * fy;
+        spin += c * iw / (rw * rw);
+    }
+    let want = force / (m + spin);
+    let got = out.ax_drive.expect("torques given");
+    assert!(((got - want) / want).abs() < 1e-12, "steered: {got} against {want}");
+    assert_eq!(out.y[yx::AX], got);
+    // The torques change only the measurement's `ax`: the state derivative is the same.
+    assert_eq!(out.xdot, model.eval(&x, &u, &p).xdot);
 }
 
 /// Quasi-static pitch (coupled form): the accelerometer's `ax` carries the gravity component of

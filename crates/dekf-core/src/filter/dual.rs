@@ -812,4 +812,9 @@ where
     pub fn model(&self) -> &M {
         &self.model
     }
+    /// The model, mutable: for a model that carries data of the coming step (the vehicle
+    /// estimator's wheel torques, [`super::VehicleEstimator::step_driven`]).
+    pub fn model_mut(&mut self) -> &mut M {
+        &mut self.model
+    }
 }

@@ -30,6 +30,6 @@ pub use dual::{
 };
 pub use ekf::{Correction, CorrectionOptions, CovarianceUpdate, Decision, Ekf, EkfModel};
 pub use vehicle::{
-    AccelBias, Coupled, Coupling, Estimate, Excitation, FixedParams, Independent, SensorNoise,
-    VehicleEstimator, VehicleModel, VehicleReport, VehicleSettings,
+    AccelBias, Coupled, Coupling, DriveTorque, Estimate, Excitation, FixedParams, Independent,
+    SensorNoise, VehicleEstimator, VehicleModel, VehicleReport, VehicleSettings,
 };

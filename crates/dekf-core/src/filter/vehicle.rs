@@ -16,8 +16,8 @@ use crate::dual::Dual;
 use crate::error::Error;
 use crate::real::{Float, Real};
 use crate::vehicle::coupling::{estimated_inertias, LoadShape};
-use crate::vehicle::state::{px, sx, yx, NP, NU, NX, NY};
-use crate::vehicle::{FourDof, Inertial, Integrator, Linearization};
+use crate::vehicle::state::{px, sx, yx, NP, NU, NW, NX, NY};
+use crate::vehicle::{FourDof, Inertial, Integrator, Linearization, Outputs};
 use nalgebra::{SMatrix, SVector};
 
 /// Speed, in units of [`crate::vehicle::VehicleParams::low_speed`], below which the vehicle
@@ -180,6 +180,11 @@ pub struct VehicleModel<T: Float, C> {
     /// mapped into the process and measurement noise through `df/du` and `dh/du`
     /// ([`SensorNoise::input_var`]).
     pub input_var: SVector<T, NU>,
+    /// The measured wheel torques of the coming step [N m] (layout [`crate::vehicle::state::wheel`]),
+    /// set by [`VehicleEstimator::step_driven`] for one step; `None`: the slip forces give `ax`.
+    pub drive: Option<[T; NW]>,
+    /// The torques' noise ([`DriveTorque`]); `None`: torques are never used.
+    pub drive_noise: Option<DriveTorque<T>>,
     /// Whether the accelerometer bias states enter the measurement (`y_ax += b_ax`,
     /// `y_ay += b_ay`); without, they are decoupled from everything and stay at their initial
     /// value, and the filter is the vehicle-state filter.
@@ -196,15 +201,39 @@ impl<T: Float, C> VehicleModel<T, C> {
         g * g.transpose()
     }
 
-    /// The diagonal of `Hu Su Hu^T`: the input noise's share of each measurement's variance.
-    fn input_measurement_noise(&self, h_u: &SMatrix<T, NY, NU>) -> SVector<T, NY> {
-        SVector::from_fn(|i, _| {
+    /// The diagonal of `Hu Su Hu^T`: the input noise's share of each measurement's variance,
+    /// with the wheel torques' share of `ax` ([`DriveTorque`]) when they are used; `m` is the
+    /// model's mass [kg].
+    fn input_measurement_noise(&self, h_u: &SMatrix<T, NY, NU>, m: T) -> SVector<T, NY> {
+        let mut r = SVector::from_fn(|i, _| {
             let mut v = T::ZERO;
             for j in 0..NU {
                 v += h_u[(i, j)] * h_u[(i, j)] * self.input_var[j];
             }
             v
-        })
+        });
+        if let (Some(t), Some(n)) = (&self.drive, &self.drive_noise) {
+            let veh = &self.model.vehicle;
+            let rw = veh.wheel_radius;
+            let scale = rw * (m + T::of(NW as f64) * veh.wheel_inertia / (rw * rw));
+            let mut var = T::ZERO;
+            for ti in t {
+                var += n.std * n.std + (n.rel_std * *ti) * (n.rel_std * *ti);
+            }
+            r[yx::AX] += var / (scale * scale);
+        }
+        r
+    }
+
+    /// The model's linearisation at the filter state `x` with the step's wheel torques.
+    fn linearize_at(
+        &self,
+        x: &SVector<T, NXA>,
+        u: &SVector<T, NU>,
+        p5: &[T; NP],
+    ) -> Linearization<T> {
+        let torque = if self.drive_noise.is_some() { self.drive.as_ref() } else { None };
+        self.model.linearize_driven(&vehicle_state(x), &arr(u), p5, torque).0
     }
 
     /// The observation of a linearisation at the filter state `x`, with the parameter map's
@@ -213,13 +242,14 @@ impl<T: Float, C> VehicleModel<T, C> {
         &self,
         x: &SVector<T, NXA>,
         lin: &Linearization<T>,
+        p5: &[T; NP],
         j: &SMatrix<T, NP, NPF>,
     ) -> Result<Observation<T, NXA, NY, NPF>, Error> {
         check(&lin.h, "measurement prediction")?;
         check(&lin.dhdx, "measurement Jacobian")?;
         let h_p = lin.dhdp * j;
         check(&h_p, "measurement parameter Jacobian")?;
-        let r_input = self.input_measurement_noise(&lin.dhdu);
+        let r_input = self.input_measurement_noise(&lin.dhdu, p5[px::MASS]);
         check(&r_input, "measurement input Jacobian")?;
         let mut y = lin.h;
         let mut h_x = SMatrix::<T, NY, NXA>::zeros();
@@ -257,6 +287,31 @@ impl<T: Float, C> VehicleModel<T, C> {
         check(&q_input, "model input Jacobian")?;
         Ok((f_p, q_input))
     }
+}
+
+/// The wheel torques the estimator uses: given, finite, [`VehicleSettings::drive_torque`] on
+/// and the estimated speed `vx` [m/s] at least its minimum ([`VehicleEstimator::step_driven`]).
+fn usable_drive<T: Float>(
+    torque: Option<&[T; NW]>,
+    noise: Option<&DriveTorque<T>>,
+    vx: T,
+    ax: T,
+) -> Option<[T; NW]> {
+    match (torque, noise) {
+        (Some(t), Some(n))
+            if Real::abs(vx) >= n.min_speed
+                && Real::abs(ax) >= n.min_accel
+                && t.iter().all(|v| v.is_finite()) =>
+        {
+            Some(*t)
+        }
+        _ => None,
+    }
+}
+
+/// Hands the step's wheel torques to the model for one step ([`usable_drive`]).
+fn set_drive<T: Float, C>(m: &mut VehicleModel<T, C>, torque: Option<&[T; NW]>, vx: T, ax: T) {
+    m.drive = usable_drive(torque, m.drive_noise.as_ref(), vx, ax);
 }
 
 fn check<T: Float, const R: usize, const C: usize>(
@@ -337,8 +392,8 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         p: &SVector<T, NPF>,
     ) -> Result<Observation<T, NXA, NY, NPF>, Error> {
         let (p5, j) = self.map.to_model(p);
-        let (lin, _) = self.model.linearize(&vehicle_state(x), &arr(u), &p5);
-        self.observation_of(x, &lin, &j)
+        let lin = self.linearize_at(x, u, &p5);
+        self.observation_of(x, &lin, &p5, &j)
     }
 
     fn observation_and_drift(
@@ -349,8 +404,8 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
     ) -> Result<(Observation<T, NXA, NY, NPF>, Option<Drift<T, NXA, NPF>>), Error> {
         let (p5, j) = self.map.to_model(p);
         // One evaluation gives f, h and all their Jacobians (`FourDof::linearize`).
-        let (lin, _) = self.model.linearize(&vehicle_state(x), &arr(u), &p5);
-        let obs = self.observation_of(x, &lin, &j)?;
+        let lin = self.linearize_at(x, u, &p5);
+        let obs = self.observation_of(x, &lin, &p5, &j)?;
         // Below a few times the slip regularisation's speed the slips are strongly curved in
         // vx (`kappa = (omega r - Vcx) / D`), and the first-order drift would be off: the next
         // prediction linearises afresh (SHARED_MIN_SPEED).
@@ -529,6 +584,40 @@ pub struct AccelBias<T> {
     pub walk: T,
 }
 
+/// Use of measured wheel torques ([`VehicleEstimator::step_driven`]): the `ax` measurement is
+/// predicted from the torques' longitudinal balance instead of the tyres' slip forces
+/// (module docs of [`crate::vehicle::four_dof`], "Drive torque"), which makes the
+/// longitudinal channel see the mass. The torques' error adds to the `ax` channel's variance,
+/// `sum_i (std^2 + (rel_std T_i)^2) / (r (m + 4 I_w / r^2))^2`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveTorque<T> {
+    /// Standard deviation of each wheel's torque, absolute part [N m]. Default 20.
+    pub std: T,
+    /// Standard deviation of each wheel's torque relative to its value [-] (the engine
+    /// torque map's and the brake gain's uncertainty). Default 0.05.
+    pub rel_std: T,
+    /// Speed below which the torques are not used [m/s] (a wheel held by its brake at rest
+    /// transmits less than the brake torque). Default 2.
+    pub min_speed: T,
+    /// Measured longitudinal acceleration `|ax|` below which the torques are not used
+    /// [m/s^2]. When the van cruises, the torques balance the rolling resistance and the
+    /// drag, and a torque gain error of a few percent would read as a mass error many times
+    /// larger (through `f_r m g`); accelerating or braking, the torques' work is mostly
+    /// inertia and their gain error is a mass error of the same size. Default 0.5.
+    pub min_accel: T,
+}
+
+impl<T: Float> Default for DriveTorque<T> {
+    fn default() -> Self {
+        Self {
+            std: T::of(20.0),
+            rel_std: T::of(0.05),
+            min_speed: T::of(2.0),
+            min_accel: T::of(0.5),
+        }
+    }
+}
+
 impl<T: Float> Default for AccelBias<T> {
     fn default() -> Self {
         Self { std0: T::of(0.02), walk: T::of(0.0005) }
@@ -624,6 +713,9 @@ pub struct VehicleSettings<T: Float> {
     /// sideslip RMS error 0.0003 / 0.0038 / 0.0008 rad (was 0.0007 / 0.0056 / 0.0014).
     /// Unladen the mean mass error moved from -0.8 to -3.3 % (docs/diagnosis.md section 9).
     pub accel_bias: Option<AccelBias<T>>,
+    /// Use of the wheel torques given to [`VehicleEstimator::step_driven`]; `None`: ignored
+    /// (the slip forces give `ax` always). Default on ([`DriveTorque::default`]).
+    pub drive_torque: Option<DriveTorque<T>>,
 }
 
 impl<T: Float> VehicleSettings<T> {
@@ -669,6 +761,7 @@ impl<T: Float> VehicleSettings<T> {
             integrator: Integrator::Euler,
             linearization: StepLinearization::Separate,
             accel_bias: Some(AccelBias::default()),
+            drive_torque: Some(DriveTorque::default()),
         }
     }
 
@@ -789,6 +882,10 @@ impl<T: Float> VehicleEstimator<T> {
             super::check_sign(&[b.walk], "accel_bias.walk", false)?;
         }
         let accel_bias = settings.accel_bias.is_some();
+        if let Some(d) = &settings.drive_torque {
+            super::check_sign(&[d.std, d.rel_std, d.min_speed], "drive_torque", false)?;
+        }
+        let drive_noise = settings.drive_torque;
         // Standard deviations are squared into variances below: a negative one must not pass.
         for (name, a) in [
             ("param_std0", &settings.param_std0),
@@ -805,7 +902,16 @@ impl<T: Float> VehicleEstimator<T> {
         Ok(match settings.coupling {
             Coupling::ParallelAxis => {
                 let map = Coupled { empty: settings.empty, shape: settings.load_shape };
-                let m = VehicleModel { model, integrator, map, excitation, input_var, accel_bias };
+                let m = VehicleModel {
+                    model,
+                    integrator,
+                    map,
+                    excitation,
+                    input_var,
+                    accel_bias,
+                    drive: None,
+                    drive_noise,
+                };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS], relaxes);
                 let i = &settings.initial;
                 let p0 = SVector::<T, NP_COUPLED>::new(i.mass, i.b, i.hs);
@@ -819,6 +925,8 @@ impl<T: Float> VehicleEstimator<T> {
                     excitation,
                     input_var,
                     accel_bias,
+                    drive: None,
+                    drive_noise,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS, px::IZ, px::IX], relaxes);
                 let p0 = SVector::<T, NP>::from_fn(|i, _| settings.initial.to_array()[i]);
@@ -835,10 +943,58 @@ impl<T: Float> VehicleEstimator<T> {
         u: &SVector<T, NU>,
         z: &SVector<T, NY>,
     ) -> Result<VehicleReport<T>, Error> {
+        self.step_driven(dt, u, z, None)
+    }
+
+    /// [`Self::step`] with the measured wheel torques of this step `torque` [N m] (layout
+    /// [`crate::vehicle::state::wheel`], drive minus brake as it acts on each wheel, positive
+    /// driving forward; `None`: not measured): the `ax` measurement is predicted from them
+    /// ([`DriveTorque`]) when [`VehicleSettings::drive_torque`] is on, every torque is finite
+    /// and the estimated speed is at least [`DriveTorque::min_speed`].
+    pub fn step_driven(
+        &mut self,
+        dt: T,
+        u: &SVector<T, NU>,
+        z: &SVector<T, NY>,
+        torque: Option<&[T; NW]>,
+    ) -> Result<VehicleReport<T>, Error> {
+        let vx = self.filter_state().0[sx::VX];
+        let ax = z[yx::AX];
         match self {
-            VehicleEstimator::Coupled(f) => f.step(dt, u, z).map(|r| widen(&r)),
-            VehicleEstimator::Independent(f) => f.step(dt, u, z),
+            VehicleEstimator::Coupled(f) => {
+                set_drive(f.model_mut(), torque, vx, ax);
+                let r = f.step(dt, u, z).map(|r| widen(&r));
+                f.model_mut().drive = None;
+                r
+            }
+            VehicleEstimator::Independent(f) => {
+                set_drive(f.model_mut(), torque, vx, ax);
+                let r = f.step(dt, u, z);
+                f.model_mut().drive = None;
+                r
+            }
         }
+    }
+
+    /// The model's outputs (derived quantities: `ax`, `ay`, loads, LTR, ...) at the current
+    /// estimate with input `u`, and the wheel torques `torque` as [`Self::step_driven`] would
+    /// use them at the current speed with the measured longitudinal acceleration `ax_measured`
+    /// [m/s^2] (NaN: not measured, the torques are not used).
+    pub fn outputs(
+        &self,
+        u: &SVector<T, NU>,
+        torque: Option<&[T; NW]>,
+        ax_measured: T,
+    ) -> Outputs<T> {
+        let (x, _) = self.filter_state();
+        let (params, _) = self.params_and_cov();
+        let noise = match self {
+            VehicleEstimator::Coupled(f) => f.model().drive_noise,
+            VehicleEstimator::Independent(f) => f.model().drive_noise,
+        };
+        let drive = usable_drive(torque, noise.as_ref(), x[sx::VX], ax_measured);
+        let p: [T; NP] = core::array::from_fn(|i| params[i]);
+        self.model().eval_driven(&vehicle_state(x), &arr(u), &p, drive.as_ref())
     }
 
     /// The current estimate in five-parameter form.

@@ -247,6 +247,10 @@ pub struct TruthSample {
     pub v_ref: f64,
     /// Applied total drive torque [N m].
     pub drive_torque: f64,
+    /// Net torque on each wheel from the drive and the brakes [N m], fl fr rl rr, positive
+    /// driving forward (the brake's part opposes the wheel's spin; zero for a wheel held at
+    /// rest). What [`SimRecord::wheel_torques`] measures.
+    pub wheel_torques: [f64; 4],
     /// Commanded total brake torque [N m].
     pub brake_torque: f64,
     /// Kinetic energy including wheel spin [J].
@@ -266,6 +270,9 @@ pub struct SimRecord {
     pub wheel_speeds: [f64; 4],
     /// Measured IMU sample.
     pub imu: ImuSample,
+    /// Measured net wheel torques [N m], fl fr rl rr, positive driving forward
+    /// ([`sensors::Sensors::wheel_torques`]).
+    pub wheel_torques: [f64; 4],
     /// The truth.
     pub truth: TruthSample,
 }
@@ -415,7 +422,12 @@ fn finite_record(r: &SimRecord) -> bool {
         t.ltr,
         t.road_wheel_angle,
     ];
-    scalars.iter().chain(r.wheel_speeds.iter()).chain(t.fz.iter()).all(|v| v.is_finite())
+    scalars
+        .iter()
+        .chain(r.wheel_speeds.iter())
+        .chain(r.wheel_torques.iter())
+        .chain(t.fz.iter())
+        .all(|v| v.is_finite())
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -470,6 +482,7 @@ fn sample(
         lateral_error: driver.lateral_error,
         v_ref: out.v_ref,
         drive_torque: aux.drive,
+        wheel_torques: core::array::from_fn(|i| aux.drive_wheel[i] + aux.brake_wheel[i]),
         brake_torque: out.controls.brake.min(plant.params.max_brake_torque),
         kinetic_energy: plant.kinetic_energy(x),
         tyre_energy: plant.tyre_energy(x, &aux.fz),
@@ -479,6 +492,7 @@ fn sample(
         steering_wheel_angle: sensors.steering_wheel(out.steering_wheel),
         wheel_speeds: ws,
         imu: ImuSample { ax: imu[0], ay: imu[1], roll_rate: imu[2], yaw_rate: imu[3] },
+        wheel_torques: sensors.wheel_torques(&aux.drive_wheel, &aux.brake_wheel),
         truth,
     }
 }

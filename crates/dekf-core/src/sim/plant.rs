@@ -347,6 +347,12 @@ pub struct Aux {
     pub pitch_rate: f64,
     /// Drive torque actually applied (after the engine limits), total [N m].
     pub drive: f64,
+    /// Drive torque on each wheel [N m], fl fr rl rr (the open differential's halves).
+    pub drive_wheel: [f64; 4],
+    /// Brake torque on each wheel as it acts on the wheel's spin, signed [N m]: minus the
+    /// brake torque times the friction direction (zero for a wheel held at rest, where the
+    /// brake transmits only what the other torques need).
+    pub brake_wheel: [f64; 4],
 }
 
 /// The truth vehicle with its derived constants.
@@ -650,7 +656,9 @@ impl Plant {
         let drives = [0.0, 0.0, 0.5 * drive, 0.5 * drive];
         let speed = vx.hypot(vy);
         let fr = p.rolling_resistance * (1.0 + speed / p.rolling_resistance_speed);
+        aux.drive_wheel = drives;
         for i in 0..4 {
+            aux.brake_wheel[i] = -brakes[i] * brake_dir[i];
             let omega = x[ix::OMEGA + i];
             let t_rr = fr * fz[i] * rw * (omega * rw / 0.1).tanh();
             let t_free = drives[i] - fx_w[i] * rw - t_rr;

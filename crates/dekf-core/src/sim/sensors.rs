@@ -12,7 +12,14 @@
 //! - accelerometer (`ax`, `ay`): noise 0.03 m/s^2 rms, bias `N(0, 0.02 m/s^2)`;
 //! - wheel speed: noise 0.05 rad/s rms (+ an optional part proportional to the speed), read
 //!   as 0 below 0.3 rad/s (about 0.1 m/s, where active wheel-speed sensors stop reporting);
-//! - steering-wheel angle: quantised to 0.1 deg (a typical 0.1 deg resolution SAS), no noise.
+//! - steering-wheel angle: quantised to 0.1 deg (a typical 0.1 deg resolution SAS), no noise;
+//! - wheel torques (drive from the engine's torque estimate through the driveline, brake from
+//!   the wheel's brake pressure times its gain): a gain error per run, `N(0, 3 %)` on the
+//!   drive torques and `N(0, 5 %)` on the brake torques, plus white noise 10 N m rms per
+//!   wheel. The figures are the project's: an engine controller's torque estimate is
+//!   typically specified within a few percent, a brake's pressure-to-torque gain varies with
+//!   pad friction by more. Drawn from their own random stream, so the other sensors' noise
+//!   of a seed does not depend on them.
 //!
 //! # What the IMU measures
 //! Specific force `f = R^T (a - g)` at the sprung CoG in body axes (`g = (0, 0, -9.81)` in
@@ -43,6 +50,14 @@ pub struct SensorSpec {
     pub wheel_speed_min: f64,
     /// Steering-wheel angle resolution [rad]. Default 0.1 deg.
     pub steering_resolution: f64,
+    /// Standard deviation of the per-run relative gain error of the drive torques [-].
+    /// Default 0.03.
+    pub drive_torque_gain: f64,
+    /// Standard deviation of the per-run relative gain error of the brake torques [-].
+    /// Default 0.05.
+    pub brake_torque_gain: f64,
+    /// Wheel-torque white noise, rms per wheel and sample [N m]. Default 10.
+    pub torque_noise: f64,
 }
 
 impl Default for SensorSpec {
@@ -56,6 +71,9 @@ impl Default for SensorSpec {
             wheel_speed_noise_rel: 0.0,
             wheel_speed_min: 0.3,
             steering_resolution: 0.1_f64.to_radians(),
+            drive_torque_gain: 0.03,
+            brake_torque_gain: 0.05,
+            torque_noise: 10.0,
         }
     }
 }
@@ -72,6 +90,9 @@ impl SensorSpec {
             wheel_speed_noise_rel: 0.0,
             wheel_speed_min: 0.0,
             steering_resolution: 0.0,
+            drive_torque_gain: 0.0,
+            brake_torque_gain: 0.0,
+            torque_noise: 0.0,
         }
     }
 
@@ -85,6 +106,9 @@ impl SensorSpec {
             ("wheel_speed_noise_rel", self.wheel_speed_noise_rel),
             ("wheel_speed_min", self.wheel_speed_min),
             ("steering_resolution", self.steering_resolution),
+            ("drive_torque_gain", self.drive_torque_gain),
+            ("brake_torque_gain", self.brake_torque_gain),
+            ("torque_noise", self.torque_noise),
         ];
         for (name, v) in fields {
             if !(v.is_finite() && v >= 0.0) {
@@ -106,7 +130,15 @@ pub struct Sensors {
     rng: Rng,
     /// Biases `[ax, ay, roll_rate, yaw_rate]` of this run.
     pub bias: [f64; 4],
+    /// The wheel torques' own noise stream (module docs).
+    torque_rng: Rng,
+    /// Relative gain errors `[drive, brake]` of this run's wheel torques.
+    pub torque_gain: [f64; 2],
 }
+
+/// Offset of the wheel torques' random stream from the run's seed (any odd constant: the
+/// golden-ratio increment of SplitMix64).
+const TORQUE_STREAM: u64 = 0x9E37_79B9_7F4A_7C15;
 
 /// Noise-free IMU quantities `[ax, ay, roll_rate, yaw_rate]` (specific force, body rates).
 pub type ImuTruth = [f64; 4];
@@ -121,7 +153,22 @@ impl Sensors {
             spec.gyro_bias * rng.normal(),
             spec.gyro_bias * rng.normal(),
         ];
-        Self { spec, rng, bias }
+        let mut torque_rng = Rng::new(seed.wrapping_add(TORQUE_STREAM));
+        let torque_gain = [
+            spec.drive_torque_gain * torque_rng.normal(),
+            spec.brake_torque_gain * torque_rng.normal(),
+        ];
+        Self { spec, rng, bias, torque_rng, torque_gain }
+    }
+
+    /// Four wheel-torque readings [N m] from the true drive and (signed) brake torques of
+    /// each wheel: `(1 + e_d) T_drive + (1 + e_b) T_brake + noise`.
+    pub fn wheel_torques(&mut self, drive: &[f64; 4], brake: &[f64; 4]) -> [f64; 4] {
+        let [ed, eb] = self.torque_gain;
+        let sd = self.spec.torque_noise;
+        core::array::from_fn(|i| {
+            (1.0 + ed) * drive[i] + (1.0 + eb) * brake[i] + sd * self.torque_rng.normal()
+        })
     }
 
     /// One IMU sample from its noise-free value.

@@ -9,7 +9,8 @@
 //! - the filter starts at the speed of the first record's wheels and is stepped from the
 //!   second record on (the first only sets the time); input: steering-wheel angle divided by
 //!   the model's steering ratio, the four wheel speeds; measurement `[yaw_rate, ay,
-//!   roll_rate, ax]` from the IMU;
+//!   roll_rate, ax]` from the IMU; the measured wheel torques, which the estimator uses when
+//!   [`VehicleSettings::drive_torque`] is on;
 //! - "without update" freezes the parameter filter at the initial guess (the thesis'
 //!   "without update");
 //! - RMS errors over every stepped record, in the order of [`RMS_NAMES`] (thesis Tables 6-1 /
@@ -97,7 +98,7 @@ pub fn run_case(
             SVector::<f64, NU>::from([rec.steering_wheel_angle / ratio, w[0], w[1], w[2], w[3]]);
         let z =
             SVector::<f64, NY>::from([rec.imu.yaw_rate, rec.imu.ay, rec.imu.roll_rate, rec.imu.ax]);
-        let Ok(rep) = f.step(dt, &u, &z) else {
+        let Ok(rep) = f.step_driven(dt, &u, &z, Some(&rec.wheel_torques)) else {
             failed += 1;
             continue;
         };
@@ -107,12 +108,10 @@ pub fn run_case(
             obs(rec, &e, &rep);
         }
         let x: [f64; NX] = core::array::from_fn(|i| e.state[i]);
-        let p: [f64; NP] = core::array::from_fn(|i| e.params[i]);
-        let uu: [f64; NU] = core::array::from_fn(|i| u[i]);
-        let out = f.model().eval(&x, &uu, &p);
+        let out = f.outputs(&u, Some(&rec.wheel_torques), rec.imu.ax);
         let t = &rec.truth;
         let est = [
-            out.ax,
+            out.ax_drive.unwrap_or(out.ax),
             out.ay,
             x[sx::ROLL_RATE],
             x[sx::ROLL],

@@ -67,6 +67,28 @@
 //! 60 1/s at 80 km/h: forward Euler is stable for `dt D / sigma < 2`, at 100 Hz up to about
 //! 270 km/h, at 50 Hz up to about 135 km/h. Off, `s_a' = 0` and the slips are kinematic.
 //!
+//! # Drive torque (optional input; not in the thesis)
+//! The slip forces scale with the loads, and the loads with the mass: with the thesis tyre's
+//! nearly constant slip stiffness per unit load, the model's `ax = sum Fx / m` from the wheel
+//! slips hardly depends on the mass, so the longitudinal channel cannot weigh the van
+//! (docs/diagnosis.md section 8). A production vehicle also knows the torque at its wheels
+//! (engine torque through the driveline, brake pressure times the brake gain). Given the net
+//! torque `T_i` of each wheel ([`FourDof::eval_driven`]), the measurement's `ax` comes from
+//! the longitudinal balance, independent of the tyre model's longitudinal force:
+//! wheel spin `I_w omega_i' = T_i - r Fx_i - r f_r Fz_i` (Pacejka 2012 sec. 7.2.3, with the
+//! rolling resistance as a moment `f_r Fz r`) with `omega_i' = ax / r` (rolling at constant
+//! slip), and the body `m ax = sum_i [Fx_i cos(delta_i) - Fy_i sin(delta_i)] - drag`, give
+//! `ax = (sum_i [cos(delta_i) (T_i / r - f_r Fz_i) - sin(delta_i) Fy_i] - drag) /
+//! (m + sum_i cos(delta_i) I_w / r^2)`,
+//! with the lateral tyre forces `Fy_i` and loads `Fz_i` of the model, `I_w`
+//! = [`VehicleParams::wheel_inertia`] and `f_r = f_r0 (1 + |vx| / v_r)`
+//! ([`VehicleParams::rolling_resistance`]). The accelerometer reads it with the pitch of its
+//! own force sum `m ax + drag`. Only the measurement uses it: the state's `vx'` keeps the
+//! slip forces, which the wheel speeds tie to the state. A road grade does not enter: the
+//! accelerometer reads specific force, the torques' balance holds without gravity. A wheel
+//! held by its brake at rest transmits less than the brake torque: the estimator uses the
+//! torques only above a speed ([`crate::filter::DriveTorque::min_speed`]).
+//!
 //! # Low speed and standstill
 //! The thesis notes slip is undefined at `v = 0`. Slip denominators are regularised,
 //! `D = (Vcx^4 + v0^4)^(1/4)` with `v0` = [`VehicleParams::low_speed`] (1 m/s): smooth, so
@@ -114,8 +136,12 @@ pub struct Outputs<S> {
     /// Lateral specific force as the body-fixed accelerometer reads it [m/s^2].
     pub ay_sensor: S,
     /// Longitudinal specific force as the body-fixed accelerometer reads it [m/s^2] (with the
-    /// gravity component of pitch; equal to `ax` in the thesis form).
+    /// gravity component of pitch; equal to `ax` in the thesis form): the measurement
+    /// `y[AX]`, from [`Self::ax_drive`] when the wheel torques are given.
     pub ax_sensor: S,
+    /// Longitudinal acceleration of the CoG from the measured wheel torques [m/s^2]
+    /// ([`FourDof::eval_driven`]; `None` without them). [`Self::ax`] is the tyres' slip forces'.
+    pub ax_drive: Option<S>,
     /// Quasi-static pitch angle, positive nose down [rad] (zero in the thesis form).
     pub pitch: S,
     /// Vehicle sideslip angle `beta` [rad].
@@ -137,6 +163,8 @@ pub struct Outputs<S> {
 
 /// Forces of the four tyres for given loads.
 struct TyreSet<S> {
+    /// Lateral force in the wheel's own axes (ISO, mirrored wheels back in vehicle sign).
+    fy: [S; NW],
     fx_body: [S; NW],
     fy_body: [S; NW],
     mz: [S; NW],
@@ -174,6 +202,20 @@ impl<T: Float> FourDof<T> {
         x: &[S; NX],
         u: &[S; NU],
         p: &[S; NP],
+    ) -> Outputs<S> {
+        self.eval_driven(x, u, p, None)
+    }
+
+    /// [`Self::eval_full`] with the measured wheel torques `torque` [N m] (layout [`wheel`];
+    /// drive minus brake as it acts on each wheel, positive driving forward): the measurement's
+    /// `ax` then comes from the torques' longitudinal balance (module docs, "Drive torque").
+    /// `None` is [`Self::eval_full`]. The torques are data, not differentiated.
+    pub fn eval_driven<S: Real<Prim = T>>(
+        &self,
+        x: &[S; NX],
+        u: &[S; NU],
+        p: &[S; NP],
+        torque: Option<&[T; NW]>,
     ) -> Outputs<S> {
         let v = &self.vehicle;
         let k = |c: T| S::cst(c);
@@ -269,8 +311,8 @@ impl<T: Float> FourDof<T> {
             TireSide::Right => i == wheel::FL || i == wheel::RL,
         };
         let tyres = |fz: &[S; NW]| -> TyreSet<S> {
-            let mut set =
-                TyreSet { fx_body: [S::zero(); NW], fy_body: [S::zero(); NW], mz: [S::zero(); NW] };
+            let z = [S::zero(); NW];
+            let mut set = TyreSet { fy: z, fx_body: z, fy_body: z, mz: z };
             for i in 0..NW {
                 let sign = if mirror(i) { -S::one() } else { S::one() };
                 let inp = TireInput {
@@ -282,6 +324,7 @@ impl<T: Float> FourDof<T> {
                 };
                 let f = self.tire.eval(&inp, v.slip_mode);
                 let fy = f.fy * sign;
+                set.fy[i] = fy;
                 (set.fx_body[i], set.fy_body[i]) = match steer_sc[i] {
                     Some((s, co)) => (f.fx * co - fy * s, f.fx * s + fy * co),
                     None => (f.fx, fy),
@@ -351,6 +394,30 @@ impl<T: Float> FourDof<T> {
         };
         let ax = (fx_sum - drag) / m;
         let ay = fy_sum / m;
+        // Drive torque (module docs): `m ax = sum_i [cos(delta_i) (T_i / r - f_r Fz_i -
+        // I_w omega_i' / r) - sin(delta_i) Fy_i] - drag` with `omega_i' = ax / r`.
+        let ax_drive = torque.map(|t| {
+            let rw = v.wheel_radius;
+            let spin = k(v.wheel_inertia / (rw * rw));
+            let f_r = (S::one() + vx.abs().scale(T::ONE / v.rolling_resistance_speed))
+                .scale(v.rolling_resistance);
+            let mut force = S::zero();
+            let mut spin_mass = S::zero();
+            for i in 0..NW {
+                let along = k(t[i] / rw) - f_r * fz[i];
+                match steer_sc[i] {
+                    Some((s, co)) => {
+                        force += along * co - set.fy[i] * s;
+                        spin_mass += spin * co;
+                    }
+                    None => {
+                        force += along;
+                        spin_mass += spin;
+                    }
+                }
+            }
+            (force - drag) / (m + spin_mass)
+        });
 
         let mut yaw_moment = S::zero();
         for i in 0..NW {
@@ -370,7 +437,7 @@ impl<T: Float> FourDof<T> {
                     - roll_rate.scale(v.roll_damping);
                 xdot[sx::VY] = ay - vx * r;
                 xdot[sx::ROLL_RATE] = roll_moment / (ix + ms * hs.sq());
-                (ay * phi.cos() + g * phi.sin(), ax, S::zero())
+                (ay * phi.cos() + g * phi.sin(), ax_drive.unwrap_or(ax), S::zero())
             }
             ModelForm::Coupled => {
                 // The sprung body rolls about the axle plane with its CoG e above it; with the
@@ -387,18 +454,30 @@ impl<T: Float> FourDof<T> {
                 let p_dot = (c1 * f_lat + m * m_roll) / det;
                 xdot[sx::VY] = a_y - vx * r;
                 xdot[sx::ROLL_RATE] = p_dot;
-                // Quasi-static pitch (module docs); an infinite stiffness gives exactly zero.
-                let theta = if v.pitch_stiffness.is_finite() {
-                    -(hs * fx_sum) / (k(v.pitch_stiffness) - m * g * hs)
-                } else {
-                    S::zero()
+                // Quasi-static pitch (module docs) under the tyres' longitudinal force sum
+                // `fx` (body axes); an infinite stiffness gives exactly zero.
+                let pitch_of = |fx: S| {
+                    if v.pitch_stiffness.is_finite() {
+                        -(hs * fx) / (k(v.pitch_stiffness) - m * g * hs)
+                    } else {
+                        S::zero()
+                    }
                 };
+                let theta = pitch_of(fx_sum);
                 let (st, ct) = theta.sin_cos();
                 // Specific force at the sprung CoG in the pitched and rolled body frame.
                 let a_sy = a_y - e * cp * p_dot + e * sp * (roll_rate.sq() + r.sq());
                 let a_sz = -e * (sp * p_dot + cp * roll_rate.sq());
                 let vert = (g + a_sz) * ct + ax * st;
-                (a_sy * cp + vert * sp, ax * ct - (g + a_sz) * st, theta)
+                let ax_sensor = match ax_drive {
+                    // The torques' `ax` with the pitch of its own force sum `m ax + drag`.
+                    Some(a) => {
+                        let (st, ct) = pitch_of(m * a + drag).sin_cos();
+                        a * ct - (g + a_sz) * st
+                    }
+                    None => ax * ct - (g + a_sz) * st,
+                };
+                (a_sy * cp + vert * sp, ax_sensor, theta)
             }
         };
         let mut y = [S::zero(); NY];
@@ -420,6 +499,7 @@ impl<T: Float> FourDof<T> {
             ay,
             ay_sensor,
             ax_sensor,
+            ax_drive,
             pitch,
             beta: vy.atan2(vx.abs()),
             ltr: (fz_left - fz_right) / (fz_left + fz_right),

@@ -7,7 +7,7 @@
 //! inputs (wheel speeds, steering angle) into the filter's noise covariances.
 
 use super::four_dof::{FourDof, Outputs};
-use super::state::{NP, NU, NX, NY};
+use super::state::{NP, NU, NW, NX, NY};
 use crate::dual::Dual;
 use crate::real::Float;
 use nalgebra::{SMatrix, SVector};
@@ -70,8 +70,19 @@ impl<T: Float> FourDof<T> {
         u: &[T; NU],
         p: &[T; NP],
     ) -> (Linearization<T>, Outputs<Dual<T, ND>>) {
+        self.linearize_driven(x, u, p, None)
+    }
+
+    /// [`Self::linearize`] with the measured wheel torques ([`FourDof::eval_driven`]).
+    pub fn linearize_driven(
+        &self,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &[T; NP],
+        torque: Option<&[T; NW]>,
+    ) -> (Linearization<T>, Outputs<Dual<T, ND>>) {
         let (xd, pd, ud) = seed(x, p, u);
-        let out = self.eval_full(&xd, &ud, &pd);
+        let out = self.eval_driven(&xd, &ud, &pd, torque);
         let (f, dfdx, dfdp, dfdu) = split(&out.xdot);
         let (h, dhdx, dhdp, dhdu) = split(&out.y);
         (Linearization { f, h, dfdx, dfdp, dhdx, dhdp, dfdu, dhdu }, out)

@@ -102,6 +102,18 @@ pub struct VehicleParams<T> {
     /// the default estimator's configuration (measurements at
     /// [`crate::filter::VehicleSettings::accel_bias`]).
     pub lateral_relaxation: bool,
+    /// Spin inertia of one wheel `I_w` about its axle [kg m^2]: tyre, rim, hub, brake disc and
+    /// half shaft. Used only with the drive-torque input (module docs of [`super::four_dof`],
+    /// "Drive torque"), where the four wheels' spin adds `4 I_w / r^2` to the mass that the
+    /// torques accelerate. Default 1.136 (the thesis tyre's `IYY` 0.736 plus 0.4 for the rest).
+    pub wheel_inertia: T,
+    /// Rolling-resistance coefficient at zero speed `f_r0` [-] (drive-torque input only):
+    /// rolling resistance `f_r Fz` on each wheel with `f_r = f_r0 (1 + |vx| / v_r)` (Gillespie
+    /// 1992 ch. 4, the `f_r = 0.01 (1 + V / 100 mph)` law). Default 0.010 (car tyres on
+    /// asphalt, Gillespie 1992 ch. 4).
+    pub rolling_resistance: T,
+    /// Speed `v_r` at which rolling resistance has doubled [m/s]. Default 44.7 (100 mph).
+    pub rolling_resistance_speed: T,
 }
 
 impl<T: Float> Default for VehicleParams<T> {
@@ -126,6 +138,9 @@ impl<T: Float> Default for VehicleParams<T> {
             pitch_stiffness: T::of(350_000.0),
             ackermann: T::ONE,
             lateral_relaxation: true,
+            wheel_inertia: T::of(1.136),
+            rolling_resistance: T::of(0.010),
+            rolling_resistance_speed: T::of(44.7),
         }
     }
 }
@@ -149,6 +164,7 @@ impl<T: Float> VehicleParams<T> {
         positive("steering_ratio", self.steering_ratio.as_f64())?;
         positive("gravity", self.gravity.as_f64())?;
         positive("low_speed", self.low_speed.as_f64())?;
+        positive("rolling_resistance_speed", self.rolling_resistance_speed.as_f64())?;
         let mu = self.unsprung_mass.as_f64();
         if !(mu.is_finite() && mu >= 0.0) {
             return Err(Error::InvalidParameter {
@@ -165,9 +181,12 @@ impl<T: Float> VehicleParams<T> {
                 return Err(Error::InvalidParameter { name, value: v, rule: "in [0, 1]" });
             }
         }
-        for (name, v) in
-            [("drag_area", self.drag_area.as_f64()), ("air_density", self.air_density.as_f64())]
-        {
+        for (name, v) in [
+            ("drag_area", self.drag_area.as_f64()),
+            ("air_density", self.air_density.as_f64()),
+            ("wheel_inertia", self.wheel_inertia.as_f64()),
+            ("rolling_resistance", self.rolling_resistance.as_f64()),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::InvalidParameter { name, value: v, rule: "finite and >= 0" });
             }
@@ -213,6 +232,9 @@ impl<T: Float> VehicleParams<T> {
             drag_area: U::of(self.drag_area.as_f64()),
             air_density: U::of(self.air_density.as_f64()),
             lateral_relaxation: self.lateral_relaxation,
+            wheel_inertia: U::of(self.wheel_inertia.as_f64()),
+            rolling_resistance: U::of(self.rolling_resistance.as_f64()),
+            rolling_resistance_speed: U::of(self.rolling_resistance_speed.as_f64()),
         }
     }
 }
