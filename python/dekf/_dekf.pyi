@@ -197,6 +197,12 @@ class DualEkf:
     biases, 0 when not estimated: ``Settings.accel_bias_std = 0``); with
     ``outputs=True`` also ``ax``, ``ay``, ``ay_sensor``, ``ax_sensor``, ``pitch``,
     ``ltr (n,)`` and ``fz (n,4)`` of the model at the estimate.
+
+    ``torques (n,4)`` (optional; ``step``: ``(4,)``): the measured net wheel torques [N m],
+    fl fr rl rr, positive driving forward (``simulate()["wheel_torques"]``,
+    ``read_log()["wheel_torques"]``). The ``ax`` measurement is then predicted from their
+    longitudinal balance whenever they are finite, the van moves and ``|ax|`` is large
+    enough (the Rust ``DriveTorque``), which lets the longitudinal channel weigh the van.
     """
 
     def __new__(
@@ -208,9 +214,20 @@ class DualEkf:
     ) -> DualEkf: ...
     @staticmethod
     def from_config(path: _Path, vx0: float = 0.0) -> DualEkf: ...
-    def step(self, dt: float, u: _ArrayLike, z: _ArrayLike) -> Dict[str, Any]: ...
+    def step(
+        self,
+        dt: float,
+        u: _ArrayLike,
+        z: _ArrayLike,
+        torques: Optional[_ArrayLike] = None,
+    ) -> Dict[str, Any]: ...
     def run(
-        self, t: _F64, u: _F64, z: _F64, outputs: bool = False
+        self,
+        t: _F64,
+        u: _F64,
+        z: _F64,
+        outputs: bool = False,
+        torques: Optional[_F64] = None,
     ) -> Dict[str, npt.NDArray[Any]]: ...
     def _bench_run_rust(self, t: _F64, u: _F64, z: _F64) -> float: ...
     def linearize(
@@ -281,6 +298,7 @@ def simulate(
     rate: float = 100.0,
     output: Optional[_Path] = None,
     format: str = "json",
+    torques: bool = True,
 ) -> Dict[str, Any]: ...
 def validate(
     maneuver: str,
@@ -307,6 +325,7 @@ def read_log(
     topic_truth: Optional[str] = None,
     time_source: str = "log",
     steering_ratio: Optional[float] = None,
+    topic_torques: Optional[str] = None,
 ) -> Dict[str, Any]: ...
 def replay(
     path: _Path,
@@ -323,4 +342,5 @@ def replay(
     topic_wheels: Optional[str] = None,
     topic_steering: Optional[str] = None,
     topic_truth: Optional[str] = None,
+    topic_torques: Optional[str] = None,
 ) -> Dict[str, Any]: ...

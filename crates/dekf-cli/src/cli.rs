@@ -82,6 +82,10 @@ pub struct ReplayArgs {
     /// Truth topic of simulated logs (default /truth).
     #[arg(long = "topic-truth")]
     pub topic_truth: Option<String>,
+    /// Wheel-torque topic, optional input (default /wheel_torques for the JSON form, the wheel
+    /// joints' effort on /joint_states for ROS 2).
+    #[arg(long = "topic-torques")]
+    pub topic_torques: Option<String>,
 }
 
 /// Maneuvers of the truth simulator.
@@ -138,6 +142,10 @@ pub struct SimulateArgs {
     /// Message format.
     #[arg(long, value_enum, default_value_t = FormatArg::Json)]
     pub format: FormatArg,
+    /// Write no wheel torques (a vehicle without torque signals): no /wheel_torques channel
+    /// in the JSON form, no joint efforts in the ROS 2 form.
+    #[arg(long = "no-torques")]
+    pub no_torques: bool,
     /// The output MCAP.
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
@@ -160,4 +168,7 @@ pub struct InfoArgs {
     /// Truth topic.
     #[arg(long = "topic-truth")]
     pub topic_truth: Option<String>,
+    /// Wheel-torque topic (optional input).
+    #[arg(long = "topic-torques")]
+    pub topic_torques: Option<String>,
 }

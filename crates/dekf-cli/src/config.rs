@@ -7,7 +7,7 @@
 //! value given in the wrong unit (a wheelbase of 2700, in mm) is refused with a hint.
 
 use anyhow::{bail, Context, Result};
-use dekf_core::filter::{AccelBias, Coupling, StepLinearization, VehicleSettings};
+use dekf_core::filter::{AccelBias, Coupling, DriveTorque, StepLinearization, VehicleSettings};
 use dekf_core::tire::{MagicFormula, SlipMode};
 use dekf_core::vehicle::{FourDof, Inertial, VehicleParams};
 use serde::{Deserialize, Serialize};
@@ -60,6 +60,14 @@ pub struct VehicleSection {
     /// 0.5 against 0.55 moves the yaw acceleration by 0.07 rad/s^2 with a 1500 kg load).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub front_roll_share: Option<f64>,
+    /// Spin inertia of one wheel [kg m^2] (optional; default: the core's, 1.136): used with
+    /// the wheel torques ([`VehicleParams::wheel_inertia`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheel_inertia: Option<f64>,
+    /// Rolling-resistance coefficient at zero speed [-] (optional; default: the core's,
+    /// 0.010): used with the wheel torques ([`VehicleParams::rolling_resistance`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_resistance: Option<f64>,
     /// The empty vehicle.
     pub empty: InertialSection,
 }
@@ -122,6 +130,19 @@ pub struct FilterSection {
     pub accel_bias_std: Option<f64>,
     /// Random walk of each accelerometer bias [m/s^2 per sqrt(s)] (default: the core's).
     pub accel_bias_walk: Option<f64>,
+    /// Whether the `ax` measurement uses the log's wheel torques when it has them
+    /// ([`DriveTorque`]; default true).
+    pub drive_torque: Option<bool>,
+    /// Standard deviation of each wheel torque [N m] (default: the core's).
+    pub torque_std: Option<f64>,
+    /// Standard deviation of each wheel torque relative to its value [-] (default: the
+    /// core's).
+    pub torque_rel_std: Option<f64>,
+    /// Measured `|ax|` below which the torques are not used [m/s^2] (default: the core's).
+    pub torque_min_accel: Option<f64>,
+    /// Whether the state filter considers the parameters' uncertainty
+    /// ([`VehicleSettings::consider_params`]; default: the core's).
+    pub consider_params: Option<bool>,
 }
 
 /// `[topics]`.
@@ -134,6 +155,8 @@ pub struct TopicsSection {
     pub wheels: Option<String>,
     /// Steering topic.
     pub steering: Option<String>,
+    /// Wheel-torque topic.
+    pub torques: Option<String>,
     /// Truth topic.
     pub truth: Option<String>,
 }
@@ -195,6 +218,8 @@ impl VehicleSection {
             steering_ratio: self.steering_ratio,
             pitch_stiffness: self.pitch_stiffness.unwrap_or(defaults.pitch_stiffness),
             front_roll_share: self.front_roll_share.unwrap_or(defaults.front_roll_share),
+            wheel_inertia: self.wheel_inertia.unwrap_or(defaults.wheel_inertia),
+            rolling_resistance: self.rolling_resistance.unwrap_or(defaults.rolling_resistance),
             ..defaults
         }
     }
@@ -218,6 +243,8 @@ impl ConfigFile {
                 steering_ratio: v.steering_ratio,
                 pitch_stiffness: Some(v.pitch_stiffness),
                 front_roll_share: Some(v.front_roll_share),
+                wheel_inertia: Some(v.wheel_inertia),
+                rolling_resistance: Some(v.rolling_resistance),
                 empty: sect,
             },
             initial: Some(sect),
@@ -251,6 +278,12 @@ impl ConfigFile {
         }
         if let Some(s) = v.front_roll_share {
             check_range("vehicle", "front_roll_share", s, 0.0, 1.0, "")?;
+        }
+        if let Some(i) = v.wheel_inertia {
+            check_range("vehicle", "wheel_inertia", i, 0.0, 100.0, "kg m^2")?;
+        }
+        if let Some(f) = v.rolling_resistance {
+            check_range("vehicle", "rolling_resistance", f, 0.0, 0.1, "")?;
         }
         check_inertial("vehicle.empty", &v.empty, v.wheelbase)?;
         let initial = self.initial.unwrap_or(v.empty);
@@ -338,6 +371,25 @@ impl ConfigFile {
         let std0 = zero_or_std("accel_bias_std", f.accel_bias_std, bias.std0, 1.0)?;
         let walk = zero_or_std("accel_bias_walk", f.accel_bias_walk, bias.walk, 0.1)?;
         settings.accel_bias = (std0 > 0.0).then_some(AccelBias { std0, walk });
+        if let Some(c) = f.consider_params {
+            settings.consider_params = c;
+        }
+        let torque = DriveTorque::default();
+        settings.drive_torque = if f.drive_torque.unwrap_or(true) {
+            Some(DriveTorque {
+                std: zero_or_std("torque_std", f.torque_std, torque.std, 1e4)?,
+                rel_std: zero_or_std("torque_rel_std", f.torque_rel_std, torque.rel_std, 1.0)?,
+                min_accel: zero_or_std(
+                    "torque_min_accel",
+                    f.torque_min_accel,
+                    torque.min_accel,
+                    20.0,
+                )?,
+                ..torque
+            })
+        } else {
+            None
+        };
         let max_gap = std_or("max_gap", f.max_gap, 0.5, 60.0)?;
         Ok(Config {
             model: FourDof { vehicle, tire },
@@ -403,6 +455,8 @@ roll_damping = {c:?}      # N m s/rad, total
 steering_ratio = {sr:?}     # steering-wheel angle / road-wheel angle
 pitch_stiffness = {kt:?} # N m/rad, about the axle plane (optional; inf: no pitch)
 front_roll_share = {frs:?}   # front axle's share of roll stiffness and damping (optional)
+wheel_inertia = {iw:?}     # kg m^2, spin inertia of one wheel (optional; used with the wheel torques)
+rolling_resistance = {fr:?}  # rolling-resistance coefficient at zero speed, doubling at 44.7 m/s (optional; used with the wheel torques)
 
 [vehicle.empty]            # the empty vehicle: reference for the parallel-axis coupling
 mass = {m:?}               # kg
@@ -435,11 +489,17 @@ max_gap = 0.5              # s, a longer gap between IMU samples restarts the st
 accel_bias_std = {abs:?}      # m/s^2, prior std of each accelerometer bias (ax, ay), estimated as a random walk (0: not estimated)
 accel_bias_walk = {abw:?}   # m/s^2 per sqrt(s), the biases' random walk
 linearization = "{lin}"    # "shared": one model linearisation per step (its f also serves the next prediction); "separate": two (textbook EKF)
+drive_torque = true        # the ax measurement from the log's wheel torques, when it has them (/wheel_torques or the wheel joints' effort)
+torque_std = {tqs:?}          # N m, noise of each wheel torque
+torque_rel_std = {tqr:?}      # relative uncertainty of each wheel torque (engine torque map, brake gain)
+torque_min_accel = {tqa:?}    # m/s^2, measured |ax| below which the torques are not used (cruising, their gain error would read as mass)
+consider_params = {cons}     # the state filter counts the parameters' uncertainty in its measurement noise (Schmidt consider filter)
 
 [topics]                   # input topics (the --topic-* flags win)
 imu = "/imu"
 # wheels = "/wheel_speeds" # default: /wheel_speeds (JSON form) or /joint_states (ROS 2 form)
 # steering = "/steering"   # default: /steering (JSON form) or /joint_states (ROS 2 form)
+# torques = "/wheel_torques" # optional; default: /wheel_torques (JSON form) or the wheel joints' effort on /joint_states (ROS 2 form)
 truth = "/truth"
 "#,
         wb = v.wheelbase,
@@ -452,6 +512,12 @@ truth = "/truth"
         sr = v.steering_ratio,
         kt = core.pitch_stiffness,
         frs = core.front_roll_share,
+        iw = core.wheel_inertia,
+        fr = core.rolling_resistance,
+        tqs = DriveTorque::<f64>::default().std,
+        tqr = DriveTorque::<f64>::default().rel_std,
+        tqa = DriveTorque::<f64>::default().min_accel,
+        cons = VehicleSettings::<f64>::thesis_van().consider_params,
         slip = core.slip_mode.name(),
         relax = core.lateral_relaxation,
         nyr = noise.yaw_rate,
@@ -490,6 +556,8 @@ mod tests {
             vehicle: VehicleSection {
                 pitch_stiffness: None,
                 front_roll_share: None,
+                wheel_inertia: None,
+                rolling_resistance: None,
                 ..bare.vehicle
             },
             ..bare

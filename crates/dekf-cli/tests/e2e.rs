@@ -3,7 +3,9 @@
 //! has a test that builds the bad file here.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::cast_precision_loss)]
 
-use dekf_cli::log::json::{self as schema, ImuMsg, Stamp, SteeringMsg, WheelSpeedsMsg};
+use dekf_cli::log::json::{
+    self as schema, ImuMsg, Stamp, SteeringMsg, WheelSpeedsMsg, WheelTorquesMsg,
+};
 use dekf_cli::log::ros2;
 use dekf_cli::log::write::McapOut;
 use std::collections::BTreeMap;
@@ -535,4 +537,141 @@ fn a_broken_tire_file_is_refused_with_its_line() {
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
     assert!(e.contains("bad.tir") && e.contains("UNLOADED_RADIUS"), "{e}");
+}
+
+/// The wheel torques (optional input): `dekf simulate` writes them (`/wheel_torques` in JSON,
+/// the wheel joints' efforts in ROS 2) unless `--no-torques`; `dekf info` finds them; the
+/// replay uses them (the same estimates from both forms), and on the straight acceleration
+/// and braking run with load 2 (2700 kg, from the empty van's 2200 kg) they weigh the van
+/// better than the slips alone (docs/diagnosis.md section 8). Measured when written (seed 4):
+/// mass error +5.6 % with the torques (their simulated gain errors, 3 % drive and 5 % brake
+/// standard deviation, are a mass error of the same size), -9.2 % without.
+#[test]
+fn wheel_torques_are_read_from_both_forms_and_weigh_the_van() {
+    let d = tmpdir("torques");
+    let mut err = BTreeMap::new();
+    for (name, extra) in [
+        ("json", &["--format", "json"][..]),
+        ("ros2", &["--format", "ros2"][..]),
+        ("none", &["--no-torques"][..]),
+    ] {
+        let log = d.join(format!("ab-{name}.mcap"));
+        let o = run(dekf()
+            .args(["simulate", "--maneuver", "accel-brake", "--load", "load2", "--seed", "4"])
+            .args(extra)
+            .arg("-o")
+            .arg(&log));
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = run(dekf().arg("info").arg(&log));
+        let present = stdout(&o).contains("wheel torques (optional): present");
+        assert_eq!(present, name != "none", "{}", stdout(&o));
+        let js = d.join(format!("ab-{name}.json"));
+        let o = run(dekf().arg("replay").arg(&log).arg("--summary-json").arg(&js).arg("-q"));
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s = summary(&js);
+        let with = s["steps_with_torques"].as_u64().unwrap();
+        if name == "none" {
+            assert_eq!(with, 0);
+        } else {
+            assert!(with > 2000, "{with} of {}", s["steps"]);
+        }
+        err.insert(name, s["param_error_pct"]["mass"].as_f64().unwrap());
+        // The remapped topic: nothing on it, so no torques.
+        if name == "json" {
+            let js2 = d.join("ab-json-remapped.json");
+            let o = run(dekf()
+                .arg("replay")
+                .arg(&log)
+                .args(["--topic-torques", "/nothing", "-q", "-o"])
+                .arg(d.join("remapped.mcap"))
+                .arg("--summary-json")
+                .arg(&js2));
+            assert!(o.status.success(), "{}", stderr(&o));
+            assert_eq!(summary(&js2)["steps_with_torques"], 0);
+        }
+    }
+    assert!((err["json"] - err["ros2"]).abs() < 1e-9, "{err:?}");
+    assert!(err["json"].abs() < 8.0, "with torques: {err:?}");
+    assert!(err["none"].abs() > 1.3 * err["json"].abs(), "{err:?}");
+}
+
+/// A non-finite wheel torque is skipped and counted, and the step goes on without torques.
+#[test]
+fn a_non_finite_wheel_torque_is_skipped_and_counted() {
+    let d = tmpdir("torque-nan");
+    let log = d.join("t.mcap");
+    {
+        let mut out = McapOut::create(&log).unwrap();
+        let sch = |s: &str| schema::schema(s).unwrap_or(serde_json::json!({}));
+        let ch = |out: &mut McapOut, topic: &str, name: &str| {
+            out.json_channel(topic, name, &sch(name), BTreeMap::new()).unwrap()
+        };
+        let imu = ch(&mut out, "/imu", schema::IMU_SCHEMA);
+        let wh = ch(&mut out, "/wheel_speeds", schema::WHEELS_SCHEMA);
+        let st = ch(&mut out, "/steering", schema::STEERING_SCHEMA);
+        let tq = ch(&mut out, "/wheel_torques", schema::TORQUES_SCHEMA);
+        let w = 20.0 / 0.35;
+        for k in 0..100u64 {
+            let t = 1_000_000_000 + 10_000_000 * k;
+            let ts = Stamp::from_nanos(t);
+            out.write_json(wh, t, &WheelSpeedsMsg { timestamp: ts, fl: w, fr: w, rl: w, rr: w })
+                .unwrap();
+            out.write_json(st, t, &SteeringMsg { timestamp: ts, steering_wheel_angle: 0.0 })
+                .unwrap();
+            // JSON has no NaN: a logger writes null for a value it does not have.
+            let rl = if k == 50 { None } else { Some(100.0) };
+            let msg = WheelTorquesMsg {
+                timestamp: ts,
+                fl: Some(0.0),
+                fr: Some(0.0),
+                rl,
+                rr: Some(100.0),
+            };
+            out.write_json(tq, t, &msg).unwrap();
+            let imu_msg = ImuMsg {
+                timestamp: ts,
+                ax: Some(0.0),
+                ay: Some(0.0),
+                roll_rate: Some(0.0),
+                yaw_rate: Some(0.0),
+            };
+            out.write_json(imu, t, &imu_msg).unwrap();
+        }
+        out.commit().unwrap();
+    }
+    let js = d.join("s.json");
+    let o = run(dekf().arg("replay").arg(&log).arg("--summary-json").arg(&js).arg("-q"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&js);
+    assert_eq!(s["topics"]["/wheel_torques"]["non_finite"], 1, "{}", s["topics"]);
+    assert_eq!(s["steps"], 99);
+    // The sample with the bad torque has none fresh (the previous one is cleared).
+    assert_eq!(s["steps_with_torques"], 98, "{}", s["steps_with_torques"]);
+}
+
+/// `dekf replay LOG | head`: a closed standard output ends the command quietly (exit 0),
+/// not with a panic.
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    let d = tmpdir("pipe");
+    let log = d.join("log.mcap");
+    JsonLog::default().write(&log, 300);
+    for args in [vec!["replay", "-o"], vec!["info"]] {
+        let mut cmd = dekf();
+        cmd.args(&args);
+        if args[0] == "replay" {
+            cmd.arg(d.join("out.mcap"));
+        }
+        let mut child = cmd
+            .arg(&log)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(o.status.success(), "{args:?}: {err}");
+    }
 }

@@ -110,6 +110,7 @@ pub fn settings() -> DualSettings<f64, 2, 1, 1> {
         param_jacobian: ParamJacobian::Recurrent,
         param_innovation: ParamInnovation::WithStateCovariance,
         param_r_scale: 1.0,
+        consider_params: false,
         convergence: None,
         linearization: StepLinearization::Separate,
     }

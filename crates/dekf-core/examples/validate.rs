@@ -9,14 +9,14 @@
 //! targets) and the Python package.
 //!
 //! `cargo run --release -p dekf-core --features sim --example validate -- [--seeds N]
-//! [--maneuver dlc|constant-radius|route]`
+//! [--maneuver dlc|constant-radius|route|accel-brake|sine]`
 //!
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
 //! `FRS` (front roll share), `RELAXMODEL` / `NORELAX` (lateral tyre relaxation on / off), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
-//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `NOTORQUE` (wheel torques not used), `TORQUE_REL`, `TORQUE_MINSPEED`, `TORQUE_MINACC`, `SHARED` / `SEPARATE` (one / two
+//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `NOCONSIDER` (the state filter takes the parameters as exact), `NOTORQUE` (wheel torques not used), `TORQUE_REL`, `TORQUE_MINSPEED`, `TORQUE_MINACC`, `SHARED` / `SEPARATE` (one / two
 //! linearisations per step), `ONESTEP` (the thesis' one-step
 //! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator's knobs of
-//! `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`, `NOBIAS`);
+//! `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`, `NOBIAS`, `NOTORQUEGAIN`);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
 //! update in the window).
 #![allow(clippy::cast_precision_loss)]
@@ -162,6 +162,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             b.walk = v;
         }
     }
+    if env_set("NOCONSIDER") {
+        settings.consider_params = false;
+    }
     if env_set("NOTORQUE") {
         settings.drive_torque = None;
     }
@@ -186,7 +189,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         settings.coupling = dekf_core::filter::Coupling::Independent;
     }
     println!("# dekf validation against the truth simulator ({seeds} noise seeds)\n");
-    for man in MANEUVERS.iter().filter(|m| only.is_none_or(|o| o == **m)) {
+    // `--maneuver` also takes the simulator's other manoeuvres (accel-brake, sine).
+    let list: Vec<&str> = only.map_or_else(|| MANEUVERS.to_vec(), |o| vec![o]);
+    for man in &list {
         println!("## {man}\n");
         println!(
             "| load | update | m % | b % | hs % | iz % | ix % | {} | NEES | in 2 sigma |",

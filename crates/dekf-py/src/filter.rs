@@ -6,7 +6,7 @@ use crate::error::{BindError, BindResult};
 use crate::params::{slip_mode, PySettings, PyVehicleParams};
 use crate::tire::PyTire;
 use dekf_core::filter::{Decision, Freeze, VehicleEstimator, VehicleReport, VehicleSettings};
-use dekf_core::vehicle::state::{NP, NU, NW, NX, NY};
+use dekf_core::vehicle::state::{yx, NP, NU, NW, NX, NY};
 use dekf_core::vehicle::{FourDof, Inertial, Integrator};
 use dekf_core::Error;
 use nalgebra::{SMatrix, SVector};
@@ -154,6 +154,7 @@ impl Rows {
         &mut self,
         est: &VehicleEstimator<f64>,
         u: &SVector<f64, NU>,
+        drive: Option<(&[f64; NW], f64)>,
         rep: Option<&Result<VehicleReport<f64>, Error>>,
     ) {
         let e = est.estimate();
@@ -185,11 +186,13 @@ impl Rows {
             }
         }
         if let Some(d) = self.derived.as_mut() {
-            let x: [f64; NX] = core::array::from_fn(|i| e.state[i]);
-            let p: [f64; NP] = core::array::from_fn(|i| e.params[i]);
-            let uu: [f64; NU] = core::array::from_fn(|i| u[i]);
-            let o = est.model().eval(&x, &uu, &p);
-            d.ax.push(o.ax);
+            // As the filter's measurement model sees them: `ax` from the wheel torques when
+            // the filter used them.
+            let o = match drive {
+                Some((t, ax)) => est.outputs(u, Some(t), ax),
+                None => est.outputs(u, None, f64::NAN),
+            };
+            d.ax.push(o.ax_drive.unwrap_or(o.ax));
             d.ay.push(o.ay);
             d.ay_sensor.push(o.ay_sensor);
             d.ax_sensor.push(o.ax_sensor);
@@ -208,11 +211,13 @@ fn run_loop(
     t: ArrayView1<'_, f64>,
     u: ArrayView2<'_, f64>,
     z: ArrayView2<'_, f64>,
+    torques: Option<ArrayView2<'_, f64>>,
     rows: &mut Rows,
 ) {
     for k in 0..t.len() {
         let uk = SVector::<f64, NU>::from_fn(|i, _| u[[k, i]]);
         let zk = SVector::<f64, NY>::from_fn(|i, _| z[[k, i]]);
+        let tq: Option<[f64; NW]> = torques.map(|q| core::array::from_fn(|i| q[[k, i]]));
         let tk = t[k];
         let rep = match *last_t {
             None if tk.is_finite() => {
@@ -222,14 +227,14 @@ fn run_loop(
             None => Some(Err(Error::NonFinite { what: "time t" })),
             Some(prev) => {
                 let dt = tk - prev;
-                let r = est.step(dt, &uk, &zk);
+                let r = est.step_driven(dt, &uk, &zk, tq.as_ref());
                 if dt.is_finite() && dt > 0.0 {
                     *last_t = Some(tk);
                 }
                 Some(r)
             }
         };
-        rows.push(est, &uk, rep.as_ref());
+        rows.push(est, &uk, tq.as_ref().map(|q| (q, zk[yx::AX])), rep.as_ref());
     }
 }
 
@@ -405,18 +410,25 @@ impl PyDualEkf {
     }
 
     /// One step over `dt` [s] to the sample with input `u` (5) and measurement `z` (4; NaN =
-    /// missing). The prediction uses the previous step's input (zero-order hold; on the
-    /// first step, `u`). A failed step raises and leaves the filter unchanged.
+    /// missing), and optionally the measured wheel torques `torques` (4) [N m]. The
+    /// prediction uses the previous step's input (zero-order hold; on the first step, `u`).
+    /// A failed step raises and leaves the filter unchanged.
+    #[pyo3(signature = (dt, u, z, torques=None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         dt: f64,
         u: &Bound<'py, PyAny>,
         z: &Bound<'py, PyAny>,
+        torques: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let u = SVector::<f64, NU>::from(fixed::<NU>(u, "u")?);
         let z = SVector::<f64, NY>::from(fixed::<NY>(z, "z")?);
-        let r = self.est.step(dt, &u, &z).map_err(BindError::from)?;
+        let tq = match torques {
+            Some(q) => Some(fixed::<NW>(q, "torques")?),
+            None => None,
+        };
+        let r = self.est.step_driven(dt, &u, &z, tq.as_ref()).map_err(BindError::from)?;
         let e = self.est.estimate();
         let d = PyDict::new(py);
         d.set_item("state", vec_of(py, &e.state))?;
@@ -438,7 +450,7 @@ impl PyDualEkf {
     /// Runs the filter over whole arrays: `t` (n,) [s], `u` (n, 5), `z` (n, 4), float64
     /// (any strides; C-contiguous or not, read in place without a copy). See the stubs for
     /// the time semantics and the returned arrays. The loop runs with the GIL released.
-    #[pyo3(signature = (t, u, z, outputs=false))]
+    #[pyo3(signature = (t, u, z, outputs=false, torques=None))]
     fn run<'py>(
         &mut self,
         py: Python<'py>,
@@ -446,13 +458,30 @@ impl PyDualEkf {
         u: &Bound<'py, PyAny>,
         z: &Bound<'py, PyAny>,
         outputs: bool,
+        torques: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let inp = inputs(t, u, z)?;
         let (tv, uv, zv) = (inp.t.as_array(), inp.u.as_array(), inp.z.as_array());
+        let tq = match torques {
+            Some(q) => {
+                let q = view2(q, "torques", NW)?;
+                if q.shape()[0] != tv.len() {
+                    return Err(BindError::Value(format!(
+                        "torques must have one row per sample: {} rows for {} samples",
+                        q.shape()[0],
+                        tv.len()
+                    ))
+                    .into());
+                }
+                Some(q)
+            }
+            None => None,
+        };
+        let tqv = tq.as_ref().map(|q| q.as_array());
         let mut rows = Rows::with_capacity(tv.len(), outputs);
         let est = &mut self.est;
         let last_t = &mut self.last_t;
-        py.detach(|| run_loop(est, last_t, tv, uv, zv, &mut rows));
+        py.detach(|| run_loop(est, last_t, tv, uv, zv, tqv, &mut rows));
         let d = PyDict::new(py);
         d.set_item("state", out2(py, rows.state, NX)?)?;
         d.set_item("state_std", out2(py, rows.state_std, NX)?)?;
@@ -496,7 +525,7 @@ impl PyDualEkf {
         let secs = py.detach(|| {
             let mut rows = Rows::with_capacity(tv.len(), false);
             let start = Instant::now();
-            run_loop(&mut est, &mut last_t, tv, uv, zv, &mut rows);
+            run_loop(&mut est, &mut last_t, tv, uv, zv, None, &mut rows);
             let s = start.elapsed().as_secs_f64();
             drop(rows);
             s

@@ -17,6 +17,7 @@ struct LogArrays {
     z: Vec<f64>,
     swa: Vec<f64>,
     wheels: Vec<f64>,
+    torques: Vec<f64>,
     valid: Vec<bool>,
     truth_ns: Vec<u64>,
     truth: BTreeMap<String, Vec<f64>>,
@@ -30,8 +31,11 @@ fn read(path: &Path, topics: Topics, ts: TimeSource) -> BindResult<LogArrays> {
     while let Some(ev) = r.next_event().map_err(BindError::Log)? {
         match ev.payload {
             // The replay's sample-and-hold: a non-finite input message is skipped.
-            Payload::Inputs { wheels, steering } => {
+            Payload::Inputs { wheels, steering, torques } => {
                 inputs.update(ev.time_ns, wheels, steering);
+                if let Some(q) = torques {
+                    inputs.update_torques(ev.time_ns, q);
+                }
             }
             Payload::Imu { ax, ay, roll_rate, yaw_rate } => {
                 let t = ev.time_ns;
@@ -40,6 +44,7 @@ fn read(path: &Path, topics: Topics, ts: TimeSource) -> BindResult<LogArrays> {
                 a.z.extend(z.iter().map(|v| if v.is_finite() { *v } else { f64::NAN }));
                 a.swa.push(inputs.steering().unwrap_or(f64::NAN));
                 a.wheels.extend_from_slice(&inputs.wheels().unwrap_or([f64::NAN; 4]));
+                a.torques.extend_from_slice(&inputs.torques_at(t).unwrap_or([f64::NAN; 4]));
                 a.valid.push(inputs.at(t).is_some());
             }
             Payload::Truth(m) => {
@@ -69,7 +74,7 @@ fn read(path: &Path, topics: Topics, ts: TimeSource) -> BindResult<LogArrays> {
 /// wheel speeds and steering-wheel angle held at that time, as the replay sees them.
 #[pyfunction]
 #[pyo3(signature = (path, *, topic_imu=None, topic_wheels=None, topic_steering=None,
-    topic_truth=None, time_source="log", steering_ratio=None))]
+    topic_truth=None, time_source="log", steering_ratio=None, topic_torques=None))]
 pub fn read_log<'py>(
     py: Python<'py>,
     path: PathBuf,
@@ -79,6 +84,7 @@ pub fn read_log<'py>(
     topic_truth: Option<String>,
     time_source: &str,
     steering_ratio: Option<f64>,
+    topic_torques: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let ts: TimeSource = parse_enum("time_source", time_source)?;
     let ratio = steering_ratio
@@ -86,7 +92,8 @@ pub fn read_log<'py>(
     if !(ratio.is_finite() && ratio > 0.0) {
         return Err(BindError::Value(format!("steering_ratio = {ratio}: must be > 0")).into());
     }
-    let topics = Topics::new(topic_imu, topic_wheels, topic_steering, topic_truth);
+    let topics = Topics::new(topic_imu, topic_wheels, topic_steering, topic_truth)
+        .with_torques(topic_torques);
     let a = py.detach(|| read(&path, topics, ts))?;
     let t0 = a.t_ns[0];
     let rel = |ns: &[u64]| -> Vec<f64> {
@@ -107,6 +114,7 @@ pub fn read_log<'py>(
     d.set_item("z", out2(py, a.z, 4)?)?;
     d.set_item("steering_wheel_angle", out1(py, a.swa))?;
     d.set_item("wheel_speeds", out2(py, a.wheels, 4)?)?;
+    d.set_item("wheel_torques", out2(py, a.torques, 4)?)?;
     d.set_item("u", out2(py, u, 5)?)?;
     d.set_item("valid", out1(py, a.valid))?;
     d.set_item("warnings", a.warnings)?;
@@ -129,7 +137,7 @@ pub fn read_log<'py>(
 #[pyfunction]
 #[pyo3(signature = (path, output=None, *, freeze_params=false, vehicle=None, tire=None,
     csv=None, summary_json=None, outputs_only=false, time_source="log", topic_imu=None,
-    topic_wheels=None, topic_steering=None, topic_truth=None))]
+    topic_wheels=None, topic_steering=None, topic_truth=None, topic_torques=None))]
 pub fn replay<'py>(
     py: Python<'py>,
     path: PathBuf,
@@ -145,6 +153,7 @@ pub fn replay<'py>(
     topic_wheels: Option<String>,
     topic_steering: Option<String>,
     topic_truth: Option<String>,
+    topic_torques: Option<String>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let ts: TimeSource = parse_enum("time_source", time_source)?;
     let args = ReplayArgs {
@@ -161,6 +170,7 @@ pub fn replay<'py>(
         topic_wheels,
         topic_steering,
         topic_truth,
+        topic_torques,
     };
     let text = py.detach(|| -> BindResult<String> {
         // The configuration first, so that its errors are ConfigError, not LogError.

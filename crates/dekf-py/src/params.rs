@@ -118,6 +118,9 @@ impl PyVehicleParams {
             steering_ratio: self.steering_ratio,
             pitch_stiffness: Some(self.pitch_stiffness),
             front_roll_share: Some(self.front_roll_share),
+            // Not exposed in Python yet: the core's defaults.
+            wheel_inertia: None,
+            rolling_resistance: None,
             empty: InertialSection {
                 mass: self.mass,
                 b: self.b,

@@ -38,7 +38,7 @@ fn run_sim(maneuver: ManeuverArg, load: LoadArg, seed: u64, rate: f64) -> BindRe
 /// `"sine"` or `"route"`, load `"unladen"`, `"load1"` or `"load2"`. With `output`, also
 /// writes the log (MCAP, `format` `"json"` or `"ros2"`) as `dekf simulate` does.
 #[pyfunction]
-#[pyo3(signature = (maneuver, load, seed=1, rate=100.0, output=None, format="json"))]
+#[pyo3(signature = (maneuver, load, seed=1, rate=100.0, output=None, format="json", torques=true))]
 pub fn simulate<'py>(
     py: Python<'py>,
     maneuver: &str,
@@ -47,6 +47,7 @@ pub fn simulate<'py>(
     rate: f64,
     output: Option<PathBuf>,
     format: &str,
+    torques: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m: ManeuverArg = parse_enum("maneuver", maneuver)?;
     let l: LoadArg = parse_enum("load", load)?;
@@ -55,7 +56,7 @@ pub fn simulate<'py>(
         let run = run_sim(m, l, seed, rate)?;
         if let Some(p) = &output {
             let label = format!("{maneuver} {load} seed {seed} (dekf Python package)");
-            write_log(&run, f, p, &label).map_err(BindError::Log)?;
+            write_log(&run, f, p, &label, torques).map_err(BindError::Log)?;
         }
         Ok(run)
     })?;
@@ -73,6 +74,8 @@ pub fn simulate<'py>(
     let (mut px, mut py_, mut yaw, mut vref) = (f1(()), f1(()), f1(()), f1(()));
     let mut fz = Vec::with_capacity(n * 4);
     let mut tws = Vec::with_capacity(n * 4);
+    let mut wt = Vec::with_capacity(n * 4);
+    let mut twt = Vec::with_capacity(n * 4);
     let mut tfy = Vec::with_capacity(n * 4);
     let mut talpha = Vec::with_capacity(n * 4);
     let mut tkappa = Vec::with_capacity(n * 4);
@@ -101,6 +104,8 @@ pub fn simulate<'py>(
         vref.push(tr.v_ref);
         fz.extend_from_slice(&tr.fz);
         tws.extend_from_slice(&tr.wheel_speeds);
+        wt.extend_from_slice(&r.wheel_torques);
+        twt.extend_from_slice(&tr.wheel_torques);
         tfy.extend_from_slice(&tr.tire_fy);
         talpha.extend_from_slice(&tr.alpha);
         tkappa.extend_from_slice(&tr.kappa);
@@ -109,6 +114,7 @@ pub fn simulate<'py>(
     d.set_item("t", out1(py, t))?;
     d.set_item("steering_wheel_angle", out1(py, swa))?;
     d.set_item("wheel_speeds", out2(py, ws, 4)?)?;
+    d.set_item("wheel_torques", out2(py, wt, 4)?)?;
     d.set_item("imu", out2(py, imu.clone(), 4)?)?;
     d.set_item("z", out2(py, imu, 4)?)?;
     d.set_item("u", out2(py, u, 5)?)?;
@@ -127,6 +133,7 @@ pub fn simulate<'py>(
     d.set_item("truth_v_ref", out1(py, vref))?;
     d.set_item("truth_fz", out2(py, fz, 4)?)?;
     d.set_item("truth_wheel_speeds", out2(py, tws, 4)?)?;
+    d.set_item("truth_wheel_torques", out2(py, twt, 4)?)?;
     d.set_item("truth_tire_fy", out2(py, tfy, 4)?)?;
     d.set_item("truth_alpha", out2(py, talpha, 4)?)?;
     d.set_item("truth_kappa", out2(py, tkappa, 4)?)?;

@@ -12,6 +12,7 @@ struct Stats {
     last: u64,
     wheels: u64,
     steering: u64,
+    torques: u64,
 }
 
 /// `dekf info`.
@@ -21,7 +22,8 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         args.topic_wheels.clone(),
         args.topic_steering.clone(),
         args.topic_truth.clone(),
-    );
+    )
+    .with_torques(args.topic_torques.clone());
     let mut reader = InputReader::open(&args.log, topics, TimeSource::Log)?;
     let mut stats: BTreeMap<String, Stats> = BTreeMap::new();
     while let Some(ev) = reader.next_event()? {
@@ -29,18 +31,35 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         s.n += 1;
         s.first.get_or_insert(ev.time_ns);
         s.last = s.last.max(ev.time_ns);
-        if let Payload::Inputs { wheels, steering } = &ev.payload {
+        if let Payload::Inputs { wheels, steering, torques } = &ev.payload {
             s.wheels += u64::from(wheels.is_some());
             s.steering += u64::from(steering.is_some());
+            s.torques += u64::from(torques.is_some());
         }
     }
     let roles: BTreeMap<String, Role> = reader.roles().into_iter().collect();
-    println!("{}", args.log.display());
-    println!(
+    // The report is written in one piece at the end, so that a closed pipe is an I/O error
+    // for `main` to take, not a panic.
+    let mut o = String::new();
+    macro_rules! say {
+        ($($a:tt)*) => {{
+            use std::fmt::Write as _;
+            // Writing to a String cannot fail.
+            let _ = writeln!(o, $($a)*);
+        }};
+    }
+    say!("{}", args.log.display());
+    say!(
         "{:<20} {:<28} {:>9} {:>9} {:>10} {:>10}",
-        "topic", "role", "messages", "rate Hz", "start s", "span s"
+        "topic",
+        "role",
+        "messages",
+        "rate Hz",
+        "start s",
+        "span s"
     );
     let (mut imu, mut wheels, mut steering, mut truth) = (false, false, false, false);
+    let mut torques = false;
     for (topic, s) in &stats {
         let role = roles.get(topic).copied().unwrap_or(Role::Other);
         let name = match role {
@@ -60,10 +79,22 @@ pub fn run(args: &InfoArgs) -> Result<()> {
                 steering = true;
                 "steering".to_string()
             }
+            Role::TorquesJson => {
+                torques = true;
+                "wheel torques".to_string()
+            }
             Role::Joints { .. } => {
                 wheels |= s.wheels > 0;
                 steering |= s.steering > 0;
-                format!("joints (wheels {}, steering {})", s.wheels, s.steering)
+                torques |= s.torques > 0;
+                if s.torques > 0 {
+                    format!(
+                        "joints (wheels {}, steering {}, torques {})",
+                        s.wheels, s.steering, s.torques
+                    )
+                } else {
+                    format!("joints (wheels {}, steering {})", s.wheels, s.steering)
+                }
             }
             Role::Truth => {
                 truth = true;
@@ -74,7 +105,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         let first = s.first.unwrap_or(0);
         let span = (s.last - first) as f64 * 1e-9;
         let rate = if span > 0.0 { (s.n.saturating_sub(1)) as f64 / span } else { 0.0 };
-        println!(
+        say!(
             "{:<20} {:<28} {:>9} {:>9.1} {:>10.3} {:>10.3}",
             topic,
             name,
@@ -85,7 +116,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         );
     }
     for w in &reader.warnings {
-        println!("warning: {w}");
+        say!("warning: {w}");
     }
     let mut missing = Vec::new();
     if !imu {
@@ -98,9 +129,17 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         missing.push("steering");
     }
     if missing.is_empty() {
-        println!("all inputs present{}", if truth { "; truth channel present" } else { "" });
+        say!("all inputs present{}", if truth { "; truth channel present" } else { "" });
     } else {
-        println!("missing: {}", missing.join(", "));
+        say!("missing: {}", missing.join(", "));
     }
+    say!(
+        "wheel torques (optional): {}",
+        if torques { "present (the ax measurement uses them)" } else { "absent" }
+    );
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    stdout.write_all(o.as_bytes())?;
+    stdout.flush()?;
     Ok(())
 }

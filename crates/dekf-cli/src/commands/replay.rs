@@ -21,7 +21,7 @@ use crate::log::read::{Event, InputHold, InputReader, Payload, Topics};
 use crate::log::write::{AtomicFile, McapOut, ThreadedMcapOut};
 use anyhow::{Context, Result};
 use dekf_core::filter::{Decision, Freeze, VehicleEstimator, VehicleReport};
-use dekf_core::vehicle::state::{px, sx, NP, NV, NX, NY};
+use dekf_core::vehicle::state::{px, sx, yx, NP, NV, NY};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::SVector;
 use serde::Serialize;
@@ -93,6 +93,9 @@ const TRUTH_STATES: [&str; 6] = ["vx", "vy", "yaw_rate", "roll", "roll_rate", "s
 pub struct Summary {
     /// Filter steps.
     pub steps: u64,
+    /// Filter steps that had fresh wheel torques (the filter uses them for `ax` when
+    /// `[filter] drive_torque` is on and the van moves and accelerates enough).
+    pub steps_with_torques: u64,
     /// Span of the filtered IMU samples [s].
     pub duration_s: f64,
     /// Final parameters: value and standard deviation, SI.
@@ -182,7 +185,8 @@ pub fn run(args: &ReplayArgs, quiet: bool) -> Result<Summary> {
         args.topic_wheels.clone().or(cfg.topics.wheels.clone()),
         args.topic_steering.clone().or(cfg.topics.steering.clone()),
         args.topic_truth.clone().or(cfg.topics.truth.clone()),
-    );
+    )
+    .with_torques(args.topic_torques.clone().or(cfg.topics.torques.clone()));
     let out_path = args.output.clone().unwrap_or_else(|| default_output(&args.log));
     if out_path == args.log {
         anyhow::bail!("{}: the output would overwrite the input", out_path.display());
@@ -206,10 +210,7 @@ pub fn run(args: &ReplayArgs, quiet: bool) -> Result<Summary> {
             "/dekf/innovation",
             schema::INNOVATION_SCHEMA,
             &schema::schema(schema::INNOVATION_SCHEMA).unwrap_or_default(),
-            BTreeMap::from([(
-                "measurement_order".to_string(),
-                dekf_core::vehicle::state::yx::NAMES.join(","),
-            )]),
+            BTreeMap::from([("measurement_order".to_string(), yx::NAMES.join(","))]),
         )?,
         status: out.json_channel(
             "/dekf/status",
@@ -276,7 +277,7 @@ pub fn run(args: &ReplayArgs, quiet: bool) -> Result<Summary> {
         f.commit()?;
     }
     if !quiet {
-        print_summary(&summary, &out_path);
+        print_summary(&summary, &out_path)?;
     }
     for w in &summary.warnings {
         eprintln!("warning: {w}");
@@ -354,6 +355,7 @@ struct ReplayState {
     last_imu: Option<u64>,
     first_imu: Option<u64>,
     imu_seen: u64,
+    torque_steps: u64,
     topics: BTreeMap<String, TopicCounts>,
     resets: u64,
     failed: u64,
@@ -376,6 +378,7 @@ impl ReplayState {
             last_imu: None,
             first_imu: None,
             imu_seen: 0,
+            torque_steps: 0,
             topics: BTreeMap::new(),
             resets: 0,
             failed: 0,
@@ -410,8 +413,15 @@ impl ReplayState {
         }
         self.last_time_by_topic.insert(ev.topic.clone(), ev.time_ns);
         match &ev.payload {
-            Payload::Inputs { wheels, steering } => {
-                let (used, skipped) = self.inputs.update(ev.time_ns, *wheels, *steering);
+            Payload::Inputs { wheels, steering, torques } => {
+                let (mut used, mut skipped) = self.inputs.update(ev.time_ns, *wheels, *steering);
+                if let Some(t) = torques {
+                    if self.inputs.update_torques(ev.time_ns, *t) {
+                        used = true;
+                    } else {
+                        skipped += 1;
+                    }
+                }
                 counts.non_finite += skipped;
                 if used {
                     counts.used += 1;
@@ -481,7 +491,8 @@ impl ReplayState {
             self.resets += 1;
             return Ok(());
         }
-        let rep = match est.step(dt, &u, z) {
+        let torque = self.inputs.torques_at(t);
+        let rep = match est.step_driven(dt, &u, z, torque.as_ref()) {
             Ok(r) => r,
             Err(e) => {
                 self.failed += 1;
@@ -495,6 +506,9 @@ impl ReplayState {
             }
         };
         self.topics.entry(topic.to_string()).or_default().used += 1;
+        if torque.is_some() {
+            self.torque_steps += 1;
+        }
         let e = est.estimate();
         let t0 = self.first_imu.unwrap_or(t);
         let t_rel = (t - t0) as f64 * 1e-9;
@@ -520,10 +534,9 @@ impl ReplayState {
         ];
         self.truth.last_estimate = Some((t, est_x));
         self.truth.try_match();
-        let model = est.model();
-        let p5: [f64; NP] = core::array::from_fn(|i| e.params[i]);
-        let x5: [f64; NX] = core::array::from_fn(|i| e.state[i]);
-        let derived = model.eval(&x5, &core::array::from_fn(|i| u[i]), &p5);
+        // The derived quantities as the filter's measurement model sees them: `ax` from the
+        // wheel torques when the filter used them this step (`VehicleEstimator::outputs`).
+        let derived = est.outputs(&u, torque.as_ref(), z[yx::AX]);
         let stamp = Stamp::from_nanos(t);
         let ps = est.param_cov();
         let xs = est.state_cov().fixed_view::<NV, NV>(0, 0).into_owned();
@@ -541,7 +554,7 @@ impl ReplayState {
                 roll: e.state[sx::ROLL],
                 roll_rate: e.state[sx::ROLL_RATE],
                 sideslip: boundary::sideslip(&e.state),
-                ax: derived.ax,
+                ax: derived.ax_drive.unwrap_or(derived.ax),
                 ay: derived.ay,
                 ay_sensor: derived.ay_sensor,
                 ax_sensor: derived.ax_sensor,
@@ -639,9 +652,8 @@ impl ReplayState {
                 );
             }
             for (i, c) in est.measurement_counts().iter().enumerate() {
-                rejected.insert(format!("gate_{}", dekf_core::vehicle::state::yx::NAMES[i]), c.2);
-                rejected
-                    .insert(format!("missing_{}", dekf_core::vehicle::state::yx::NAMES[i]), c.1);
+                rejected.insert(format!("gate_{}", yx::NAMES[i]), c.2);
+                rejected.insert(format!("missing_{}", yx::NAMES[i]), c.1);
             }
             if let Some(t) = &self.truth.last {
                 let truth = [t.mass, t.b, t.hs, t.iz, t.ix];
@@ -670,6 +682,7 @@ impl ReplayState {
         };
         Summary {
             steps,
+            steps_with_torques: self.torque_steps,
             duration_s,
             params,
             rejected,
@@ -723,25 +736,35 @@ fn write_csv_row(
     Ok(())
 }
 
-fn print_summary(s: &Summary, out: &Path) {
+/// Prints the readable summary; the text is written in one piece, so that a closed pipe
+/// (`dekf replay ... | head`) is an I/O error for `main` to take, not a panic.
+fn print_summary(s: &Summary, out: &Path) -> std::io::Result<()> {
+    let mut o = String::new();
+    macro_rules! say {
+        ($($a:tt)*) => {{
+            use std::fmt::Write as _;
+            // Writing to a String cannot fail.
+            let _ = writeln!(o, $($a)*);
+        }};
+    }
     let units = ["kg", "m", "m", "kg m^2", "kg m^2"];
-    println!(
+    say!(
         "dekf replay: {} steps over {:.1} s of log in {:.2} s ({:.0} steps/s)",
         s.steps,
         s.duration_s,
         s.wall_s,
         s.steps as f64 / s.wall_s.max(1e-9)
     );
-    println!("output: {}", out.display());
-    println!();
-    println!(
-        "{:<6} {:>12} {:>12} {:<8} {:>14}",
-        "param", "value", "+-2 sigma", "unit", "converged at"
-    );
+    say!("output: {}", out.display());
+    if s.steps_with_torques > 0 {
+        say!("wheel torques: fresh at {} of the {} steps", s.steps_with_torques, s.steps);
+    }
+    say!();
+    say!("{:<6} {:>12} {:>12} {:<8} {:>14}", "param", "value", "+-2 sigma", "unit", "converged at");
     for (i, name) in px::NAMES.iter().enumerate() {
         if let Some(p) = s.params.get(*name) {
             let conv = p.converged_at_s.map(|t| format!("{t:.2} s")).unwrap_or_else(|| "-".into());
-            println!(
+            say!(
                 "{:<6} {:>12.4} {:>12.4} {:<8} {:>14}",
                 name,
                 p.value,
@@ -751,19 +774,29 @@ fn print_summary(s: &Summary, out: &Path) {
             );
         }
     }
-    println!();
-    println!(
+    say!();
+    say!(
         "{:<16} {:>9} {:>9} {:>11} {:>10} {:>9}",
-        "topic", "messages", "used", "non-finite", "backwards", "waiting"
+        "topic",
+        "messages",
+        "used",
+        "non-finite",
+        "backwards",
+        "waiting"
     );
     for (t, c) in &s.topics {
-        println!(
+        say!(
             "{:<16} {:>9} {:>9} {:>11} {:>10} {:>9}",
-            t, c.messages, c.used, c.non_finite, c.time_backwards, c.waiting_for_inputs
+            t,
+            c.messages,
+            c.used,
+            c.non_finite,
+            c.time_backwards,
+            c.waiting_for_inputs
         );
     }
     let r = &s.rejected;
-    println!(
+    say!(
         "gate rejections: yaw_rate {} ay {} roll_rate {} ax {}; failed steps {}; state resets {}",
         r.get("gate_yaw_rate").unwrap_or(&0),
         r.get("gate_ay").unwrap_or(&0),
@@ -772,22 +805,26 @@ fn print_summary(s: &Summary, out: &Path) {
         r.get("failed_steps").unwrap_or(&0),
         r.get("state_resets").unwrap_or(&0)
     );
-    println!(
+    say!(
         "NIS: mean {:.2} (expected {:.2}); per channel yaw_rate {:.2} ay {:.2} roll_rate {:.2} ax {:.2} (expected 1)",
         s.nis.mean, s.nis.mean_dof, s.nis.mean_each[0], s.nis.mean_each[1], s.nis.mean_each[2], s.nis.mean_each[3]
     );
     if let (Some(rms), Some(pe)) = (&s.rms_vs_truth, &s.param_error_pct) {
-        println!();
-        println!("against the truth channel:");
+        say!();
+        say!("against the truth channel:");
         let line: Vec<String> = TRUTH_STATES
             .iter()
             .map(|k| format!("{k} {:.4}", rms.get(*k).unwrap_or(&f64::NAN)))
             .collect();
-        println!("  state RMS error: {}", line.join(", "));
+        say!("  state RMS error: {}", line.join(", "));
         let line: Vec<String> = px::NAMES
             .iter()
             .map(|k| format!("{k} {:+.2} %", pe.get(*k).unwrap_or(&f64::NAN)))
             .collect();
-        println!("  final parameter error: {}", line.join(", "));
+        say!("  final parameter error: {}", line.join(", "));
     }
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    stdout.write_all(o.as_bytes())?;
+    stdout.flush()
 }

@@ -1,16 +1,19 @@
 //! `dekf simulate`: run the truth simulator and write a log in the dekf format.
 //!
-//! JSON form: `/imu` (`dekf.Imu`), `/wheel_speeds`, `/steering`, `/truth`. ROS 2 form:
-//! `/imu` (`sensor_msgs/msg/Imu`, CDR), `/joint_states` (`sensor_msgs/msg/JointState` with
-//! `wheel_fl`..`wheel_rr` velocities and the `steering_wheel` position), and `/truth` in JSON
+//! JSON form: `/imu` (`dekf.Imu`), `/wheel_speeds`, `/steering`, `/wheel_torques` (unless
+//! `--no-torques`), `/truth`. ROS 2 form: `/imu` (`sensor_msgs/msg/Imu`, CDR),
+//! `/joint_states` (`sensor_msgs/msg/JointState` with `wheel_fl`..`wheel_rr` velocities and
+//! efforts, the wheel torques, and the `steering_wheel` position), and `/truth` in JSON
 //! (the truth channel has no ROS form). Every message's log time, publish time and stamp are
 //! the sample time.
 
 use crate::cli::{FormatArg, LoadArg, ManeuverArg, SimulateArgs};
-use crate::log::json::{self as schema, ImuMsg, Stamp, SteeringMsg, TruthMsg, WheelSpeedsMsg};
+use crate::log::json::{
+    self as schema, ImuMsg, Stamp, SteeringMsg, TruthMsg, WheelSpeedsMsg, WheelTorquesMsg,
+};
 use crate::log::read::{
-    DEFAULT_IMU, DEFAULT_JOINTS_ROS, DEFAULT_STEERING_JSON, DEFAULT_TRUTH, DEFAULT_WHEELS_JSON,
-    STEERING_JOINT, WHEEL_JOINTS,
+    DEFAULT_IMU, DEFAULT_JOINTS_ROS, DEFAULT_STEERING_JSON, DEFAULT_TORQUES_JSON, DEFAULT_TRUTH,
+    DEFAULT_WHEELS_JSON, STEERING_JOINT, WHEEL_JOINTS,
 };
 use crate::log::ros2;
 use crate::log::write::McapOut;
@@ -57,15 +60,22 @@ fn ns(t: f64) -> u64 {
     (t * 1e9).round().max(0.0) as u64
 }
 
-/// Writes a simulated run as a log.
-pub fn write_log(run: &SimRun, format: FormatArg, path: &Path, label: &str) -> Result<()> {
+/// Writes a simulated run as a log; `torques`: with the measured wheel torques
+/// (`/wheel_torques` in the JSON form, the wheel joints' efforts in the ROS 2 form).
+pub fn write_log(
+    run: &SimRun,
+    format: FormatArg,
+    path: &Path,
+    label: &str,
+    torques: bool,
+) -> Result<()> {
     let mut out = McapOut::create(path)?;
     let none = BTreeMap::new;
     let sch = |n: &str| schema::schema(n).unwrap_or_default();
     let truth_ch =
         out.json_channel(DEFAULT_TRUTH, schema::TRUTH_SCHEMA, &sch(schema::TRUTH_SCHEMA), none())?;
     enum Chans {
-        Json { imu: u16, wheels: u16, steering: u16 },
+        Json { imu: u16, wheels: u16, steering: u16, torques: Option<u16> },
         Ros { imu: u16, joints: u16 },
     }
     let chans = match format {
@@ -88,6 +98,16 @@ pub fn write_log(run: &SimRun, format: FormatArg, path: &Path, label: &str) -> R
                 &sch(schema::STEERING_SCHEMA),
                 none(),
             )?,
+            torques: if torques {
+                Some(out.json_channel(
+                    DEFAULT_TORQUES_JSON,
+                    schema::TORQUES_SCHEMA,
+                    &sch(schema::TORQUES_SCHEMA),
+                    none(),
+                )?)
+            } else {
+                None
+            },
         },
         FormatArg::Ros2 => Chans::Ros {
             imu: out.raw_channel(
@@ -129,7 +149,7 @@ pub fn write_log(run: &SimRun, format: FormatArg, path: &Path, label: &str) -> R
         let t = ns(r.t);
         let stamp = Stamp::from_nanos(t);
         match &chans {
-            Chans::Json { imu, wheels, steering } => {
+            Chans::Json { imu, wheels, steering, torques } => {
                 out.write_json(
                     *imu,
                     t,
@@ -152,6 +172,20 @@ pub fn write_log(run: &SimRun, format: FormatArg, path: &Path, label: &str) -> R
                     t,
                     &SteeringMsg { timestamp: stamp, steering_wheel_angle: r.steering_wheel_angle },
                 )?;
+                if let Some(ch) = torques {
+                    let q = r.wheel_torques;
+                    out.write_json(
+                        *ch,
+                        t,
+                        &WheelTorquesMsg {
+                            timestamp: stamp,
+                            fl: Some(q[0]),
+                            fr: Some(q[1]),
+                            rl: Some(q[2]),
+                            rr: Some(q[3]),
+                        },
+                    )?;
+                }
             }
             Chans::Ros { imu, joints } => {
                 let header = ros2::Header {
@@ -177,7 +211,14 @@ pub fn write_log(run: &SimRun, format: FormatArg, path: &Path, label: &str) -> R
                 velocity.push(0.0);
                 let mut position = vec![0.0; 4];
                 position.push(r.steering_wheel_angle);
-                let js = ros2::JointState { header, name, position, velocity, effort: vec![] };
+                let effort = if torques {
+                    let mut e = r.wheel_torques.to_vec();
+                    e.push(0.0);
+                    e
+                } else {
+                    vec![]
+                };
+                let js = ros2::JointState { header, name, position, velocity, effort };
                 out.write(*joints, t, &js.encode())?;
             }
         }
@@ -213,21 +254,25 @@ pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
         args.load,
         args.seed
     );
-    write_log(&sim, args.format, &args.output, &label)?;
+    write_log(&sim, args.format, &args.output, &label, !args.no_torques)?;
     if !quiet {
         let p = sim.truth_params;
-        println!(
-            "wrote {} ({} samples, {:.1} s, {:?} form); truth: mass {:.1} kg, b {:.3} m, hs {:.3} m, iz {:.1}, ix {:.1} kg m^2",
+        // One write: a closed pipe is an I/O error for `main`, not a panic.
+        use std::io::Write as _;
+        writeln!(
+            std::io::stdout().lock(),
+            "wrote {} ({} samples, {:.1} s, {:?} form{}); truth: mass {:.1} kg, b {:.3} m, hs {:.3} m, iz {:.1}, ix {:.1} kg m^2",
             args.output.display(),
             sim.records.len(),
             sim.records.last().map(|r| r.t).unwrap_or(0.0),
             args.format,
+            if args.no_torques { ", no wheel torques" } else { "" },
             p.mass,
             p.b,
             p.hs,
             p.iz,
             p.ix
-        );
+        )?;
     }
     Ok(())
 }

@@ -7,6 +7,10 @@
 //! - `dekf.WheelSpeeds`: `{"timestamp":..,"fl":f,"fr":f,"rl":f,"rr":f}` [rad/s, forward > 0];
 //! - `dekf.Steering`: `{"timestamp":..,"steering_wheel_angle":f}` [rad at the steering wheel,
 //!   left > 0];
+//! - `dekf.WheelTorques` (optional): `{"timestamp":..,"fl":f,"fr":f,"rl":f,"rr":f}` [N m, the
+//!   net torque that drive and brakes put on each wheel, positive driving forward: a brake's
+//!   torque opposes the wheel's rolling, so it is negative when rolling forward]; a `null`
+//!   wheel makes the message unusable (skipped and counted);
 //! - `dekf.Truth` (simulated logs): `{"timestamp":..,"vx","vy","yaw_rate","roll","roll_rate",
 //!   "sideslip","mass","b","hs","iz","ix"}`.
 //!
@@ -21,6 +25,8 @@ pub const IMU_SCHEMA: &str = "dekf.Imu";
 pub const WHEELS_SCHEMA: &str = "dekf.WheelSpeeds";
 /// Steering.
 pub const STEERING_SCHEMA: &str = "dekf.Steering";
+/// Wheel torques (optional input).
+pub const TORQUES_SCHEMA: &str = "dekf.WheelTorques";
 /// Truth.
 pub const TRUTH_SCHEMA: &str = "dekf.Truth";
 
@@ -79,6 +85,22 @@ pub struct WheelSpeedsMsg {
     pub rl: f64,
     /// Rear right [rad/s].
     pub rr: f64,
+}
+
+/// `dekf.WheelTorques`: the net drive and brake torque on each wheel (`None`: `null`, not
+/// measured).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+pub struct WheelTorquesMsg {
+    /// Sample time.
+    pub timestamp: Stamp,
+    /// Front left [N m], positive driving forward.
+    pub fl: Option<f64>,
+    /// Front right [N m].
+    pub fr: Option<f64>,
+    /// Rear left [N m].
+    pub rl: Option<f64>,
+    /// Rear right [N m].
+    pub rr: Option<f64>,
 }
 
 /// `dekf.Steering`.
@@ -314,6 +336,16 @@ pub fn schema(name: &str) -> Option<Value> {
             "wheel angular speeds, rad/s, positive rolling forward",
             &[("fl", num("rad/s")), ("fr", num("rad/s")), ("rl", num("rad/s")), ("rr", num("rad/s"))],
         ),
+        TORQUES_SCHEMA => object(
+            TORQUES_SCHEMA,
+            "net drive and brake torque on each wheel, N m, positive driving forward",
+            &[
+                ("fl", num_or_null("N m")),
+                ("fr", num_or_null("N m")),
+                ("rl", num_or_null("N m")),
+                ("rr", num_or_null("N m")),
+            ],
+        ),
         STEERING_SCHEMA => object(
             STEERING_SCHEMA,
             "steering-wheel angle, rad, positive to the left",
@@ -447,6 +479,7 @@ mod tests {
             IMU_SCHEMA,
             WHEELS_SCHEMA,
             STEERING_SCHEMA,
+            TORQUES_SCHEMA,
             TRUTH_SCHEMA,
             STATE_SCHEMA,
             PARAMS_SCHEMA,

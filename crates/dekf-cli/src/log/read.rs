@@ -13,8 +13,8 @@
 //! warning says where reading stopped. A file with no readable message is an error.
 
 use super::json::{
-    ImuMsg, Stamp, SteeringMsg, TruthMsg, WheelSpeedsMsg, IMU_SCHEMA, STEERING_SCHEMA,
-    TRUTH_SCHEMA, WHEELS_SCHEMA,
+    ImuMsg, Stamp, SteeringMsg, TruthMsg, WheelSpeedsMsg, WheelTorquesMsg, IMU_SCHEMA,
+    STEERING_SCHEMA, TORQUES_SCHEMA, TRUTH_SCHEMA, WHEELS_SCHEMA,
 };
 use super::ros2::{Imu, JointState, IMU_SCHEMA_NAME, JOINT_STATE_SCHEMA_NAME};
 use crate::cli::TimeSource;
@@ -41,6 +41,8 @@ pub const DEFAULT_IMU: &str = "/imu";
 pub const DEFAULT_WHEELS_JSON: &str = "/wheel_speeds";
 /// JSON-form steering.
 pub const DEFAULT_STEERING_JSON: &str = "/steering";
+/// JSON-form wheel torques (optional input; in the ROS 2 form the wheel joints' `effort`).
+pub const DEFAULT_TORQUES_JSON: &str = "/wheel_torques";
 /// ROS 2 form: wheels and steering.
 pub const DEFAULT_JOINTS_ROS: &str = "/joint_states";
 /// Truth.
@@ -57,6 +59,9 @@ pub struct Topics {
     pub wheels: Option<String>,
     /// Steering topic, if given.
     pub steering: Option<String>,
+    /// Wheel-torque topic, if given (`None`: `/wheel_torques` in JSON, the wheel joints'
+    /// efforts on `/joint_states` in ROS 2).
+    pub torques: Option<String>,
     /// Truth topic.
     pub truth: String,
 }
@@ -74,8 +79,15 @@ impl Topics {
             imu: imu.unwrap_or_else(|| DEFAULT_IMU.into()),
             wheels,
             steering,
+            torques: None,
             truth: truth.unwrap_or_else(|| DEFAULT_TRUTH.into()),
         }
+    }
+
+    /// The same topics with the wheel torques on `torques` (`None`: the defaults).
+    pub fn with_torques(mut self, torques: Option<String>) -> Self {
+        self.torques = torques;
+        self
     }
 
     fn is_wheels(&self, topic: &str) -> bool {
@@ -90,7 +102,18 @@ impl Topics {
             None => topic == DEFAULT_STEERING_JSON || topic == DEFAULT_JOINTS_ROS,
         }
     }
+    fn is_torques(&self, topic: &str) -> bool {
+        match &self.torques {
+            Some(t) => t == topic,
+            None => topic == DEFAULT_TORQUES_JSON || topic == DEFAULT_JOINTS_ROS,
+        }
+    }
 }
+
+/// Wheel torques older than this at an IMU sample are not used [ns]: they change within a
+/// fraction of a second (a gear shift, a brake application), and a held value would
+/// mispredict the acceleration.
+pub const MAX_TORQUE_AGE_NS: u64 = 50_000_000;
 
 /// Inputs older than this at an IMU sample are stale [ns].
 pub const MAX_INPUT_AGE_NS: u64 = 250_000_000;
@@ -102,6 +125,7 @@ pub const MAX_INPUT_AGE_NS: u64 = 250_000_000;
 pub struct InputHold {
     wheels: Option<(u64, [f64; 4])>,
     steering: Option<(u64, f64)>,
+    torques: Option<(u64, [f64; 4])>,
 }
 
 impl InputHold {
@@ -131,6 +155,20 @@ impl InputHold {
             }
         }
         (used, skipped)
+    }
+
+    /// Takes a wheel-torque message at `time_ns`: finite values replace the held ones, a
+    /// message with a non-finite value is skipped (returns false) and clears them.
+    pub fn update_torques(&mut self, time_ns: u64, torques: [f64; 4]) -> bool {
+        let ok = torques.iter().all(|v| v.is_finite());
+        self.torques = ok.then_some((time_ns, torques));
+        ok
+    }
+
+    /// The held wheel torques at `time_ns`, if not older than [`MAX_TORQUE_AGE_NS`].
+    pub fn torques_at(&self, time_ns: u64) -> Option<[f64; 4]> {
+        let (t, v) = self.torques?;
+        (time_ns.saturating_sub(t) <= MAX_TORQUE_AGE_NS).then_some(v)
     }
 
     /// The held `(steering_wheel_angle, wheel_speeds)` at `time_ns`, if both exist and
@@ -163,12 +201,17 @@ pub enum Role {
     WheelsJson,
     /// `dekf.Steering`.
     SteeringJson,
-    /// `sensor_msgs/msg/JointState` carrying the wheels and/or the steering.
+    /// `dekf.WheelTorques`.
+    TorquesJson,
+    /// `sensor_msgs/msg/JointState` carrying the wheels and/or the steering (and the wheel
+    /// torques as the wheel joints' efforts).
     Joints {
         /// The topic is mapped to the wheels.
         wheels: bool,
         /// The topic is mapped to the steering.
         steering: bool,
+        /// The topic is mapped to the wheel torques.
+        torques: bool,
     },
     /// `dekf.Truth`.
     Truth,
@@ -190,12 +233,15 @@ pub enum Payload {
         /// Yaw rate [rad/s].
         yaw_rate: f64,
     },
-    /// Wheel speeds fl, fr, rl, rr [rad/s] and/or the steering-wheel angle [rad].
+    /// Wheel speeds fl, fr, rl, rr [rad/s], the steering-wheel angle [rad] and/or the wheel
+    /// torques [N m].
     Inputs {
         /// Wheel speeds, if the message has them.
         wheels: Option<[f64; 4]>,
         /// Steering-wheel angle, if the message has it.
         steering: Option<f64>,
+        /// Net wheel torques fl, fr, rl, rr [N m], if the message has them.
+        torques: Option<[f64; 4]>,
     },
     /// Truth sample.
     Truth(TruthMsg),
@@ -316,13 +362,18 @@ impl InputReader {
         }
         let w = self.topics.is_wheels(topic);
         let s = self.topics.is_steering(topic);
-        if w || s {
+        let t = self.topics.is_torques(topic);
+        if w || s || t {
             return match (schema, json, cdr) {
                 (WHEELS_SCHEMA, true, _) if w => Ok(Role::WheelsJson),
                 (STEERING_SCHEMA, true, _) if s => Ok(Role::SteeringJson),
-                (JOINT_STATE_SCHEMA_NAME, _, true) => Ok(Role::Joints { wheels: w, steering: s }),
+                (TORQUES_SCHEMA, true, _) if t => Ok(Role::TorquesJson),
+                (JOINT_STATE_SCHEMA_NAME, _, true) => {
+                    Ok(Role::Joints { wheels: w, steering: s, torques: t })
+                }
                 _ => Err(unknown(
-                    "dekf.WheelSpeeds / dekf.Steering (json) or sensor_msgs/msg/JointState (cdr)",
+                    "dekf.WheelSpeeds / dekf.Steering / dekf.WheelTorques (json) or \
+                     sensor_msgs/msg/JointState (cdr)",
                 )),
             };
         }
@@ -375,7 +426,11 @@ impl InputReader {
                 let m: WheelSpeedsMsg = serde_json::from_slice(&msg.data)
                     .map_err(|e| ctx(format!("bad dekf.WheelSpeeds JSON: {e}")))?;
                 (
-                    Payload::Inputs { wheels: Some([m.fl, m.fr, m.rl, m.rr]), steering: None },
+                    Payload::Inputs {
+                        wheels: Some([m.fl, m.fr, m.rl, m.rr]),
+                        steering: None,
+                        torques: None,
+                    },
                     stamp(m.timestamp),
                 )
             }
@@ -383,24 +438,40 @@ impl InputReader {
                 let m: SteeringMsg = serde_json::from_slice(&msg.data)
                     .map_err(|e| ctx(format!("bad dekf.Steering JSON: {e}")))?;
                 (
-                    Payload::Inputs { wheels: None, steering: Some(m.steering_wheel_angle) },
+                    Payload::Inputs {
+                        wheels: None,
+                        steering: Some(m.steering_wheel_angle),
+                        torques: None,
+                    },
                     stamp(m.timestamp),
                 )
             }
-            Role::Joints { wheels, steering } => {
+            Role::TorquesJson => {
+                let m: WheelTorquesMsg = serde_json::from_slice(&msg.data)
+                    .map_err(|e| ctx(format!("bad dekf.WheelTorques JSON: {e}")))?;
+                (
+                    Payload::Inputs {
+                        wheels: None,
+                        steering: None,
+                        torques: Some([m.fl, m.fr, m.rl, m.rr].map(|v| v.unwrap_or(f64::NAN))),
+                    },
+                    stamp(m.timestamp),
+                )
+            }
+            Role::Joints { wheels, steering, torques } => {
                 let m = JointState::decode(&msg.data).map_err(|e| ctx(format!("{e}")))?;
-                let w = if wheels {
-                    let v: Vec<Option<f64>> =
-                        WHEEL_JOINTS.iter().map(|j| m.velocity_of(j)).collect();
+                let four = |value: &dyn Fn(&str) -> Option<f64>| {
+                    let v: Vec<Option<f64>> = WHEEL_JOINTS.iter().map(|j| value(j)).collect();
                     match (v[0], v[1], v[2], v[3]) {
                         (Some(a), Some(b), Some(c), Some(d)) => Some([a, b, c, d]),
                         _ => None,
                     }
-                } else {
-                    None
                 };
+                let w = if wheels { four(&|j| m.velocity_of(j)) } else { None };
                 let s = if steering { m.position_of(STEERING_JOINT) } else { None };
-                if w.is_none() && s.is_none() {
+                // The efforts are optional: a JointState without them is not an error.
+                let t = if torques { four(&|j| m.effort_of(j)) } else { None };
+                if w.is_none() && s.is_none() && t.is_none() {
                     return Err(ctx(format!(
                         "JointState without the named joints: need velocity of {} or position of {}; \
                          the message names {:?}",
@@ -409,7 +480,7 @@ impl InputReader {
                         m.name
                     )));
                 }
-                (Payload::Inputs { wheels: w, steering: s }, m.header.stamp.to_nanos())
+                (Payload::Inputs { wheels: w, steering: s, torques: t }, m.header.stamp.to_nanos())
             }
             Role::Truth => {
                 let m: TruthMsg = serde_json::from_slice(&msg.data)

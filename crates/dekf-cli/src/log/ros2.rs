@@ -346,6 +346,12 @@ impl JointState {
         self.value_of(&self.velocity, joint)
     }
 
+    /// The effort of `joint` (a wheel's torque [N m]), if the message names it and carries
+    /// efforts.
+    pub fn effort_of(&self, joint: &str) -> Option<f64> {
+        self.value_of(&self.effort, joint)
+    }
+
     /// `values[i]` where `name[i]` is the first entry equal to `joint`.
     fn value_of(&self, values: &[f64], joint: &str) -> Option<f64> {
         if values.len() < self.name.len() {

@@ -43,4 +43,8 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
     if env_set("NOBIAS") || env_set("NOBIAS_ACC") {
         cfg.sensors.accel_bias = 0.0;
     }
+    if env_set("NOTORQUEGAIN") {
+        cfg.sensors.drive_torque_gain = 0.0;
+        cfg.sensors.brake_torque_gain = 0.0;
+    }
 }

@@ -290,6 +290,15 @@ pub struct DualSettings<T: Float, const NX: usize, const NY: usize, const NP: us
     pub param_innovation: ParamInnovation,
     /// Scale of `R` in the parameter filter (`>= 1`; 1 = the thesis' `sigma_p = sigma_s`).
     pub param_r_scale: T,
+    /// Whether the state filter considers the parameters' uncertainty: its measurement noise
+    /// gains the diagonal of `H_p P_p H_p^T` (a Schmidt "consider" filter, Schmidt 1966;
+    /// Simon 2006 sec. 7.6, here without the state-parameter cross covariance). Without it
+    /// the state filter treats the parameters as exact, and an innovation that a parameter
+    /// error causes goes into the states (a bias state absorbs it in full); with it the state
+    /// filter's gain on such a channel falls while the parameter is uncertain and the
+    /// parameter filter takes the innovation. The parameter filter's own innovation
+    /// covariance is unchanged.
+    pub consider_params: bool,
     /// Automatic freeze on convergence (`None`: never freeze by itself).
     pub convergence: Option<Convergence<T, NP>>,
     /// Model linearisations per step.
@@ -615,10 +624,34 @@ where
         if !(all_finite(&r) && r.iter().all(|v| *v > T::ZERO)) {
             return Err(Error::NonFinite { what: "measurement noise r + r_input" });
         }
+        // The parameters' share of each innovation's variance, `(H_p P_p H_p^T)_ii`.
+        let param_share = (obs.h_p * Pp_pred * obs.h_p.transpose()).diagonal();
+        if !all_finite(&param_share) {
+            return Err(Error::NonFinite { what: "parameter share of the innovation variance" });
+        }
+        // The state filter's measurement noise (`DualSettings::consider_params`).
+        let r_state = if s.consider_params { r + param_share } else { r };
         let mut Hs = obs.h_x;
-        let mut S = innovation_cov(&Hs, &Ps_pred, &r);
+        let mut S = innovation_cov(&Hs, &Ps_pred, &r_state);
         let s_diag = S.diagonal();
-        let (mut e, nis_each, mut decisions) = gate(z, &obs.y, &s_diag, s.gate);
+        // The gate tests each innovation against its whole predicted variance: the state
+        // filter's `S_ii` plus, while the parameter filter runs, the parameters' share
+        // `(H_p P_p H_p^T)_ii` (the state filter's `S` treats the parameters as known). A
+        // channel that the parameters move strongly (`ax` with the wheel torques, whose
+        // prediction scales with 1 / m) would otherwise be rejected as an outlier exactly
+        // when the parameters are furthest off, and the parameters would learn only at the
+        // forced fusions of `gate_max_consecutive`.
+        let s_gate = if param_active && !s.consider_params { s_diag + param_share } else { s_diag };
+        let (mut e, _, mut decisions) = gate(z, &obs.y, &s_gate, s.gate);
+        // Reported per-component NIS: against the state filter's own `S_ii`.
+        let nis_each = SVector::<T, NY>::from_fn(|i, _| {
+            if z[i].is_finite() {
+                let ei = z[i] - obs.y[i];
+                ei * ei / s_diag[i]
+            } else {
+                T::ZERO
+            }
+        });
         let mut rejected_run = self.rejected_run;
         let mut forced = [false; NY];
         for i in 0..NY {
@@ -637,10 +670,10 @@ where
                 Decision::Missing => {}
             }
         }
-        mask(&mut Hs, &mut S, &r, &decisions);
+        mask(&mut Hs, &mut S, &r_state, &decisions);
         let (Ks, nis) = gain(&Ps_pred, &Hs, &S, &e, "state innovation covariance S")?;
         let x_new = x_pred + Ks * e;
-        let Ps_new = corrected_cov(&Ps_pred, &Ks, &Hs, &r, s.covariance);
+        let Ps_new = corrected_cov(&Ps_pred, &Ks, &Hs, &r_state, s.covariance);
         if !(all_finite(&x_new) && all_finite(&Ps_new)) {
             return Err(Error::NonFinite { what: "state correction" });
         }
@@ -667,11 +700,11 @@ where
                 let rp = r * s.param_r_scale;
                 let mut Sp = match s.param_innovation {
                     ParamInnovation::MeasurementNoise => innovation_cov(&Hp, &Pp_pred, &rp),
-                    // S (masked, with R) holds Hs Ps- Hs^T + R.
+                    // S (masked) holds Hs Ps- Hs^T + r_state: its noise is replaced by rp.
                     ParamInnovation::WithStateCovariance => {
                         let mut sp = Hp * Pp_pred * Hp.transpose() + S;
                         for i in 0..NY {
-                            sp[(i, i)] += rp[i] - r[i];
+                            sp[(i, i)] += rp[i] - r_state[i];
                         }
                         sp
                     }

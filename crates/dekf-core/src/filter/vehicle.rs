@@ -716,6 +716,8 @@ pub struct VehicleSettings<T: Float> {
     /// Use of the wheel torques given to [`VehicleEstimator::step_driven`]; `None`: ignored
     /// (the slip forces give `ax` always). Default on ([`DriveTorque::default`]).
     pub drive_torque: Option<DriveTorque<T>>,
+    /// The state filter considers the parameters' uncertainty ([`DualSettings::consider_params`]).
+    pub consider_params: bool,
 }
 
 impl<T: Float> VehicleSettings<T> {
@@ -762,6 +764,7 @@ impl<T: Float> VehicleSettings<T> {
             linearization: StepLinearization::Separate,
             accel_bias: Some(AccelBias::default()),
             drive_torque: Some(DriveTorque::default()),
+            consider_params: true,
         }
     }
 
@@ -813,6 +816,7 @@ impl<T: Float> VehicleSettings<T> {
             covariance: CovarianceUpdate::Joseph,
             param_jacobian: self.param_jacobian,
             param_innovation: self.param_innovation,
+            consider_params: self.consider_params,
             param_r_scale: self.param_r_scale,
             convergence: self.freeze_rel_std.map(|rel| Convergence {
                 rel_std: pick(&rel, false),
