@@ -111,6 +111,8 @@ class Settings:
     freeze_hold_steps: int
     accel_bias_std: float
     accel_bias_walk: float
+    drive_torque: bool
+    consider_params: bool
     integrator: str
     linearization: str
     slip: str

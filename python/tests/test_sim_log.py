@@ -172,3 +172,35 @@ def test_replay_errors(log: tuple[pathlib.Path, dict], tmp_path: pathlib.Path) -
     good.write_text(dekf.VehicleParams().to_toml())
     s = dekf.replay(p, tmp_path / "o2.mcap", vehicle=good)
     assert s["steps"] > 0
+
+
+@pytest.mark.parametrize("fmt", ["json", "ros2"])
+def test_wheel_torques_round_trip_and_weigh_the_van(fmt: str, tmp_path: pathlib.Path) -> None:
+    """The wheel torques: simulate returns the measured ones (n, 4), a log carries them in both
+    forms (read_log gives them back as the replay holds them), and DualEkf.run(torques=)
+    uses them: on the straight acceleration and braking run with load 2 the longitudinal
+    channel then weighs the van, which the slips alone do not (docs/diagnosis.md sections 8,
+    10). Measured when written (seed 4): mass error +5.6 % with the torques (the run's
+    simulated torque gain errors), -9.2 % without."""
+    p = tmp_path / f"ab_{fmt}.mcap"
+    sim = dekf.simulate("accel-brake", "load2", seed=4, output=p, format=fmt)
+    n = len(sim["t"])
+    assert sim["wheel_torques"].shape == (n, 4) and sim["truth_wheel_torques"].shape == (n, 4)
+    # Rear-wheel drive: the front wheels carry only brake torque, negative rolling forward.
+    assert sim["truth_wheel_torques"][:, 2:].max() > 500.0
+    assert sim["truth_wheel_torques"][:, :2].min() < -500.0
+    r = dekf.read_log(p)
+    np.testing.assert_allclose(r["wheel_torques"], sim["wheel_torques"], rtol=0, atol=1e-9)
+    none = tmp_path / f"ab_{fmt}_none.mcap"
+    dekf.simulate("accel-brake", "load2", seed=4, output=none, format=fmt, torques=False)
+    assert np.isnan(dekf.read_log(none)["wheel_torques"]).all()
+    truth = sim["truth_params"]["mass"]
+    errs = {}
+    for name, torques in [("with", sim["wheel_torques"]), ("without", None)]:
+        f = dekf.DualEkf(vx0=vx0_of(sim))
+        out = f.run(sim["t"], sim["u"], sim["z"], torques=torques)
+        errs[name] = 100.0 * (out["params"][-1, 0] - truth) / truth
+    assert abs(errs["with"]) < 8.0, errs
+    assert abs(errs["without"]) > 1.3 * abs(errs["with"]), errs
+    with pytest.raises(ValueError, match="torques"):
+        dekf.DualEkf().run(sim["t"], sim["u"], sim["z"], torques=sim["wheel_torques"][:10])

@@ -178,6 +178,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if let Some(v) = env_f64("TORQUE_MINACC") {
             d.min_accel = v;
         }
+        if env_set("TORQUE_NOBRAKE") {
+            d.braking = false;
+        }
     }
     if env_set("SHARED") {
         settings.linearization = dekf_core::filter::StepLinearization::Shared;

@@ -339,6 +339,14 @@ pub struct PySettings {
     /// Random walk of each accelerometer bias [m/s^2 per sqrt(s)].
     #[pyo3(get, set)]
     pub accel_bias_walk: f64,
+    /// Whether `run(torques=)` / `step(torques=)` use the wheel torques for the `ax`
+    /// measurement (the core's `DriveTorque`, its defaults).
+    #[pyo3(get, set)]
+    pub drive_torque: bool,
+    /// Whether the state filter considers the parameters' uncertainty (the core's
+    /// `consider_params`).
+    #[pyo3(get, set)]
+    pub consider_params: bool,
     /// `"euler"` or `"rk4"`.
     #[pyo3(get, set)]
     pub integrator: String,
@@ -383,7 +391,7 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 30] = [
+const SETTINGS_KEYS: [&str; 32] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
@@ -401,6 +409,8 @@ const SETTINGS_KEYS: [&str; 30] = [
     "freeze_hold_steps",
     "accel_bias_std",
     "accel_bias_walk",
+    "drive_torque",
+    "consider_params",
     "integrator",
     "linearization",
     "slip",
@@ -479,6 +489,8 @@ impl PySettings {
             freeze_hold_steps: s.freeze_hold_steps,
             accel_bias_std: s.accel_bias.map_or(0.0, |b| b.std0),
             accel_bias_walk: s.accel_bias.unwrap_or_default().walk,
+            drive_torque: s.drive_torque.is_some(),
+            consider_params: s.consider_params,
             integrator: match s.integrator {
                 Integrator::Euler => "euler",
                 Integrator::Rk4 => "rk4",
@@ -553,6 +565,9 @@ impl PySettings {
                 return Err(BindError::Value(format!("{name} = {v}: must be finite and >= 0")));
             }
         }
+        s.drive_torque =
+            if self.drive_torque { Some(s.drive_torque.unwrap_or_default()) } else { None };
+        s.consider_params = self.consider_params;
         s.accel_bias = (self.accel_bias_std > 0.0).then_some(dekf_core::filter::AccelBias {
             std0: self.accel_bias_std,
             walk: self.accel_bias_walk,
@@ -594,6 +609,8 @@ impl PySettings {
             "freeze_hold_steps" => self.freeze_hold_steps.into_pyobject(py)?.into_any(),
             "accel_bias_std" => self.accel_bias_std.into_pyobject(py)?.into_any(),
             "accel_bias_walk" => self.accel_bias_walk.into_pyobject(py)?.into_any(),
+            "drive_torque" => self.drive_torque.into_pyobject(py)?.to_owned().into_any(),
+            "consider_params" => self.consider_params.into_pyobject(py)?.to_owned().into_any(),
             "integrator" => self.integrator.clone().into_pyobject(py)?.into_any(),
             "linearization" => self.linearization.clone().into_pyobject(py)?.into_any(),
             "slip" => self.slip.clone().into_pyobject(py)?.into_any(),

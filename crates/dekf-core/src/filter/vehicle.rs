@@ -301,7 +301,8 @@ fn usable_drive<T: Float>(
         (Some(t), Some(n))
             if Real::abs(vx) >= n.min_speed
                 && Real::abs(ax) >= n.min_accel
-                && t.iter().all(|v| v.is_finite()) =>
+                && t.iter().all(|v| v.is_finite())
+                && (n.braking || t.iter().all(|v| *v >= -n.std)) =>
         {
             Some(*t)
         }
@@ -605,6 +606,10 @@ pub struct DriveTorque<T> {
     /// larger (through `f_r m g`); accelerating or braking, the torques' work is mostly
     /// inertia and their gain error is a mass error of the same size. Default 0.5.
     pub min_accel: T,
+    /// Whether braking steps use the torques (a wheel torque below `-std`): a brake's torque
+    /// comes from its pressure times a gain that varies with pad friction, a less certain
+    /// figure than the engine's or motor's torque.
+    pub braking: bool,
 }
 
 impl<T: Float> Default for DriveTorque<T> {
@@ -614,6 +619,7 @@ impl<T: Float> Default for DriveTorque<T> {
             rel_std: T::of(0.05),
             min_speed: T::of(2.0),
             min_accel: T::of(0.5),
+            braking: true,
         }
     }
 }
