@@ -17,7 +17,7 @@ use crate::boundary;
 use crate::cli::ReplayArgs;
 use crate::config::{self, Config};
 use crate::log::json::{self as schema, Stamp};
-use crate::log::read::{Event, InputHold, InputReader, Payload, Topics};
+use crate::log::read::{Event, InputHold, InputReader, Payload, ThreadedReader, Topics};
 use crate::log::write::{AtomicFile, McapOut, ThreadedMcapOut};
 use anyhow::{Context, Result};
 use dekf_core::filter::{Decision, Freeze, VehicleEstimator, VehicleReport};
@@ -139,14 +139,23 @@ pub struct NisSummary {
     pub mean_each: [f64; NY],
 }
 
-/// The output messages of one filter step (serialised as the inner message).
-#[derive(Serialize)]
-#[serde(untagged)]
+/// The output messages of one filter step (encoded as the inner message).
 enum OutMsg {
     State(schema::StateMsg),
     Params(schema::ParamsMsg),
     Innovation(schema::InnovationMsg),
     Status(schema::StatusMsg),
+}
+
+impl schema::EncodeJson for OutMsg {
+    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+        match self {
+            OutMsg::State(m) => m.encode_json(out),
+            OutMsg::Params(m) => m.encode_json(out),
+            OutMsg::Innovation(m) => m.encode_json(out),
+            OutMsg::Status(m) => m.encode_json(out),
+        }
+    }
 }
 
 struct OutChannels {
@@ -187,7 +196,7 @@ pub fn run(args: &ReplayArgs, quiet: bool) -> Result<Summary> {
     if out_path == args.log {
         anyhow::bail!("{}: the output would overwrite the input", out_path.display());
     }
-    let mut reader = InputReader::open(&args.log, topics.clone(), args.time_source)?;
+    let reader = InputReader::open(&args.log, topics.clone(), args.time_source)?;
     let mut out = McapOut::create(&out_path)?;
     let ch = OutChannels {
         state: out.json_channel(
@@ -219,8 +228,10 @@ pub fn run(args: &ReplayArgs, quiet: bool) -> Result<Summary> {
         )?,
     };
     out.metadata("dekf.config", config_metadata(&cfg, args))?;
-    // From here on the output is encoded and written on its own thread.
+    // From here on the output is encoded and written on its own thread, and the input read and
+    // decoded on another: this thread runs the filter.
     let mut out = ThreadedMcapOut::spawn(out)?;
+    let mut reader = ThreadedReader::spawn(reader)?;
     let mut csv = match &args.csv {
         Some(p) => {
             let mut f = AtomicFile::create(p)?;
@@ -244,19 +255,23 @@ pub fn run(args: &ReplayArgs, quiet: bool) -> Result<Summary> {
     };
 
     let mut st = ReplayState::new(cfg, args.freeze_params);
-    let mut n_events = 0u64;
-    while let Some(ev) = reader.next_event()? {
-        n_events += 1;
-        if n_events % 4096 == 0 {
+    let mut n_batches = 0u64;
+    let mut batch = Vec::new();
+    while let Some(events) = reader.next_batch(batch)? {
+        n_batches += 1;
+        if n_batches % 16 == 0 {
             bar.set_position(reader.bytes_read.load(std::sync::atomic::Ordering::Relaxed));
         }
-        if !args.outputs_only {
-            out.copy(&ev.raw)?;
+        for ev in &events {
+            if !args.outputs_only {
+                out.copy(&ev.raw)?;
+            }
+            st.handle(ev, &mut out, &ch, csv.as_mut())?;
         }
-        st.handle(&ev, &mut out, &ch, csv.as_mut())?;
+        batch = events;
     }
     bar.finish_and_clear();
-    let mut summary = st.summary(&reader.warnings, started.elapsed().as_secs_f64());
+    let mut summary = st.summary(reader.warnings(), started.elapsed().as_secs_f64());
     if st.est.is_none() {
         anyhow::bail!(
             "{}: no filter step: {}",
@@ -354,7 +369,9 @@ struct ReplayState {
     last_imu: Option<u64>,
     first_imu: Option<u64>,
     imu_seen: u64,
-    topics: BTreeMap<String, TopicCounts>,
+    /// Per input topic: its counts and the time of its latest message. A handful of topics,
+    /// found by a linear search: no allocation per message.
+    topics: Vec<TopicState>,
     resets: u64,
     failed: u64,
     warnings: Vec<String>,
@@ -363,7 +380,28 @@ struct ReplayState {
     nis_each_sum: [f64; NY],
     converged_at: [Option<f64>; NP],
     truth: TruthAcc,
-    last_time_by_topic: BTreeMap<String, u64>,
+}
+
+/// The counts of one input topic and the time of its latest message.
+struct TopicState {
+    name: String,
+    counts: TopicCounts,
+    last_time: Option<u64>,
+}
+
+/// The index of `name` in `topics`, added on first sight.
+fn topic_index(topics: &mut Vec<TopicState>, name: &str) -> usize {
+    match topics.iter().position(|t| t.name == name) {
+        Some(i) => i,
+        None => {
+            topics.push(TopicState {
+                name: name.to_string(),
+                counts: TopicCounts::default(),
+                last_time: None,
+            });
+            topics.len() - 1
+        }
+    }
 }
 
 impl ReplayState {
@@ -376,7 +414,7 @@ impl ReplayState {
             last_imu: None,
             first_imu: None,
             imu_seen: 0,
-            topics: BTreeMap::new(),
+            topics: Vec::new(),
             resets: 0,
             failed: 0,
             warnings: Vec::new(),
@@ -385,7 +423,6 @@ impl ReplayState {
             nis_each_sum: [0.0; NY],
             converged_at: [None; NP],
             truth: TruthAcc::default(),
-            last_time_by_topic: BTreeMap::new(),
         }
     }
 
@@ -399,19 +436,21 @@ impl ReplayState {
         if matches!(ev.payload, Payload::Other) {
             return Ok(());
         }
-        let counts = self.topics.entry(ev.topic.clone()).or_default();
-        counts.messages += 1;
+        let i = self.topic(&ev.topic);
+        let ts = &mut self.topics[i];
+        ts.counts.messages += 1;
         // Per-topic time order (the reorder window already sorted what it could).
-        if let Some(prev) = self.last_time_by_topic.get(&ev.topic) {
-            if ev.time_ns <= *prev && !matches!(ev.payload, Payload::Imu { .. }) {
-                counts.time_backwards += 1;
+        if let Some(prev) = ts.last_time {
+            if ev.time_ns <= prev && !matches!(ev.payload, Payload::Imu { .. }) {
+                ts.counts.time_backwards += 1;
                 return Ok(());
             }
         }
-        self.last_time_by_topic.insert(ev.topic.clone(), ev.time_ns);
+        ts.last_time = Some(ev.time_ns);
         match &ev.payload {
             Payload::Inputs { wheels, steering } => {
                 let (used, skipped) = self.inputs.update(ev.time_ns, *wheels, *steering);
+                let counts = &mut self.topics[i].counts;
                 counts.non_finite += skipped;
                 if used {
                     counts.used += 1;
@@ -420,14 +459,14 @@ impl ReplayState {
             Payload::Truth(t) => {
                 self.truth.last = Some(t.clone());
                 self.truth.try_match();
-                counts.used += 1;
+                self.topics[i].counts.used += 1;
             }
             Payload::Imu { ax, ay, roll_rate, yaw_rate } => {
                 self.imu_seen += 1;
                 let z = boundary::measurement(*ax, *ay, *roll_rate, *yaw_rate);
                 let z = z.map(|v| if v.is_finite() { v } else { f64::NAN });
                 if [*ax, *ay, *roll_rate, *yaw_rate].iter().any(|v| !v.is_finite()) {
-                    counts.non_finite += 1;
+                    self.topics[i].counts.non_finite += 1;
                 }
                 self.imu_step(ev.time_ns, ev.index, &ev.topic, &z, out, ch, csv)?;
             }
@@ -436,8 +475,13 @@ impl ReplayState {
         Ok(())
     }
 
+    fn topic(&mut self, topic: &str) -> usize {
+        topic_index(&mut self.topics, topic)
+    }
+
     fn counts(&mut self, topic: &str) -> &mut TopicCounts {
-        self.topics.entry(topic.to_string()).or_default()
+        let i = self.topic(topic);
+        &mut self.topics[i].counts
     }
 
     fn imu_step(
@@ -494,7 +538,8 @@ impl ReplayState {
                 return Ok(());
             }
         };
-        self.topics.entry(topic.to_string()).or_default().used += 1;
+        let i = topic_index(&mut self.topics, topic);
+        self.topics[i].counts.used += 1;
         let e = est.estimate();
         let t0 = self.first_imu.unwrap_or(t);
         let t_rel = (t - t0) as f64 * 1e-9;
@@ -673,7 +718,7 @@ impl ReplayState {
             duration_s,
             params,
             rejected,
-            topics: self.topics.clone(),
+            topics: self.topics.iter().map(|t| (t.name.clone(), t.counts.clone())).collect(),
             nis: NisSummary {
                 mean: self.nis_sum / n,
                 mean_dof: self.dof_sum / n,

@@ -261,6 +261,223 @@ pub struct StatusMsg {
     pub state_resets: u64,
 }
 
+/// Encodes a message as compact JSON, appending to `out`.
+///
+/// The output messages of `dekf replay` implement this by hand: the bytes are exactly those of
+/// `serde_json::to_writer` for the same struct (fields in declaration order, floats in zmij's
+/// shortest round-trip form as serde_json prints them, non-finite floats as `null`, integers by
+/// itoa), without serde's per-field dispatch and key escaping. The tests below hold every
+/// message type to `serde_json`'s bytes, so a field added to a struct and not here fails them.
+pub trait EncodeJson {
+    /// Appends the JSON text of `self` to `out`.
+    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()>;
+}
+
+impl EncodeJson for Value {
+    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+        serde_json::to_writer(out, self)
+    }
+}
+
+/// A float as serde_json writes it: `null` when not finite.
+fn put_f64(out: &mut Vec<u8>, v: f64) {
+    if v.is_finite() {
+        out.extend_from_slice(zmij::Buffer::new().format_finite(v).as_bytes());
+    } else {
+        out.extend_from_slice(b"null");
+    }
+}
+
+/// A JSON object being written: `{`, then `"key":value` pairs separated by commas, then `}`.
+/// Keys are the struct's field names, plain ASCII identifiers that need no escaping.
+struct Obj<'a> {
+    out: &'a mut Vec<u8>,
+    first: bool,
+}
+
+impl<'a> Obj<'a> {
+    fn new(out: &'a mut Vec<u8>) -> Self {
+        out.push(b'{');
+        Self { out, first: true }
+    }
+
+    fn key(&mut self, k: &str) -> &mut Vec<u8> {
+        if !self.first {
+            self.out.push(b',');
+        }
+        self.first = false;
+        self.out.push(b'"');
+        self.out.extend_from_slice(k.as_bytes());
+        self.out.extend_from_slice(b"\":");
+        self.out
+    }
+
+    fn f64(&mut self, k: &str, v: f64) {
+        put_f64(self.key(k), v);
+    }
+
+    fn f64s(&mut self, k: &str, v: &[f64]) {
+        let out = self.key(k);
+        out.push(b'[');
+        for (i, x) in v.iter().enumerate() {
+            if i > 0 {
+                out.push(b',');
+            }
+            put_f64(out, *x);
+        }
+        out.push(b']');
+    }
+
+    fn u64(&mut self, k: &str, v: u64) {
+        self.key(k).extend_from_slice(itoa::Buffer::new().format(v).as_bytes());
+    }
+
+    fn u64s(&mut self, k: &str, v: &[u64]) {
+        let out = self.key(k);
+        out.push(b'[');
+        for (i, x) in v.iter().enumerate() {
+            if i > 0 {
+                out.push(b',');
+            }
+            out.extend_from_slice(itoa::Buffer::new().format(*x).as_bytes());
+        }
+        out.push(b']');
+    }
+
+    fn bools(&mut self, k: &str, v: &[bool]) {
+        let out = self.key(k);
+        out.push(b'[');
+        for (i, x) in v.iter().enumerate() {
+            if i > 0 {
+                out.push(b',');
+            }
+            out.extend_from_slice(if *x { b"true" } else { b"false" });
+        }
+        out.push(b']');
+    }
+
+    /// A string value through serde_json (escaping included): the values are short labels.
+    fn str(&mut self, k: &str, v: &str) -> serde_json::Result<()> {
+        serde_json::to_writer(self.key(k), v)
+    }
+
+    fn strs(&mut self, k: &str, v: &[&str]) -> serde_json::Result<()> {
+        serde_json::to_writer(self.key(k), v)
+    }
+
+    fn stamp(&mut self, k: &str, s: Stamp) {
+        let out = self.key(k);
+        out.extend_from_slice(b"{\"sec\":");
+        out.extend_from_slice(itoa::Buffer::new().format(s.sec).as_bytes());
+        out.extend_from_slice(b",\"nsec\":");
+        out.extend_from_slice(itoa::Buffer::new().format(s.nsec).as_bytes());
+        out.push(b'}');
+    }
+
+    fn end(self) {
+        self.out.push(b'}');
+    }
+}
+
+impl EncodeJson for StateMsg {
+    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+        let mut o = Obj::new(out);
+        o.stamp("timestamp", self.timestamp);
+        for (k, v) in [
+            ("vx", self.vx),
+            ("vy", self.vy),
+            ("yaw_rate", self.yaw_rate),
+            ("roll", self.roll),
+            ("roll_rate", self.roll_rate),
+            ("sideslip", self.sideslip),
+            ("ax", self.ax),
+            ("ay", self.ay),
+            ("ay_sensor", self.ay_sensor),
+            ("ax_sensor", self.ax_sensor),
+            ("pitch", self.pitch),
+            ("fz_fl", self.fz_fl),
+            ("fz_fr", self.fz_fr),
+            ("fz_rl", self.fz_rl),
+            ("fz_rr", self.fz_rr),
+            ("ltr", self.ltr),
+            ("slip_front", self.slip_front),
+            ("slip_rear", self.slip_rear),
+            ("ax_bias", self.ax_bias),
+            ("ay_bias", self.ay_bias),
+            ("vx_std", self.vx_std),
+            ("vy_std", self.vy_std),
+            ("yaw_rate_std", self.yaw_rate_std),
+            ("roll_std", self.roll_std),
+            ("roll_rate_std", self.roll_rate_std),
+            ("slip_front_std", self.slip_front_std),
+            ("slip_rear_std", self.slip_rear_std),
+            ("ax_bias_std", self.ax_bias_std),
+            ("ay_bias_std", self.ay_bias_std),
+        ] {
+            o.f64(k, v);
+        }
+        o.f64s("covariance", &self.covariance);
+        o.end();
+        Ok(())
+    }
+}
+
+impl EncodeJson for ParamsMsg {
+    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+        let mut o = Obj::new(out);
+        o.stamp("timestamp", self.timestamp);
+        for (k, v) in [
+            ("mass", self.mass),
+            ("b", self.b),
+            ("hs", self.hs),
+            ("iz", self.iz),
+            ("ix", self.ix),
+            ("mass_std", self.mass_std),
+            ("b_std", self.b_std),
+            ("hs_std", self.hs_std),
+            ("iz_std", self.iz_std),
+            ("ix_std", self.ix_std),
+        ] {
+            o.f64(k, v);
+        }
+        o.f64s("covariance", &self.covariance);
+        o.bools("updated", &self.updated);
+        o.end();
+        Ok(())
+    }
+}
+
+impl EncodeJson for InnovationMsg {
+    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+        let mut o = Obj::new(out);
+        o.stamp("timestamp", self.timestamp);
+        o.f64s("residual", &self.residual);
+        o.f64s("residual_std", &self.residual_std);
+        o.f64s("nis_each", &self.nis_each);
+        o.f64("nis", self.nis);
+        o.u64("used", self.used as u64);
+        o.strs("decisions", &self.decisions)?;
+        o.end();
+        Ok(())
+    }
+}
+
+impl EncodeJson for StatusMsg {
+    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+        let mut o = Obj::new(out);
+        o.stamp("timestamp", self.timestamp);
+        o.u64("step", self.step);
+        o.str("param_filter", self.param_filter)?;
+        o.u64s("used", &self.used);
+        o.u64s("missing", &self.missing);
+        o.u64s("rejected", &self.rejected);
+        o.u64("failed_steps", self.failed_steps);
+        o.u64("state_resets", self.state_resets);
+        o.end();
+        Ok(())
+    }
+}
+
 /// A JSON Schema (draft 2020-12) of an object with the given fields.
 fn object(title: &str, description: &str, fields: &[(&str, Value)]) -> Value {
     let mut props = serde_json::Map::new();
@@ -459,6 +676,131 @@ mod tests {
             assert!(s["required"].as_array().unwrap().iter().any(|v| v == "timestamp"));
         }
         assert!(schema("nope").is_none());
+    }
+
+    /// Floats that exercise the formatter: shortest forms, exponents, subnormals, signed
+    /// zero, integers, and the non-finite values serde_json writes as `null`.
+    const AWKWARD: [f64; 16] = [
+        0.1,
+        -0.0,
+        0.0,
+        3.0,
+        -1.5e-7,
+        1e21,
+        1e-300,
+        5e-324,
+        f64::MAX,
+        f64::MIN_POSITIVE,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1234.5678901234567,
+        -9.81,
+        2.0 / 3.0,
+    ];
+
+    /// A deterministic sequence of awkward and pseudo-random floats.
+    fn floats(seed: u64) -> impl FnMut() -> f64 {
+        let mut k = seed;
+        move || {
+            k = k.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            if k % 3 == 0 {
+                AWKWARD[(k >> 33) as usize % AWKWARD.len()]
+            } else {
+                // Random bits: every exponent, finite or not.
+                f64::from_bits(k ^ (k >> 29))
+            }
+        }
+    }
+
+    fn same_as_serde<T: EncodeJson + Serialize>(m: &T) {
+        let mut ours = b"prefix".to_vec();
+        m.encode_json(&mut ours).unwrap();
+        let theirs = serde_json::to_vec(m).unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&ours[6..]),
+            String::from_utf8_lossy(&theirs),
+            "hand-written encoder differs from serde_json"
+        );
+    }
+
+    #[test]
+    fn output_encoders_write_serde_json_bytes() {
+        let decisions = ["used", "missing", "rejected"];
+        let filters = ["active", "frozen", "converged"];
+        for (n, seed) in (0..300u64).enumerate() {
+            let mut f = floats(seed);
+            let stamp =
+                Stamp { sec: (seed * 7919) as i64, nsec: (seed * 104_729 % 1_000_000_000) as u32 };
+            let big = |s: u64| s.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (s % 64);
+            same_as_serde(&StateMsg {
+                timestamp: stamp,
+                vx: f(),
+                vy: f(),
+                yaw_rate: f(),
+                roll: f(),
+                roll_rate: f(),
+                sideslip: f(),
+                ax: f(),
+                ay: f(),
+                ay_sensor: f(),
+                ax_sensor: f(),
+                pitch: f(),
+                fz_fl: f(),
+                fz_fr: f(),
+                fz_rl: f(),
+                fz_rr: f(),
+                ltr: f(),
+                slip_front: f(),
+                slip_rear: f(),
+                ax_bias: f(),
+                ay_bias: f(),
+                vx_std: f(),
+                vy_std: f(),
+                yaw_rate_std: f(),
+                roll_std: f(),
+                roll_rate_std: f(),
+                slip_front_std: f(),
+                slip_rear_std: f(),
+                ax_bias_std: f(),
+                ay_bias_std: f(),
+                covariance: core::array::from_fn(|_| f()),
+            });
+            same_as_serde(&ParamsMsg {
+                timestamp: stamp,
+                mass: f(),
+                b: f(),
+                hs: f(),
+                iz: f(),
+                ix: f(),
+                mass_std: f(),
+                b_std: f(),
+                hs_std: f(),
+                iz_std: f(),
+                ix_std: f(),
+                covariance: core::array::from_fn(|_| f()),
+                updated: core::array::from_fn(|i| (seed >> i) & 1 == 1),
+            });
+            same_as_serde(&InnovationMsg {
+                timestamp: stamp,
+                residual: core::array::from_fn(|_| f()),
+                residual_std: core::array::from_fn(|_| f()),
+                nis_each: core::array::from_fn(|_| f()),
+                nis: f(),
+                used: n % 5,
+                decisions: core::array::from_fn(|i| decisions[(n + i) % 3]),
+            });
+            same_as_serde(&StatusMsg {
+                timestamp: stamp,
+                step: big(seed),
+                param_filter: filters[n % 3],
+                used: core::array::from_fn(|i| big(seed + i as u64)),
+                missing: core::array::from_fn(|i| big(seed * 3 + i as u64)),
+                rejected: core::array::from_fn(|i| big(seed * 5 + i as u64)),
+                failed_steps: big(seed + 11),
+                state_resets: seed,
+            });
+        }
     }
 
     #[test]

@@ -25,7 +25,9 @@ use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::sync::Arc;
+use std::thread::JoinHandle;
 
 /// Reorder window [ns].
 pub const REORDER_WINDOW_NS: u64 = 500_000_000;
@@ -515,6 +517,115 @@ impl InputReader {
     }
 }
 
+/// Events per hand-over from the reader thread: enough to make the channel's cost negligible
+/// against decoding them.
+const READ_BATCH: usize = 256;
+
+/// Batches in flight from the reader thread: bounds the memory between the threads (a few
+/// hundred kB).
+const READ_QUEUE: usize = 4;
+
+/// What the reader thread sends: a batch of events, or the error that ended the stream.
+type ReadItem = Result<Vec<Event>>;
+
+/// An [`InputReader`] on its own thread: reading, chunk decompression, payload decoding and the
+/// reorder window run there, so a replay's filter has its thread to itself. Events come in
+/// batches, in exactly the order [`InputReader::next_event`] gives them; the first error ends
+/// the stream and is returned by [`Self::next_batch`] as it would have been by `next_event`.
+///
+/// The caller hands each batch back with the next call: its events are dropped on the reader
+/// thread that allocated them (glibc's malloc serialises frees of another thread's memory on an
+/// arena lock, see `log::write`).
+pub struct ThreadedReader {
+    rx: Receiver<ReadItem>,
+    back: SyncSender<Vec<Event>>,
+    handle: Option<JoinHandle<Vec<String>>>,
+    warnings: Vec<String>,
+    /// Bytes read so far (shared with the reader thread).
+    pub bytes_read: Arc<AtomicU64>,
+    /// File size [bytes].
+    pub file_size: u64,
+}
+
+impl std::fmt::Debug for ThreadedReader {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ThreadedReader").field("file_size", &self.file_size).finish()
+    }
+}
+
+impl ThreadedReader {
+    /// Moves `reader` to a reader thread, which starts reading at once.
+    pub fn spawn(reader: InputReader) -> Result<Self> {
+        let (tx, rx) = sync_channel::<ReadItem>(READ_QUEUE);
+        // Room for every batch in flight, so that handing one back never blocks or drops.
+        let (back, back_rx) = sync_channel::<Vec<Event>>(READ_QUEUE + 2);
+        let bytes_read = reader.bytes_read.clone();
+        let file_size = reader.file_size;
+        let handle = std::thread::Builder::new()
+            .name("dekf-reader".into())
+            .spawn(move || {
+                let mut reader = reader;
+                loop {
+                    let mut batch =
+                        back_rx.try_recv().unwrap_or_else(|_| Vec::with_capacity(READ_BATCH));
+                    batch.clear();
+                    let mut error = None;
+                    while batch.len() < READ_BATCH {
+                        match reader.next_event() {
+                            Ok(Some(ev)) => batch.push(ev),
+                            Ok(None) => break,
+                            Err(e) => {
+                                error = Some(e);
+                                break;
+                            }
+                        }
+                    }
+                    let last = batch.len() < READ_BATCH;
+                    // A failed send: the receiving side is gone (it stopped on an error).
+                    if !batch.is_empty() && tx.send(Ok(batch)).is_err() {
+                        break;
+                    }
+                    if let Some(e) = error {
+                        let _ = tx.send(Err(e));
+                        break;
+                    }
+                    if last {
+                        break;
+                    }
+                }
+                reader.warnings
+            })
+            .map_err(|e| anyhow!("cannot start the input reader thread: {e}"))?;
+        Ok(Self { rx, back, handle: Some(handle), warnings: Vec::new(), bytes_read, file_size })
+    }
+
+    /// The next batch of events (never empty), `None` at the end. `done` is the previous batch,
+    /// handed back to be dropped on the reader thread (pass an empty `Vec` the first time).
+    pub fn next_batch(&mut self, done: Vec<Event>) -> Result<Option<Vec<Event>>> {
+        if done.capacity() > 0 {
+            // Full only if the thread has ended: then the batch is dropped here.
+            let _ = self.back.try_send(done);
+        }
+        match self.rx.recv() {
+            Ok(Ok(batch)) => Ok(Some(batch)),
+            Ok(Err(e)) => Err(e),
+            Err(_) => {
+                // The thread ended after its last batch: take its warnings.
+                if let Some(h) = self.handle.take() {
+                    self.warnings =
+                        h.join().map_err(|_| anyhow!("the input reader thread panicked"))?;
+                }
+                Ok(None)
+            }
+        }
+    }
+
+    /// Warnings (truncation), complete once [`Self::next_batch`] has returned `None`.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -535,6 +646,106 @@ mod tests {
         assert!(h.at(MAX_INPUT_AGE_NS).is_some());
         assert_eq!(h.at(MAX_INPUT_AGE_NS + 1), None);
         assert_eq!(h.wheels(), Some([1.0; 4]), "stale values are still reported");
+    }
+
+    /// A JSON-form log in memory: IMU, wheel and steering messages at 100 Hz, the wheels
+    /// written 5 ms late (so that the reorder window has work), `n` IMU samples.
+    fn small_log(path: &Path, n: u64) {
+        let mut w =
+            mcap::Writer::new(std::io::BufWriter::new(File::create(path).unwrap())).unwrap();
+        let ch = |w: &mut mcap::Writer<_>, topic: &str, schema: &str| {
+            let sid = w.add_schema(schema, "jsonschema", b"{}").unwrap();
+            w.add_channel(sid, topic, "json", &Default::default()).unwrap()
+        };
+        let imu = ch(&mut w, DEFAULT_IMU, IMU_SCHEMA);
+        let wheels = ch(&mut w, DEFAULT_WHEELS_JSON, WHEELS_SCHEMA);
+        let steer = ch(&mut w, DEFAULT_STEERING_JSON, STEERING_SCHEMA);
+        for i in 0..n {
+            let t = 1_000_000_000 + i * 10_000_000;
+            let ts = format!(
+                r#""timestamp":{{"sec":{},"nsec":{}}}"#,
+                t / 1_000_000_000,
+                t % 1_000_000_000
+            );
+            let put = |w: &mut mcap::Writer<_>, ch: u16, log_time: u64, body: String| {
+                let h = mcap::records::MessageHeader {
+                    channel_id: ch,
+                    sequence: u32::try_from(i).unwrap(),
+                    log_time,
+                    publish_time: log_time,
+                };
+                w.write_to_known_channel(&h, body.as_bytes()).unwrap();
+            };
+            put(
+                &mut w,
+                steer,
+                t,
+                format!(r#"{{{ts},"steering_wheel_angle":{}}}"#, i as f64 * 1e-3),
+            );
+            put(
+                &mut w,
+                imu,
+                t,
+                format!(r#"{{{ts},"ax":0.1,"ay":{},"roll_rate":0.0,"yaw_rate":0.2}}"#, i),
+            );
+            if i > 0 {
+                let tp = t - 10_000_000;
+                put(
+                    &mut w,
+                    wheels,
+                    tp + 5_000_000,
+                    format!(
+                        r#"{{"timestamp":{{"sec":{},"nsec":{}}},"fl":1.0,"fr":1.0,"rl":1.0,"rr":{}}}"#,
+                        tp / 1_000_000_000,
+                        tp % 1_000_000_000,
+                        i
+                    ),
+                );
+            }
+        }
+        w.finish().unwrap();
+    }
+
+    fn summary_of(e: &Event) -> (u64, u64, String, Payload) {
+        (e.index, e.time_ns, e.topic.clone(), e.payload.clone())
+    }
+
+    #[test]
+    fn threaded_reader_gives_the_events_of_the_reader_in_order() {
+        let dir = std::env::temp_dir().join(format!("dekf-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("small.mcap");
+        // Several batches and a partial last one.
+        small_log(&path, READ_BATCH as u64 + 77);
+        let topics = || Topics::new(None, None, None, None);
+        let mut plain = InputReader::open(&path, topics(), TimeSource::Header).unwrap();
+        let mut want = Vec::new();
+        while let Some(e) = plain.next_event().unwrap() {
+            want.push(summary_of(&e));
+        }
+        let r = InputReader::open(&path, topics(), TimeSource::Header).unwrap();
+        let mut t = ThreadedReader::spawn(r).unwrap();
+        let mut got = Vec::new();
+        let mut batch = Vec::new();
+        while let Some(b) = t.next_batch(batch).unwrap() {
+            assert!(!b.is_empty());
+            got.extend(b.iter().map(summary_of));
+            batch = b;
+        }
+        assert_eq!(got, want);
+        assert!(t.warnings().is_empty());
+        // A damaged file: the same error as the plain reader's.
+        std::fs::write(&path, b"not an mcap file").unwrap();
+        let plain_err = InputReader::open(&path, topics(), TimeSource::Log)
+            .unwrap()
+            .next_event()
+            .unwrap_err()
+            .to_string();
+        let mut t =
+            ThreadedReader::spawn(InputReader::open(&path, topics(), TimeSource::Log).unwrap())
+                .unwrap();
+        assert_eq!(t.next_batch(Vec::new()).unwrap_err().to_string(), plain_err);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! into place only by [`Pending::commit`]. Dropped without commit (any error), the temporary
 //! file is removed, so no partial output is ever left behind.
 
+use super::json::EncodeJson;
 use anyhow::{anyhow, Context, Result};
 use mcap::records::{MessageHeader, Metadata};
 use std::borrow::Cow;
@@ -187,6 +188,24 @@ impl McapOut {
         r
     }
 
+    /// Writes `value`'s [`EncodeJson`] text to a channel, through the same reused buffer as
+    /// [`Self::write_json`].
+    pub fn write_encoded<T: EncodeJson>(
+        &mut self,
+        channel: u16,
+        time_ns: u64,
+        value: &T,
+    ) -> Result<()> {
+        let mut data = core::mem::take(&mut self.json);
+        data.clear();
+        let r = value
+            .encode_json(&mut data)
+            .map_err(anyhow::Error::from)
+            .and_then(|()| self.write(channel, time_ns, &data));
+        self.json = data;
+        r
+    }
+
     /// Copies an input message (its schema and channel are registered on first use).
     pub fn copy(&mut self, msg: &mcap::Message<'_>) -> Result<()> {
         let id = match self.copied.get(&msg.channel.id) {
@@ -277,26 +296,27 @@ const BATCH: usize = 256;
 /// Batches in flight: bounds the memory between the threads (about 1 MB).
 const QUEUE: usize = 4;
 
-/// An [`McapOut`] on its own thread: the caller queues JSON messages of type `M` and copies of
+/// An [`McapOut`] on its own thread: the caller queues JSON messages of type `M` (encoded by
+/// their [`EncodeJson`]) and copies of
 /// input messages; serialisation, chunking and compression happen on the writer thread, so a
 /// replay's filter and its output's encoding use both cores. Writes keep their order. The first
 /// write error stops the writer; the next queueing call or [`Self::commit`] returns it.
 /// Dropped without commit, the thread is joined and the temporary file removed, as with
 /// [`McapOut`].
-pub struct ThreadedMcapOut<M: serde::Serialize + Send + 'static> {
+pub struct ThreadedMcapOut<M: EncodeJson + Send + 'static> {
     tx: Option<SyncSender<Batch<M>>>,
     back: Receiver<Batch<M>>,
     batch: Batch<M>,
     handle: Option<JoinHandle<(McapOut, Result<()>)>>,
 }
 
-impl<M: serde::Serialize + Send + 'static> std::fmt::Debug for ThreadedMcapOut<M> {
+impl<M: EncodeJson + Send + 'static> std::fmt::Debug for ThreadedMcapOut<M> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ThreadedMcapOut").field("queued", &self.batch.jobs.len()).finish()
     }
 }
 
-impl<M: serde::Serialize + Send + 'static> ThreadedMcapOut<M> {
+impl<M: EncodeJson + Send + 'static> ThreadedMcapOut<M> {
     /// Moves `out` (its channels already registered) to a writer thread.
     pub fn spawn(out: McapOut) -> Result<Self> {
         let (tx, rx) = sync_channel::<Batch<M>>(QUEUE);
@@ -309,7 +329,7 @@ impl<M: serde::Serialize + Send + 'static> ThreadedMcapOut<M> {
                     for job in batch.jobs.drain(..) {
                         let r = match job {
                             Job::Json { channel, time_ns, msg } => {
-                                out.write_json(channel, time_ns, &msg)
+                                out.write_encoded(channel, time_ns, &msg)
                             }
                             Job::Copy { channel, sequence, log_time, publish_time, bytes } => out
                                 .copy(&mcap::Message {
@@ -391,7 +411,7 @@ impl<M: serde::Serialize + Send + 'static> ThreadedMcapOut<M> {
     }
 }
 
-impl<M: serde::Serialize + Send + 'static> Drop for ThreadedMcapOut<M> {
+impl<M: EncodeJson + Send + 'static> Drop for ThreadedMcapOut<M> {
     fn drop(&mut self) {
         // Without commit: stop the writer (what was sent is written, but the file is never
         // finished), and McapOut's Pending removes the temporary file.
