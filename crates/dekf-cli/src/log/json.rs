@@ -288,6 +288,13 @@ fn put_f64(out: &mut Vec<u8>, v: f64) {
     }
 }
 
+/// A member name as [`Obj`] takes it: `"name":`.
+macro_rules! key {
+    ($name:literal) => {
+        concat!("\"", $name, "\":")
+    };
+}
+
 /// A JSON object being written: `{`, then `"key":value` pairs separated by commas, then `}`.
 /// Keys are the struct's field names, plain ASCII identifiers that need no escaping.
 struct Obj<'a> {
@@ -301,14 +308,14 @@ impl<'a> Obj<'a> {
         Self { out, first: true }
     }
 
+    /// Starts a member: `k` is the quoted key with its colon, as [`key!`] writes it (one copy
+    /// per member instead of three).
     fn key(&mut self, k: &str) -> &mut Vec<u8> {
         if !self.first {
             self.out.push(b',');
         }
         self.first = false;
-        self.out.push(b'"');
         self.out.extend_from_slice(k.as_bytes());
-        self.out.extend_from_slice(b"\":");
         self.out
     }
 
@@ -382,41 +389,41 @@ impl<'a> Obj<'a> {
 impl EncodeJson for StateMsg {
     fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
         let mut o = Obj::new(out);
-        o.stamp("timestamp", self.timestamp);
+        o.stamp(key!("timestamp"), self.timestamp);
         for (k, v) in [
-            ("vx", self.vx),
-            ("vy", self.vy),
-            ("yaw_rate", self.yaw_rate),
-            ("roll", self.roll),
-            ("roll_rate", self.roll_rate),
-            ("sideslip", self.sideslip),
-            ("ax", self.ax),
-            ("ay", self.ay),
-            ("ay_sensor", self.ay_sensor),
-            ("ax_sensor", self.ax_sensor),
-            ("pitch", self.pitch),
-            ("fz_fl", self.fz_fl),
-            ("fz_fr", self.fz_fr),
-            ("fz_rl", self.fz_rl),
-            ("fz_rr", self.fz_rr),
-            ("ltr", self.ltr),
-            ("slip_front", self.slip_front),
-            ("slip_rear", self.slip_rear),
-            ("ax_bias", self.ax_bias),
-            ("ay_bias", self.ay_bias),
-            ("vx_std", self.vx_std),
-            ("vy_std", self.vy_std),
-            ("yaw_rate_std", self.yaw_rate_std),
-            ("roll_std", self.roll_std),
-            ("roll_rate_std", self.roll_rate_std),
-            ("slip_front_std", self.slip_front_std),
-            ("slip_rear_std", self.slip_rear_std),
-            ("ax_bias_std", self.ax_bias_std),
-            ("ay_bias_std", self.ay_bias_std),
+            (key!("vx"), self.vx),
+            (key!("vy"), self.vy),
+            (key!("yaw_rate"), self.yaw_rate),
+            (key!("roll"), self.roll),
+            (key!("roll_rate"), self.roll_rate),
+            (key!("sideslip"), self.sideslip),
+            (key!("ax"), self.ax),
+            (key!("ay"), self.ay),
+            (key!("ay_sensor"), self.ay_sensor),
+            (key!("ax_sensor"), self.ax_sensor),
+            (key!("pitch"), self.pitch),
+            (key!("fz_fl"), self.fz_fl),
+            (key!("fz_fr"), self.fz_fr),
+            (key!("fz_rl"), self.fz_rl),
+            (key!("fz_rr"), self.fz_rr),
+            (key!("ltr"), self.ltr),
+            (key!("slip_front"), self.slip_front),
+            (key!("slip_rear"), self.slip_rear),
+            (key!("ax_bias"), self.ax_bias),
+            (key!("ay_bias"), self.ay_bias),
+            (key!("vx_std"), self.vx_std),
+            (key!("vy_std"), self.vy_std),
+            (key!("yaw_rate_std"), self.yaw_rate_std),
+            (key!("roll_std"), self.roll_std),
+            (key!("roll_rate_std"), self.roll_rate_std),
+            (key!("slip_front_std"), self.slip_front_std),
+            (key!("slip_rear_std"), self.slip_rear_std),
+            (key!("ax_bias_std"), self.ax_bias_std),
+            (key!("ay_bias_std"), self.ay_bias_std),
         ] {
             o.f64(k, v);
         }
-        o.f64s("covariance", &self.covariance);
+        o.f64s(key!("covariance"), &self.covariance);
         o.end();
         Ok(())
     }
@@ -425,23 +432,23 @@ impl EncodeJson for StateMsg {
 impl EncodeJson for ParamsMsg {
     fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
         let mut o = Obj::new(out);
-        o.stamp("timestamp", self.timestamp);
+        o.stamp(key!("timestamp"), self.timestamp);
         for (k, v) in [
-            ("mass", self.mass),
-            ("b", self.b),
-            ("hs", self.hs),
-            ("iz", self.iz),
-            ("ix", self.ix),
-            ("mass_std", self.mass_std),
-            ("b_std", self.b_std),
-            ("hs_std", self.hs_std),
-            ("iz_std", self.iz_std),
-            ("ix_std", self.ix_std),
+            (key!("mass"), self.mass),
+            (key!("b"), self.b),
+            (key!("hs"), self.hs),
+            (key!("iz"), self.iz),
+            (key!("ix"), self.ix),
+            (key!("mass_std"), self.mass_std),
+            (key!("b_std"), self.b_std),
+            (key!("hs_std"), self.hs_std),
+            (key!("iz_std"), self.iz_std),
+            (key!("ix_std"), self.ix_std),
         ] {
             o.f64(k, v);
         }
-        o.f64s("covariance", &self.covariance);
-        o.bools("updated", &self.updated);
+        o.f64s(key!("covariance"), &self.covariance);
+        o.bools(key!("updated"), &self.updated);
         o.end();
         Ok(())
     }
@@ -450,13 +457,13 @@ impl EncodeJson for ParamsMsg {
 impl EncodeJson for InnovationMsg {
     fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
         let mut o = Obj::new(out);
-        o.stamp("timestamp", self.timestamp);
-        o.f64s("residual", &self.residual);
-        o.f64s("residual_std", &self.residual_std);
-        o.f64s("nis_each", &self.nis_each);
-        o.f64("nis", self.nis);
-        o.u64("used", self.used as u64);
-        o.strs("decisions", &self.decisions)?;
+        o.stamp(key!("timestamp"), self.timestamp);
+        o.f64s(key!("residual"), &self.residual);
+        o.f64s(key!("residual_std"), &self.residual_std);
+        o.f64s(key!("nis_each"), &self.nis_each);
+        o.f64(key!("nis"), self.nis);
+        o.u64(key!("used"), self.used as u64);
+        o.strs(key!("decisions"), &self.decisions)?;
         o.end();
         Ok(())
     }
@@ -465,14 +472,14 @@ impl EncodeJson for InnovationMsg {
 impl EncodeJson for StatusMsg {
     fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
         let mut o = Obj::new(out);
-        o.stamp("timestamp", self.timestamp);
-        o.u64("step", self.step);
-        o.str("param_filter", self.param_filter)?;
-        o.u64s("used", &self.used);
-        o.u64s("missing", &self.missing);
-        o.u64s("rejected", &self.rejected);
-        o.u64("failed_steps", self.failed_steps);
-        o.u64("state_resets", self.state_resets);
+        o.stamp(key!("timestamp"), self.timestamp);
+        o.u64(key!("step"), self.step);
+        o.str(key!("param_filter"), self.param_filter)?;
+        o.u64s(key!("used"), &self.used);
+        o.u64s(key!("missing"), &self.missing);
+        o.u64s(key!("rejected"), &self.rejected);
+        o.u64(key!("failed_steps"), self.failed_steps);
+        o.u64(key!("state_resets"), self.state_resets);
         o.end();
         Ok(())
     }
