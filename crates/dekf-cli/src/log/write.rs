@@ -111,7 +111,10 @@ impl McapOut {
             .library(concat!("dekf ", env!("CARGO_PKG_VERSION")))
             .compression(Some(mcap::Compression::Zstd))
             // zstd level 1: about half the CPU time of the default level 3 for a few percent
-            // larger files (JSON logs compress ~10x either way).
+            // larger files (JSON logs compress ~10x either way). It is still ~30 % of a replay's
+            // instructions (callgrind, 360 s route log: zstd-1 11.7e9 instructions, 38.7 MB;
+            // lz4 10.7e9, 72.3 MB; none 8.1e9, 144 MB), kept because the other two cost 1.9x
+            // and 3.7x the disk.
             .compression_level(1)
             // Compression runs on the caller's thread: the replay writes from a thread of its
             // own (ThreadedMcapOut), and zstd's worker pool only added locking on 2 cores.
