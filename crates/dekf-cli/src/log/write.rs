@@ -2,6 +2,7 @@
 //! into place only by [`Pending::commit`]. Dropped without commit (any error), the temporary
 //! file is removed, so no partial output is ever left behind.
 
+use super::json::EncodeJson;
 use anyhow::{anyhow, Context, Result};
 use mcap::records::{MessageHeader, Metadata};
 use std::borrow::Cow;
@@ -110,7 +111,10 @@ impl McapOut {
             .library(concat!("dekf ", env!("CARGO_PKG_VERSION")))
             .compression(Some(mcap::Compression::Zstd))
             // zstd level 1: about half the CPU time of the default level 3 for a few percent
-            // larger files (JSON logs compress ~10x either way).
+            // larger files (JSON logs compress ~10x either way). It is still ~30 % of a replay's
+            // instructions (callgrind, 360 s route log: zstd-1 11.7e9 instructions, 38.7 MB;
+            // lz4 10.7e9, 72.3 MB; none 8.1e9, 144 MB), kept because the other two cost 1.9x
+            // and 3.7x the disk.
             .compression_level(1)
             // Compression runs on the caller's thread: the replay writes from a thread of its
             // own (ThreadedMcapOut), and zstd's worker pool only added locking on 2 cores.
@@ -181,6 +185,24 @@ impl McapOut {
         let mut data = core::mem::take(&mut self.json);
         data.clear();
         let r = serde_json::to_writer(&mut data, value)
+            .map_err(anyhow::Error::from)
+            .and_then(|()| self.write(channel, time_ns, &data));
+        self.json = data;
+        r
+    }
+
+    /// Writes `value`'s [`EncodeJson`] text to a channel, through the same reused buffer as
+    /// [`Self::write_json`].
+    pub fn write_encoded<T: EncodeJson>(
+        &mut self,
+        channel: u16,
+        time_ns: u64,
+        value: &T,
+    ) -> Result<()> {
+        let mut data = core::mem::take(&mut self.json);
+        data.clear();
+        let r = value
+            .encode_json(&mut data)
             .map_err(anyhow::Error::from)
             .and_then(|()| self.write(channel, time_ns, &data));
         self.json = data;
@@ -277,26 +299,27 @@ const BATCH: usize = 256;
 /// Batches in flight: bounds the memory between the threads (about 1 MB).
 const QUEUE: usize = 4;
 
-/// An [`McapOut`] on its own thread: the caller queues JSON messages of type `M` and copies of
+/// An [`McapOut`] on its own thread: the caller queues JSON messages of type `M` (encoded by
+/// their [`EncodeJson`]) and copies of
 /// input messages; serialisation, chunking and compression happen on the writer thread, so a
 /// replay's filter and its output's encoding use both cores. Writes keep their order. The first
 /// write error stops the writer; the next queueing call or [`Self::commit`] returns it.
 /// Dropped without commit, the thread is joined and the temporary file removed, as with
 /// [`McapOut`].
-pub struct ThreadedMcapOut<M: serde::Serialize + Send + 'static> {
+pub struct ThreadedMcapOut<M: EncodeJson + Send + 'static> {
     tx: Option<SyncSender<Batch<M>>>,
     back: Receiver<Batch<M>>,
     batch: Batch<M>,
     handle: Option<JoinHandle<(McapOut, Result<()>)>>,
 }
 
-impl<M: serde::Serialize + Send + 'static> std::fmt::Debug for ThreadedMcapOut<M> {
+impl<M: EncodeJson + Send + 'static> std::fmt::Debug for ThreadedMcapOut<M> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ThreadedMcapOut").field("queued", &self.batch.jobs.len()).finish()
     }
 }
 
-impl<M: serde::Serialize + Send + 'static> ThreadedMcapOut<M> {
+impl<M: EncodeJson + Send + 'static> ThreadedMcapOut<M> {
     /// Moves `out` (its channels already registered) to a writer thread.
     pub fn spawn(out: McapOut) -> Result<Self> {
         let (tx, rx) = sync_channel::<Batch<M>>(QUEUE);
@@ -309,7 +332,7 @@ impl<M: serde::Serialize + Send + 'static> ThreadedMcapOut<M> {
                     for job in batch.jobs.drain(..) {
                         let r = match job {
                             Job::Json { channel, time_ns, msg } => {
-                                out.write_json(channel, time_ns, &msg)
+                                out.write_encoded(channel, time_ns, &msg)
                             }
                             Job::Copy { channel, sequence, log_time, publish_time, bytes } => out
                                 .copy(&mcap::Message {
@@ -391,7 +414,7 @@ impl<M: serde::Serialize + Send + 'static> ThreadedMcapOut<M> {
     }
 }
 
-impl<M: serde::Serialize + Send + 'static> Drop for ThreadedMcapOut<M> {
+impl<M: EncodeJson + Send + 'static> Drop for ThreadedMcapOut<M> {
     fn drop(&mut self) {
         // Without commit: stop the writer (what was sent is written, but the file is never
         // finished), and McapOut's Pending removes the temporary file.
