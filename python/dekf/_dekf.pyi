@@ -345,4 +345,5 @@ def replay(
     topic_steering: Optional[str] = None,
     topic_truth: Optional[str] = None,
     topic_torques: Optional[str] = None,
+    compression: str = "zstd",
 ) -> Dict[str, Any]: ...

@@ -86,6 +86,10 @@ pub struct ReplayArgs {
     /// joints' effort on /joint_states for ROS 2).
     #[arg(long = "topic-torques")]
     pub topic_torques: Option<String>,
+    /// Chunk compression of the output MCAP (zstd is a third of a replay's CPU time; for a
+    /// fleet's logs lz4 or none trade disk for speed).
+    #[arg(long, value_enum, default_value_t = CompressionArg::Zstd)]
+    pub compression: CompressionArg,
 }
 
 /// Maneuvers of the truth simulator.
@@ -112,6 +116,18 @@ pub enum LoadArg {
     Load1,
     /// +500 kg (2700 kg).
     Load2,
+}
+
+/// Chunk compression of the replay's output MCAP.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum CompressionArg {
+    /// zstd level 1 (the default: the smallest files).
+    #[default]
+    Zstd,
+    /// lz4: about 9 % fewer instructions per replay, about 1.9x the bytes.
+    Lz4,
+    /// None: about 31 % fewer instructions, about 3.7x the bytes.
+    None,
 }
 
 /// Message encoding of a written log.

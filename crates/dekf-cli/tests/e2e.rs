@@ -675,3 +675,25 @@ fn a_closed_stdout_is_not_a_panic() {
         assert!(o.status.success(), "{args:?}: {err}");
     }
 }
+
+/// `--compression zstd|lz4|none`: the same messages in each, read back by the mcap crate.
+#[test]
+fn every_output_compression_reads_back_with_the_same_messages() {
+    let d = tmpdir("compression");
+    let log = d.join("log.mcap");
+    JsonLog::default().write(&log, 300);
+    let mut sizes = BTreeMap::new();
+    let mut counts = Vec::new();
+    for c in ["zstd", "lz4", "none"] {
+        let out = d.join(format!("out-{c}.mcap"));
+        let o =
+            run(dekf().arg("replay").arg(&log).args(["-q", "--compression", c, "-o"]).arg(&out));
+        assert!(o.status.success(), "{c}: {}", stderr(&o));
+        counts.push(read_back(&out));
+        sizes.insert(c, std::fs::metadata(&out).unwrap().len());
+    }
+    assert!(counts.windows(2).all(|w| w[0] == w[1]), "{counts:?}");
+    assert!(sizes["zstd"] < sizes["lz4"] && sizes["lz4"] < sizes["none"], "{sizes:?}");
+    let o = run(dekf().arg("replay").arg(&log).args(["--compression", "gzip"]));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

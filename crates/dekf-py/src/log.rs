@@ -137,7 +137,8 @@ pub fn read_log<'py>(
 #[pyfunction]
 #[pyo3(signature = (path, output=None, *, freeze_params=false, vehicle=None, tire=None,
     csv=None, summary_json=None, outputs_only=false, time_source="log", topic_imu=None,
-    topic_wheels=None, topic_steering=None, topic_truth=None, topic_torques=None))]
+    topic_wheels=None, topic_steering=None, topic_truth=None, topic_torques=None,
+    compression="zstd"))]
 pub fn replay<'py>(
     py: Python<'py>,
     path: PathBuf,
@@ -154,8 +155,10 @@ pub fn replay<'py>(
     topic_steering: Option<String>,
     topic_truth: Option<String>,
     topic_torques: Option<String>,
+    compression: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let ts: TimeSource = parse_enum("time_source", time_source)?;
+    let compression = parse_enum("compression", compression)?;
     let args = ReplayArgs {
         log: path,
         output,
@@ -171,6 +174,7 @@ pub fn replay<'py>(
         topic_steering,
         topic_truth,
         topic_torques,
+        compression,
     };
     let text = py.detach(|| -> BindResult<String> {
         // The configuration first, so that its errors are ConfigError, not LogError.

@@ -201,7 +201,7 @@ pub fn run(args: &ReplayArgs, quiet: bool) -> Result<Summary> {
         anyhow::bail!("{}: the output would overwrite the input", out_path.display());
     }
     let reader = InputReader::open(&args.log, topics.clone(), args.time_source)?;
-    let mut out = McapOut::create(&out_path)?;
+    let mut out = McapOut::create_with(&out_path, args.compression)?;
     let ch = OutChannels {
         state: out.json_channel(
             "/dekf/state",

@@ -3,6 +3,7 @@
 //! file is removed, so no partial output is ever left behind.
 
 use super::json::EncodeJson;
+use crate::cli::CompressionArg;
 use anyhow::{anyhow, Context, Result};
 use mcap::records::{MessageHeader, Metadata};
 use std::borrow::Cow;
@@ -105,11 +106,21 @@ impl std::fmt::Debug for McapOut {
 impl McapOut {
     /// Creates the output (zstd-compressed chunks).
     pub fn create(dest: &Path) -> Result<Self> {
+        Self::create_with(dest, CompressionArg::Zstd)
+    }
+
+    /// Creates the output with the chunk compression `compression`.
+    pub fn create_with(dest: &Path, compression: CompressionArg) -> Result<Self> {
         let (pending, f) = Pending::create(dest)?;
+        let compression = match compression {
+            CompressionArg::Zstd => Some(mcap::Compression::Zstd),
+            CompressionArg::Lz4 => Some(mcap::Compression::Lz4),
+            CompressionArg::None => None,
+        };
         let writer = mcap::WriteOptions::new()
             .profile("")
             .library(concat!("dekf ", env!("CARGO_PKG_VERSION")))
-            .compression(Some(mcap::Compression::Zstd))
+            .compression(compression)
             // zstd level 1: about half the CPU time of the default level 3 for a few percent
             // larger files (JSON logs compress ~10x either way). It is still ~30 % of a replay's
             // instructions (callgrind, 360 s route log: zstd-1 11.7e9 instructions, 38.7 MB;
