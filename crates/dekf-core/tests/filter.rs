@@ -770,6 +770,69 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
     assert!((8.0..32.0).contains(&ratio_5_20), "variance ratio 5 vs 20 m/s: {ratio_5_20}");
 }
 
+/// The coupled parameterisation's parameter Jacobians (the model evaluated with its parameters
+/// seeded by the coupling's Jacobian, `FourDof::linearize_mapped`) match central finite
+/// differences of the transition and the observation in `[m, b, hs]`, and equal the five-
+/// parameter Jacobians times the coupling's Jacobian to rounding.
+#[test]
+fn coupled_parameter_jacobians_match_finite_differences() {
+    use dekf_core::filter::vehicle::ParamMap;
+    use dekf_core::filter::{Coupled, Excitation, SensorNoise, VehicleModel};
+    use dekf_core::vehicle::{Integrator, LoadShape};
+    let mut model = FourDof::<f64>::thesis_van();
+    model.vehicle.lateral_relaxation = true;
+    let map = Coupled { empty: Inertial::unladen(), shape: LoadShape::default() };
+    let vm = VehicleModel {
+        model: model.clone(),
+        integrator: Integrator::Euler,
+        map,
+        excitation: Excitation::default(),
+        input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
+        accel_bias: true,
+    };
+    let p = SVector::<f64, 3>::new(3200.0, 1.5, 0.8);
+    let dt = 0.01;
+    for (vx, steer) in [(8.0, 0.05_f64), (25.0, -0.02)] {
+        let x = [vx, 0.1, 0.05 * steer.signum(), 0.01, 0.02, -0.01, 0.005];
+        let w = vx / 0.35;
+        let u = SVector::from([steer, w, w * 1.001, w * 1.01, w * 1.012]);
+        let xa = SVector::<f64, NXA>::from_fn(|i, _| x.get(i).copied().unwrap_or(0.03));
+        let tr = vm.transition(&xa, &u, &p, dt).unwrap();
+        let obs = vm.observation(&xa, &u, &p).unwrap();
+        // Against the five-parameter Jacobians mapped by the coupling's Jacobian.
+        let (p5, j) = map.to_model(&p);
+        let ua: [f64; NU] = u.into();
+        let s5 = model.step_linearized(&x, &ua, &p5, dt, Integrator::Euler);
+        let (lin5, _) = model.linearize(&x, &ua, &p5);
+        let (gp, hp) = (s5.f_p * j, lin5.dhdp * j);
+        let tr_p = tr.f_p.fixed_rows::<NX>(0).into_owned();
+        assert!((tr_p - gp).abs().max() <= 1e-12 * gp.abs().max(), "{tr_p} vs {gp}");
+        assert!((obs.h_p - hp).abs().max() <= 1e-12 * hp.abs().max(), "{} vs {hp}", obs.h_p);
+        assert!(tr.f_p.fixed_rows::<2>(NX).iter().all(|v| *v == 0.0));
+        // Against central finite differences.
+        for c in 0..3 {
+            let h = 1e-6 * p[c].abs();
+            let (mut up, mut dn) = (p, p);
+            up[c] += h;
+            dn[c] -= h;
+            let dx = (vm.transition(&xa, &u, &up, dt).unwrap().x
+                - vm.transition(&xa, &u, &dn, dt).unwrap().x)
+                / (2.0 * h);
+            let dy = (vm.observation(&xa, &u, &up).unwrap().y
+                - vm.observation(&xa, &u, &dn).unwrap().y)
+                / (2.0 * h);
+            for i in 0..NXA {
+                let (a, b) = (tr.f_p[(i, c)], dx[i]);
+                assert!((a - b).abs() <= 1e-6 * b.abs() + 1e-10, "dx{i}/dp{c}: {a} vs {b}");
+            }
+            for i in 0..4 {
+                let (a, b) = (obs.h_p[(i, c)], dy[i]);
+                assert!((a - b).abs() <= 1e-6 * b.abs() + 1e-9, "dy{i}/dp{c}: {a} vs {b}");
+            }
+        }
+    }
+}
+
 /// `VehicleSettings::param_walk_min` reaches the parameter filter: the random walk decays to
 /// its floor and stays there; without a floor it decays as eq. 4.62 says.
 #[test]

@@ -17,7 +17,7 @@ use crate::error::Error;
 use crate::real::{Float, Real};
 use crate::vehicle::coupling::{estimated_inertias, LoadShape};
 use crate::vehicle::state::{px, sx, yx, NP, NU, NX, NY};
-use crate::vehicle::{FourDof, Inertial, Integrator, Linearization};
+use crate::vehicle::{DiscreteStep, FourDof, Inertial, Integrator, Linearization};
 use nalgebra::{SMatrix, SVector};
 
 /// Speed, in units of [`crate::vehicle::VehicleParams::low_speed`], below which the vehicle
@@ -41,10 +41,38 @@ pub const BIAS_AY: usize = NX + 1;
 /// Number of parameters of the coupled parameterisation `[m, b, hs]`.
 pub const NP_COUPLED: usize = 3;
 
+/// Derivative directions of the coupled parameterisation's model evaluations: the states,
+/// `[m, b, hs]` and the inputs ([`crate::vehicle::FourDof::linearize_mapped`]).
+pub const ND_COUPLED: usize = NX + NP_COUPLED + NU;
+
 /// How the parameter filter's parameters map onto the model's five.
 pub trait ParamMap<T: Float, const NPF: usize>: Clone {
     /// The model parameters `[m, b, hs, iz, ix]` and their Jacobian `(5 x NPF)`.
     fn to_model(&self, p: &SVector<T, NPF>) -> ([T; NP], SMatrix<T, NP, NPF>);
+
+    /// [`FourDof::linearize`] at the filter's parameters `p`, its parameter Jacobians with
+    /// respect to them `(. x NPF)`: the model evaluated on `NX + NPF + NU` directions, the
+    /// model parameters seeded with the rows of the map's Jacobian
+    /// ([`crate::vehicle::jacobian`], mapped parameter directions).
+    fn linearize(
+        &self,
+        model: &FourDof<T>,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &SVector<T, NPF>,
+    ) -> Linearization<T, NPF>;
+
+    /// [`FourDof::step_linearized`] at the filter's parameters `p`, `G` with respect to them
+    /// `(NX x NPF)`, as [`Self::linearize`].
+    fn step_linearized(
+        &self,
+        model: &FourDof<T>,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &SVector<T, NPF>,
+        dt: T,
+        integrator: Integrator,
+    ) -> DiscreteStep<T, NPF>;
 }
 
 /// All five parameters estimated independently.
@@ -56,6 +84,28 @@ impl<T: Float> ParamMap<T, NP> for Independent {
         let mut a = [T::ZERO; NP];
         a.copy_from_slice(p.as_slice());
         (a, SMatrix::identity())
+    }
+
+    fn linearize(
+        &self,
+        model: &FourDof<T>,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &SVector<T, NP>,
+    ) -> Linearization<T> {
+        model.linearize(x, u, &arr(p)).0
+    }
+
+    fn step_linearized(
+        &self,
+        model: &FourDof<T>,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &SVector<T, NP>,
+        dt: T,
+        integrator: Integrator,
+    ) -> DiscreteStep<T> {
+        model.step_linearized(x, u, &arr(p), dt, integrator)
     }
 }
 
@@ -83,6 +133,30 @@ impl<T: Float> ParamMap<T, NP_COUPLED> for Coupled<T> {
             }
         }
         (out, j)
+    }
+
+    fn linearize(
+        &self,
+        model: &FourDof<T>,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &SVector<T, NP_COUPLED>,
+    ) -> Linearization<T, NP_COUPLED> {
+        let (p5, j) = self.to_model(p);
+        model.linearize_mapped::<NP_COUPLED, ND_COUPLED>(x, u, &p5, &j).0
+    }
+
+    fn step_linearized(
+        &self,
+        model: &FourDof<T>,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &SVector<T, NP_COUPLED>,
+        dt: T,
+        integrator: Integrator,
+    ) -> DiscreteStep<T, NP_COUPLED> {
+        let (p5, j) = self.to_model(p);
+        model.step_linearized_mapped::<NP_COUPLED, ND_COUPLED>(x, u, &p5, &j, dt, integrator)
     }
 }
 
@@ -207,17 +281,16 @@ impl<T: Float, C> VehicleModel<T, C> {
         })
     }
 
-    /// The observation of a linearisation at the filter state `x`, with the parameter map's
-    /// Jacobian `j`: the model's `h` plus the accelerometer biases.
+    /// The observation of a linearisation at the filter state `x` (parameter Jacobians in
+    /// the filter's parameters): the model's `h` plus the accelerometer biases.
     fn observation_of<const NPF: usize>(
         &self,
         x: &SVector<T, NXA>,
-        lin: &Linearization<T>,
-        j: &SMatrix<T, NP, NPF>,
+        lin: &Linearization<T, NPF>,
     ) -> Result<Observation<T, NXA, NY, NPF>, Error> {
         check(&lin.h, "measurement prediction")?;
         check(&lin.dhdx, "measurement Jacobian")?;
-        let h_p = lin.dhdp * j;
+        let h_p = lin.dhdp;
         check(&h_p, "measurement parameter Jacobian")?;
         let r_input = self.input_measurement_noise(&lin.dhdu);
         check(&r_input, "measurement input Jacobian")?;
@@ -234,28 +307,25 @@ impl<T: Float, C> VehicleModel<T, C> {
     }
 
     /// Checks the state side of an evaluation (the discrete step or the drift: value `x`,
-    /// `d/dx`, `d/dp` in the model's parameters, `d/du`) and maps it into the filter's terms:
-    /// `d/dp` through the parameter map's Jacobian `j`, `d/du` into the input noise
-    /// `Gu Su Gu^T`. `what` names the value and its Jacobian in errors.
+    /// `d/dx`, `d/dp` in the filter's parameters, `d/du`) and maps `d/du` into the input
+    /// noise `Gu Su Gu^T`. `what` names the value and its Jacobian in errors.
     #[allow(clippy::type_complexity)]
     fn state_side<const NPF: usize>(
         &self,
         (x, f_x, f_p, f_u): (
             &SVector<T, NX>,
             &SMatrix<T, NX, NX>,
-            &SMatrix<T, NX, NP>,
+            &SMatrix<T, NX, NPF>,
             &SMatrix<T, NX, NU>,
         ),
-        j: &SMatrix<T, NP, NPF>,
         what: [&'static str; 2],
-    ) -> Result<(SMatrix<T, NX, NPF>, SMatrix<T, NX, NX>), Error> {
+    ) -> Result<SMatrix<T, NX, NX>, Error> {
         check(x, what[0])?;
         check(f_x, what[1])?;
-        let f_p = f_p * j;
-        check(&f_p, "model parameter Jacobian")?;
+        check(f_p, "model parameter Jacobian")?;
         let q_input = self.input_process_noise(f_u);
         check(&q_input, "model input Jacobian")?;
-        Ok((f_p, q_input))
+        Ok(q_input)
     }
 }
 
@@ -314,18 +384,23 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         p: &SVector<T, NPF>,
         dt: T,
     ) -> Result<Transition<T, NXA, NPF>, Error> {
-        let (p5, j) = self.map.to_model(p);
-        let s = self.model.step_linearized(&vehicle_state(x), &arr(u), &p5, dt, self.integrator);
-        let (f_p, q_input) = self.state_side(
+        let s = self.map.step_linearized(
+            &self.model,
+            &vehicle_state(x),
+            &arr(u),
+            p,
+            dt,
+            self.integrator,
+        );
+        let q_input = self.state_side(
             (&s.x, &s.f_x, &s.f_p, &s.f_u),
-            &j,
             ["model transition", "model transition Jacobian"],
         )?;
         // The biases are constant over the step (their random walk is in `qs`).
         Ok(Transition {
             x: pad_vec(&s.x, [x[BIAS_AX], x[BIAS_AY]]),
             f_x: pad_mat(&s.f_x, T::ONE),
-            f_p: pad_rows(&f_p),
+            f_p: pad_rows(&s.f_p),
             q_input: pad_mat(&q_input, T::ZERO),
         })
     }
@@ -336,9 +411,8 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         u: &SVector<T, NU>,
         p: &SVector<T, NPF>,
     ) -> Result<Observation<T, NXA, NY, NPF>, Error> {
-        let (p5, j) = self.map.to_model(p);
-        let (lin, _) = self.model.linearize(&vehicle_state(x), &arr(u), &p5);
-        self.observation_of(x, &lin, &j)
+        let lin = self.map.linearize(&self.model, &vehicle_state(x), &arr(u), p);
+        self.observation_of(x, &lin)
     }
 
     fn observation_and_drift(
@@ -347,10 +421,9 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         u: &SVector<T, NU>,
         p: &SVector<T, NPF>,
     ) -> Result<(Observation<T, NXA, NY, NPF>, Option<Drift<T, NXA, NPF>>), Error> {
-        let (p5, j) = self.map.to_model(p);
         // One evaluation gives f, h and all their Jacobians (`FourDof::linearize`).
-        let (lin, _) = self.model.linearize(&vehicle_state(x), &arr(u), &p5);
-        let obs = self.observation_of(x, &lin, &j)?;
+        let lin = self.map.linearize(&self.model, &vehicle_state(x), &arr(u), p);
+        let obs = self.observation_of(x, &lin)?;
         // Below a few times the slip regularisation's speed the slips are strongly curved in
         // vx (`kappa = (omega r - Vcx) / D`), and the first-order drift would be off: the next
         // prediction linearises afresh (SHARED_MIN_SPEED).
@@ -360,9 +433,8 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         }
         // Euler: dx_k/du = dt df/du, so Gu Su Gu^T = dt^2 (df/du) Su (df/du)^T: the drift
         // keeps (df/du) Su (df/du)^T and `Drift::euler` scales it.
-        let (f_p, q_input) = self.state_side(
+        let q_input = self.state_side(
             (&lin.f, &lin.dfdx, &lin.dfdp, &lin.dfdu),
-            &j,
             ["model drift", "model drift Jacobian"],
         )?;
         let drift = Drift {
@@ -370,7 +442,7 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
             p0: *p,
             f0: pad_vec(&lin.f, [T::ZERO; NB]),
             f_x: pad_mat(&lin.dfdx, T::ZERO),
-            f_p: pad_rows(&f_p),
+            f_p: pad_rows(&lin.dfdp),
             q_input: pad_mat(&q_input, T::ZERO),
         };
         Ok((obs, Some(drift)))

@@ -7,7 +7,7 @@
 //! `G = dx_k/dp` come exactly from the same code on dual numbers ([`FourDof::step_linearized`]).
 
 use super::four_dof::FourDof;
-use super::jacobian::{seed, split};
+use super::jacobian::{seed_mapped, split_mapped};
 use super::state::{NP, NU, NX};
 use crate::real::{Float, Real};
 use nalgebra::{SMatrix, SVector};
@@ -22,15 +22,16 @@ pub enum Integrator {
     Rk4,
 }
 
-/// One discrete step and its exact Jacobians.
+/// One discrete step and its exact Jacobians; `G` in `NPD` parameter directions (the
+/// model's `NP` by default; [`FourDof::step_linearized_mapped`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DiscreteStep<T: Float> {
+pub struct DiscreteStep<T: Float, const NPD: usize = NP> {
     /// `x_k` `(NX)`.
     pub x: SVector<T, NX>,
     /// `F = dx_k / dx_{k-1}` `(NX x NX)`.
     pub f_x: SMatrix<T, NX, NX>,
-    /// `G = dx_k / dp` `(NX x NP)`.
-    pub f_p: SMatrix<T, NX, NP>,
+    /// `G = dx_k / dp` `(NX x NPD)`.
+    pub f_p: SMatrix<T, NX, NPD>,
     /// `dx_k / du` `(NX x NU)` (the input held over the step).
     pub f_u: SMatrix<T, NX, NU>,
 }
@@ -93,9 +94,32 @@ impl<T: Float> FourDof<T> {
         dt: T,
         integrator: Integrator,
     ) -> DiscreteStep<T> {
-        let (xd, pd, ud) = seed(x, p, u);
+        self.step_linearized_mapped::<NP, { super::jacobian::ND }>(
+            x,
+            u,
+            p,
+            &SMatrix::identity(),
+            dt,
+            integrator,
+        )
+    }
+
+    /// [`Self::step_linearized`] with `G` in `NPD` parameter directions: `dp` `(NP x NPD)` is
+    /// the derivative of the model parameters with respect to the parameters of interest
+    /// ([`super::jacobian`], mapped parameter directions). `NDD = NX + NPD + NU` (checked at
+    /// compile time).
+    pub fn step_linearized_mapped<const NPD: usize, const NDD: usize>(
+        &self,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &[T; NP],
+        dp: &SMatrix<T, NP, NPD>,
+        dt: T,
+        integrator: Integrator,
+    ) -> DiscreteStep<T, NPD> {
+        let (xd, pd, ud) = seed_mapped::<T, NPD, NDD>(x, p, dp, u);
         let next = self.step_full(&xd, &ud, &pd, dt, integrator);
-        let (x, f_x, f_p, f_u) = split(&next);
+        let (x, f_x, f_p, f_u) = split_mapped(&next);
         DiscreteStep { x, f_x, f_p, f_u }
     }
 }

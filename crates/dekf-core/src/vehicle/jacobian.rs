@@ -5,6 +5,15 @@
 //! `df/dp`, `df/du`, `dh/dx`, `dh/dp`, `dh/du` exactly (to rounding). The tests compare them
 //! with central finite differences. The input Jacobians carry the noise of the measured
 //! inputs (wheel speeds, steering angle) into the filter's noise covariances.
+//!
+//! # Mapped parameter directions
+//! A filter that estimates `NPD` parameters `q` with the model's parameters `p = g(q)` needs
+//! `df/dq = (df/dp) (dg/dq)`. Seeding each model parameter `p_j` with the row `j` of the map's
+//! Jacobian `dg/dq` `(NP x NPD)` instead of a unit vector gives `df/dq` directly, in `NPD`
+//! directions instead of `NP` (forward mode propagates any seed matrix: Griewank & Walther,
+//! *Evaluating Derivatives*, 2nd ed., 2008, sec. 3.1, the tangent `x' = S` for a seed matrix
+//! `S`). The coupled parameterisation (`q = [m, b, hs]`) then carries `NX + 3 + NU = 15`
+//! directions instead of 17 ([`FourDof::linearize_mapped`]).
 
 use super::four_dof::{FourDof, Outputs};
 use super::state::{NP, NU, NX, NY};
@@ -15,33 +24,35 @@ use nalgebra::{SMatrix, SVector};
 /// Number of derivative directions: the states, the parameters, then the inputs.
 pub const ND: usize = NX + NP + NU;
 
-/// The model and its Jacobians at one point.
+/// The model and its Jacobians at one point; the parameter Jacobians in `NPD` parameter
+/// directions (the model's `NP` by default, module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Linearization<T: Float> {
+pub struct Linearization<T: Float, const NPD: usize = NP> {
     /// `f(x, u, p)` `(NX)`.
     pub f: SVector<T, NX>,
     /// `h(x, u, p)` `(NY)`.
     pub h: SVector<T, NY>,
     /// `df/dx` `(NX x NX)`.
     pub dfdx: SMatrix<T, NX, NX>,
-    /// `df/dp` `(NX x NP)`.
-    pub dfdp: SMatrix<T, NX, NP>,
+    /// `df/dp` `(NX x NPD)`.
+    pub dfdp: SMatrix<T, NX, NPD>,
     /// `dh/dx` `(NY x NX)`.
     pub dhdx: SMatrix<T, NY, NX>,
-    /// `dh/dp` `(NY x NP)`.
-    pub dhdp: SMatrix<T, NY, NP>,
+    /// `dh/dp` `(NY x NPD)`.
+    pub dhdp: SMatrix<T, NY, NPD>,
     /// `df/du` `(NX x NU)`.
     pub dfdu: SMatrix<T, NX, NU>,
     /// `dh/du` `(NY x NU)`.
     pub dhdu: SMatrix<T, NY, NU>,
 }
 
-/// A dual vector's value and its `(R x NX)`, `(R x NP)`, `(R x NU)` Jacobians.
-pub type Split<T, const R: usize> =
-    (SVector<T, R>, SMatrix<T, R, NX>, SMatrix<T, R, NP>, SMatrix<T, R, NU>);
+/// A dual vector's value and its `(R x NX)`, `(R x NPD)`, `(R x NU)` Jacobians.
+pub type Split<T, const R: usize, const NPD: usize = NP> =
+    (SVector<T, R>, SMatrix<T, R, NX>, SMatrix<T, R, NPD>, SMatrix<T, R, NU>);
 
-/// Dual states, parameters and inputs.
-pub type Seeded<T> = ([Dual<T, ND>; NX], [Dual<T, ND>; NP], [Dual<T, ND>; NU]);
+/// Dual states, parameters and inputs in `ND` directions.
+pub type Seeded<T, const ND_: usize = ND> =
+    ([Dual<T, ND_>; NX], [Dual<T, ND_>; NP], [Dual<T, ND_>; NU]);
 
 /// Seeds the states as directions `0..NX`, the parameters as `NX..NX+NP` and the inputs as
 /// `NX+NP..ND`.
@@ -52,12 +63,42 @@ pub fn seed<T: Float>(x: &[T; NX], p: &[T; NP], u: &[T; NU]) -> Seeded<T> {
     (xd, pd, ud)
 }
 
+/// Seeds the states as directions `0..NX`, the parameters with the rows of `dp`
+/// `(NP x NPD)` in directions `NX..NX+NPD` (module docs), the inputs as `NX+NPD..NDD`.
+/// `NDD` must be `NX + NPD + NU` (checked at compile time).
+pub fn seed_mapped<T: Float, const NPD: usize, const NDD: usize>(
+    x: &[T; NX],
+    p: &[T; NP],
+    dp: &SMatrix<T, NP, NPD>,
+    u: &[T; NU],
+) -> Seeded<T, NDD> {
+    const { assert!(NDD == NX + NPD + NU) };
+    let xd = core::array::from_fn(|i| Dual::variable(x[i], i));
+    let pd = core::array::from_fn(|j| {
+        let mut d = Dual::constant(p[j]);
+        for c in 0..NPD {
+            d.eps[NX + c] = dp[(j, c)];
+        }
+        d
+    });
+    let ud = core::array::from_fn(|k| Dual::variable(u[k], NX + NPD + k));
+    (xd, pd, ud)
+}
+
 /// Splits a dual vector of length `R` into its value and its Jacobians.
 pub fn split<T: Float, const R: usize>(v: &[Dual<T, ND>; R]) -> Split<T, R> {
+    split_mapped(v)
+}
+
+/// [`split`] for the directions of [`seed_mapped`].
+pub fn split_mapped<T: Float, const R: usize, const NPD: usize, const NDD: usize>(
+    v: &[Dual<T, NDD>; R],
+) -> Split<T, R, NPD> {
+    const { assert!(NDD == NX + NPD + NU) };
     let val = SVector::<T, R>::from_fn(|i, _| v[i].re);
     let dx = SMatrix::<T, R, NX>::from_fn(|i, j| v[i].eps[j]);
-    let dp = SMatrix::<T, R, NP>::from_fn(|i, j| v[i].eps[NX + j]);
-    let du = SMatrix::<T, R, NU>::from_fn(|i, j| v[i].eps[NX + NP + j]);
+    let dp = SMatrix::<T, R, NPD>::from_fn(|i, j| v[i].eps[NX + j]);
+    let du = SMatrix::<T, R, NU>::from_fn(|i, j| v[i].eps[NX + NPD + j]);
     (val, dx, dp, du)
 }
 
@@ -70,10 +111,24 @@ impl<T: Float> FourDof<T> {
         u: &[T; NU],
         p: &[T; NP],
     ) -> (Linearization<T>, Outputs<Dual<T, ND>>) {
-        let (xd, pd, ud) = seed(x, p, u);
+        self.linearize_mapped(x, u, p, &SMatrix::identity())
+    }
+
+    /// [`Self::linearize`] with the parameter Jacobians in `NPD` directions: `dp`
+    /// `(NP x NPD)` is the derivative of the model parameters `p` with respect to the `NPD`
+    /// parameters of interest, and `dfdp`, `dhdp` are the derivatives with respect to those
+    /// (module docs). `NDD = NX + NPD + NU` (checked at compile time).
+    pub fn linearize_mapped<const NPD: usize, const NDD: usize>(
+        &self,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &[T; NP],
+        dp: &SMatrix<T, NP, NPD>,
+    ) -> (Linearization<T, NPD>, Outputs<Dual<T, NDD>>) {
+        let (xd, pd, ud) = seed_mapped(x, p, dp, u);
         let out = self.eval_full(&xd, &ud, &pd);
-        let (f, dfdx, dfdp, dfdu) = split(&out.xdot);
-        let (h, dhdx, dhdp, dhdu) = split(&out.y);
+        let (f, dfdx, dfdp, dfdu) = split_mapped(&out.xdot);
+        let (h, dhdx, dhdp, dhdu) = split_mapped(&out.y);
         (Linearization { f, h, dfdx, dfdp, dhdx, dhdp, dfdu, dhdu }, out)
     }
 }
