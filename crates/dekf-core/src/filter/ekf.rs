@@ -165,12 +165,12 @@ pub fn corrected_cov<T: Float, const N: usize, const NY: usize>(
     let ikh = SMatrix::<T, N, N>::identity() - k * h;
     let out = match form {
         CovarianceUpdate::Joseph => {
-            let mut krk = SMatrix::<T, N, N>::zeros();
-            for j in 0..NY {
-                let kj = k.column(j);
-                krk += kj * kj.transpose() * r[j];
+            // K R K^T = (K R) K^T for the diagonal R: one product instead of NY outer ones.
+            let mut kr = *k;
+            for (j, mut col) in kr.column_iter_mut().enumerate() {
+                col *= r[j];
             }
-            ikh * p * ikh.transpose() + krk
+            ikh * p * ikh.transpose() + kr * k.transpose()
         }
         CovarianceUpdate::Standard => ikh * p,
     };
