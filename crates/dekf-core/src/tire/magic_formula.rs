@@ -279,7 +279,7 @@ impl<T: Float> MagicFormula<T> {
     /// For dual numbers the tyre is differentiated locally, in its own inputs, and the result
     /// is mapped into the caller's directions by the chain rule ([`Real::seed_local`]): the
     /// same derivatives as [`Self::eval_direct`] to rounding, at a fraction of the cost when
-    /// the caller carries many directions (the vehicle model carries 15). The local
+    /// the caller carries many directions (the vehicle model carries 15 or 17). The local
     /// directions:
     /// - `kappa`, `tan_alpha`, `Fz`, `Vcx` in combined slip, and in pure slip where the
     ///   forces depend on the speed;
@@ -728,8 +728,17 @@ impl<T: Float> MagicFormula<T> {
     /// `fz` [N per unit slip] (Pacejka 2012 4.E25; MF 5.2: 2006 4.E25 with `PKY4 = 2`), with
     /// the sign of the `.tir` fit (negative for `PKY1 < 0`). The tyre's lateral relaxation
     /// length is `|K_ya| / C_y` with `C_y` the `.tir`'s `LATERAL_STIFFNESS` (Pacejka 2012
-    /// sec. 7.2). Generic over the scalar, so the vehicle model differentiates it.
+    /// sec. 7.2). Generic over the scalar, so the vehicle model differentiates it: a function
+    /// of the load alone, differentiated in one local direction `d / d Fz` and chained back
+    /// into the caller's ([`Real::seed_local`]; the value bit for bit as a plain evaluation).
     pub fn cornering_stiffness<S: Real<Prim = T>>(&self, fz: S) -> S {
+        let v = [fz];
+        let l = S::seed_local(&v);
+        S::chain_local(self.cornering_stiffness_direct(l[0]), &v)
+    }
+
+    /// [`Self::cornering_stiffness`] in the scalar's own directions.
+    fn cornering_stiffness_direct<S: Real<Prim = T>>(&self, fz: S) -> S {
         // Above VXLOW (no low-speed reduction), so the value is the tyre's own.
         let vcx = S::cst(Real::abs(self.coeffs.vxlow) + T::ONE);
         let inp = TireInput { kappa: S::zero(), tan_alpha: S::zero(), gamma: S::zero(), fz, vcx };
