@@ -172,7 +172,11 @@ if h and h["wall"]:
     hs_ = replay.get("hour_shared")
     sps_sh = hs_["steps"] / hs_["wall"] if hs_ and hs_["wall"] else None
     extra = "" if sps_sh is None else f"; with `linearization = \"shared\"`: {sps_sh:,.0f} samples/s"
-    best = max(sps, sps_sh or 0)
+    hn = replay.get("hour_shared_nocomp")
+    sps_n = hn["steps"] / hn["wall"] if hn and hn["wall"] else None
+    if sps_n is not None:
+        extra += f"; shared and `--compression none`: {sps_n:,.0f} samples/s"
+    best = max(sps, sps_sh or 0, sps_n or 0)
     w(f"| replay >= 100,000 samples/s | one-hour log: {sps:,.0f} samples/s{extra} | "
       f"{status(best >= 1e5)} |")
 else:

@@ -137,6 +137,8 @@ if [ -z "${SKIP_HOUR:-}" ]; then
   for _ in $(seq "${HOUR_RUNS:-3}"); do
     replay hour "$HOUR"
     replay hour_shared "$HOUR" --vehicle "$OUT/shared.toml"
+    # The fastest configuration: one linearisation and no output compression (4x the disk).
+    replay hour_shared_nocomp "$HOUR" --vehicle "$OUT/shared.toml" --compression none
   done
 fi
 

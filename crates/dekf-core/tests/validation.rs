@@ -150,8 +150,8 @@ fn double_lane_change_b_hs_iz_ix_within_targets() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 10 seeds, worst mass error 5.5 % unladen (6 of the 10 \
-            unladen runs over 3 %, at -3.2 to -5.5 %), 2.0 % load 1, 1.6 % load 2"]
+#[ignore = "target not met (issue 4): 10 seeds, worst mass error 3.28 % unladen (seed 6, the \
+            one run over 3 %), 1.95 % load 1, 2.96 % load 2; 20 seeds: 3.3 / 2.2 / 3.0 %"]
 fn double_lane_change_mass_within_3_percent() {
     check_params("DLC", dlc(), &[0], DLC_LIMITS);
 }
@@ -166,7 +166,7 @@ fn double_lane_change_update_never_worsens_a_state_loaded() {
 
 #[test]
 #[ignore = "ill-posed unladen (without update = the true parameters); measured: roll RMS \
-            0.00046 with vs 0.00035 without, sideslip 0.00033 vs 0.00027, the others within 3 %"]
+            0.00051 with vs 0.00038 without, sideslip 0.00032 vs 0.00026, the others within 1 %"]
 fn double_lane_change_update_never_worsens_a_state_unladen() {
     check_update_not_worse("DLC", dlc(), &["unladen"]);
 }
@@ -177,22 +177,24 @@ fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, worst mass 10.0 % (unladen, at the lower \
-            bound), 21.5 % (load 1), 13.4 % (load 2); hs up to 23 %, ix up to 74 %"]
+#[ignore = "target not met (issue 4): 3 seeds, b -3.3 % with load 1 (limit 2 %); mass within \
+            1.8 %, hs 1.6 %, iz 1.5 %, ix 4.8 % here, but 20 seeds reach mass 7.7 %, ix 16 % \
+            (the simulated torque gain errors, docs/validation.md)"]
 fn route_parameters_within_targets() {
     check_params("route", route(), &[0, 1, 2, 3, 4], ROUTE_LIMITS);
 }
 
 #[test]
-#[ignore = "target not met (issue 4): load 2 sideslip RMS 0.00206 with vs 0.00186 without, \
-            ax 0.2475 vs 0.2468; load 1 and every other state better with the update"]
+#[ignore = "target not met (issue 4): load 2 yaw rate RMS 0.00154 with vs 0.00147 without; \
+            load 1 and every other state better with the update"]
 fn route_update_never_worsens_a_state() {
     check_update_not_worse("route", route(), &["load 1", "load 2"]);
 }
 
 #[test]
-#[ignore = "target not met (issue 4): route 2-sigma coverage 0 % for mass, hs, iz, ix \
-            (b 33 %) with load 1, 0 % for mass and iz with load 2"]
+#[ignore = "target not met (issue 4): route 2-sigma coverage 67 % for the mass (every load), \
+            0 % for b, iz, ix with load 1, 33 % for b with load 2: the filter takes the torque \
+            gain error as white noise"]
 fn route_two_sigma_bounds_hold_in_90_percent_of_runs() {
     check_coverage("route", route());
 }
