@@ -248,9 +248,12 @@ def test_settings_take_effect(dlc: dict) -> None:
 def test_shared_linearization_follows_the_separate_filter(dlc: dict) -> None:
     # One model linearisation per step: a different filter (first order in the correction),
     # close to the default; the Rust tests bound the difference on the 4-DOF data.
+    # Without the consider term, which amplifies the small difference (the Rust test's note).
     t, u, z = dlc["t"], dlc["u"], dlc["z"]
-    sep = dekf.DualEkf(vx0=vx0_of(dlc)).run(t, u, z)
-    sh = dekf.DualEkf(settings=dekf.Settings(linearization="shared"), vx0=vx0_of(dlc)).run(t, u, z)
+    base = dict(consider_params=False)
+    sep = dekf.DualEkf(settings=dekf.Settings(**base), vx0=vx0_of(dlc)).run(t, u, z)
+    sh = dekf.DualEkf(settings=dekf.Settings(linearization="shared", **base),
+                      vx0=vx0_of(dlc)).run(t, u, z)
     assert sh["ok"].all()
     assert not np.array_equal(sh["state"], sep["state"])
     np.testing.assert_allclose(sh["params"][-1], sep["params"][-1], rtol=5e-3)

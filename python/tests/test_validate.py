@@ -19,7 +19,8 @@ def test_validate_equals_a_python_run_of_the_same_case(dlc: dict) -> None:
     v = dekf.validate("dlc", "load1", seed=3)  # the `dlc` fixture's case
     assert set(v) == {"with", "without"}
     f = dekf.DualEkf(vx0=vx0_of(dlc))
-    out = f.run(dlc["t"], dlc["u"], dlc["z"])
+    # The simulated log's wheel torques, as the validation feeds them.
+    out = f.run(dlc["t"], dlc["u"], dlc["z"], torques=dlc["wheel_torques"])
     truth = np.array([dlc["truth_params"][k] for k in dekf.PARAM_NAMES])
     final = out["params"][-1]
     np.testing.assert_allclose(v["with"]["param_err_pct"], 100 * (final - truth) / truth,

@@ -100,7 +100,10 @@ def test_filterpy_on_the_reference_model_matches_dekf(model: ref.FourDof, dlc: d
     n = 400
     t, u, z = dlc["t"][:n], dlc["u"][:n], dlc["z"][:n]
     # dekf's default model (tyre relaxation on); the peer has no accelerometer bias states.
-    settings = dekf.Settings(freeze=True, gate=float("inf"), accel_bias_std=0.0)
+    # The plain state EKF that filterpy runs: no consider term (frozen parameters taken as
+    # exact).
+    settings = dekf.Settings(freeze=True, gate=float("inf"), accel_bias_std=0.0,
+                             consider_params=False)
     assert settings.relaxation
     model = ref.FourDof(dekf.VehicleParams().to_dict(), model.tyre, dekf.Tire.thesis().side,
                         relaxation=True)
