@@ -61,7 +61,8 @@ def run_case(maneuver: str, load: str, seed: int) -> dict:
     out = {"sim": sim, "scores": dekf.validate(maneuver, load, seed=seed)}
     for tag, freeze in (("without", True), ("with", False)):
         f = dekf.DualEkf(settings=dekf.Settings(freeze=freeze), vx0=vx0)
-        out[tag] = f.run(sim["t"], sim["u"], sim["z"], outputs=True)
+        # With the simulated log's wheel torques, as the validation feeds them.
+        out[tag] = f.run(sim["t"], sim["u"], sim["z"], outputs=True, torques=sim["wheel_torques"])
     return out
 
 

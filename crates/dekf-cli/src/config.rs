@@ -694,6 +694,37 @@ mod tests {
     }
 
     #[test]
+    fn wheel_torque_and_consider_keys() {
+        let core = VehicleSettings::<f64>::thesis_van();
+        let c = ConfigFile::parse(&default_toml(), "v").unwrap().build(Path::new("."), None);
+        let c = c.unwrap();
+        assert_eq!(c.settings.drive_torque, core.drive_torque);
+        assert_eq!(c.settings.consider_params, core.consider_params);
+        let build = |t: &str| ConfigFile::parse(t, "v").unwrap().build(Path::new("."), None);
+        let off = with("drive_torque = true", "drive_torque = false");
+        assert_eq!(build(&off).unwrap().settings.drive_torque, None);
+        let off = with("consider_params = true", "consider_params = false");
+        assert!(!build(&off).unwrap().settings.consider_params);
+        let d = core.drive_torque.unwrap();
+        let key = format!("torque_rel_std = {:?}", d.rel_std);
+        let t = build(&with(&key, "torque_rel_std = 0.1")).unwrap().settings.drive_torque;
+        assert_eq!(t.unwrap().rel_std, 0.1);
+        for bad in ["torque_rel_std = -0.1", "torque_rel_std = 2.0", "torque_rel_std = nan"] {
+            let e = build_err(&with(&key, bad));
+            assert!(e.contains("[filter] torque_rel_std"), "{e}");
+        }
+        let v = VehicleParams::<f64>::default();
+        let key = format!("rolling_resistance = {:?}", v.rolling_resistance);
+        let e = build_err(&with(&key, "rolling_resistance = 0.5"));
+        assert!(e.contains("rolling_resistance"), "{e}");
+        let key = format!("wheel_inertia = {:?}", v.wheel_inertia);
+        let c = build(&with(&key, "wheel_inertia = 2.0")).unwrap();
+        assert_eq!(c.model.vehicle.wheel_inertia, 2.0);
+        let e = build_err(&with(&key, "wheel_inertia = -1.0"));
+        assert!(e.contains("wheel_inertia"), "{e}");
+    }
+
+    #[test]
     fn accel_bias_keys() {
         let d = VehicleSettings::<f64>::thesis_van().accel_bias.unwrap();
         let c = ConfigFile::parse(&default_toml(), "v").unwrap().build(Path::new("."), None);
