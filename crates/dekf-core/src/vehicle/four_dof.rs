@@ -163,8 +163,6 @@ pub struct Outputs<S> {
 
 /// Forces of the four tyres for given loads.
 struct TyreSet<S> {
-    /// Lateral force in the wheel's own axes (ISO, mirrored wheels back in vehicle sign).
-    fy: [S; NW],
     fx_body: [S; NW],
     fy_body: [S; NW],
     mz: [S; NW],
@@ -312,7 +310,7 @@ impl<T: Float> FourDof<T> {
         };
         let tyres = |fz: &[S; NW]| -> TyreSet<S> {
             let z = [S::zero(); NW];
-            let mut set = TyreSet { fy: z, fx_body: z, fy_body: z, mz: z };
+            let mut set = TyreSet { fx_body: z, fy_body: z, mz: z };
             for i in 0..NW {
                 let sign = if mirror(i) { -S::one() } else { S::one() };
                 let inp = TireInput {
@@ -324,7 +322,6 @@ impl<T: Float> FourDof<T> {
                 };
                 let f = self.tire.eval(&inp, v.slip_mode);
                 let fy = f.fy * sign;
-                set.fy[i] = fy;
                 (set.fx_body[i], set.fy_body[i]) = match steer_sc[i] {
                     Some((s, co)) => (f.fx * co - fy * s, f.fx * s + fy * co),
                     None => (f.fx, fy),
@@ -407,7 +404,9 @@ impl<T: Float> FourDof<T> {
                 let along = k(t[i] / rw) - f_r * fz[i];
                 match steer_sc[i] {
                     Some((s, co)) => {
-                        force += along * co - set.fy[i] * s;
+                        // The wheel-frame side force from the body-frame pair.
+                        let fy = set.fy_body[i] * co - set.fx_body[i] * s;
+                        force += along * co - fy * s;
                         spin_mass += spin * co;
                     }
                     None => {
