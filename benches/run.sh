@@ -99,8 +99,10 @@ if [ ! -f "$SAMPLE" ]; then
 fi
 echo "$SAMPLE_NOTE" >"$OUT/sample_note.txt"
 HOUR="$DATA/hour.mcap"
-if [ -z "${SKIP_HOUR:-}" ] && [ ! -f "$HOUR" ]; then
-  "$ROOT/target/release/examples/hour_log" "$HOUR" 3600 >&2
+HOUR_BIN="$ROOT/target/release/examples/hour_log"
+# Regenerated when missing or older than its generator (a changed simulator or log format).
+if [ -z "${SKIP_HOUR:-}" ] && { [ ! -f "$HOUR" ] || [ "$HOUR_BIN" -nt "$HOUR" ]; }; then
+  "$HOUR_BIN" "$HOUR" 3600 >&2
 fi
 : >"$OUT/replay.tsv"
 replay() { # label log extra-args...
