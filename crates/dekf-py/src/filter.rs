@@ -188,10 +188,8 @@ impl Rows {
         if let Some(d) = self.derived.as_mut() {
             // As the filter's measurement model sees them: `ax` from the wheel torques when
             // the filter used them.
-            let o = match drive {
-                Some((t, ax)) => est.outputs(u, Some(t), ax),
-                None => est.outputs(u, None, f64::NAN),
-            };
+            let (torque, ax) = drive.map_or((None, f64::NAN), |(t, ax)| (Some(t), ax));
+            let o = est.outputs(u, torque, ax);
             d.ax.push(o.ax_drive.unwrap_or(o.ax));
             d.ay.push(o.ay);
             d.ay_sensor.push(o.ay_sensor);

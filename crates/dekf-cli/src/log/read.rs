@@ -462,10 +462,11 @@ impl InputReader {
             }
             Role::Joints { wheels, steering, torques } => {
                 let m = JointState::decode(&msg.data).map_err(|e| ctx(format!("{e}")))?;
-                let four = |value: &dyn Fn(&str) -> Option<f64>| {
-                    let v: Vec<Option<f64>> = WHEEL_JOINTS.iter().map(|j| value(j)).collect();
-                    match (v[0], v[1], v[2], v[3]) {
-                        (Some(a), Some(b), Some(c), Some(d)) => Some([a, b, c, d]),
+                // All four wheel joints' values, or none.
+                let four = |value: &dyn Fn(&str) -> Option<f64>| -> Option<[f64; 4]> {
+                    let v: [Option<f64>; 4] = core::array::from_fn(|i| value(WHEEL_JOINTS[i]));
+                    match v {
+                        [Some(a), Some(b), Some(c), Some(d)] => Some([a, b, c, d]),
                         _ => None,
                     }
                 };

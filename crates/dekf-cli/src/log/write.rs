@@ -193,13 +193,9 @@ impl McapOut {
         time_ns: u64,
         value: &T,
     ) -> Result<()> {
-        let mut data = core::mem::take(&mut self.json);
-        data.clear();
-        let r = serde_json::to_writer(&mut data, value)
-            .map_err(anyhow::Error::from)
-            .and_then(|()| self.write(channel, time_ns, &data));
-        self.json = data;
-        r
+        self.write_buffered(channel, time_ns, |data| {
+            serde_json::to_writer(data, value).map_err(anyhow::Error::from)
+        })
     }
 
     /// Writes `value`'s [`EncodeJson`] text to a channel, through the same reused buffer as
@@ -210,12 +206,21 @@ impl McapOut {
         time_ns: u64,
         value: &T,
     ) -> Result<()> {
+        self.write_buffered(channel, time_ns, |data| {
+            value.encode_json(data).map_err(anyhow::Error::from)
+        })
+    }
+
+    /// Fills the reused JSON buffer with `encode` and writes it to a channel.
+    fn write_buffered(
+        &mut self,
+        channel: u16,
+        time_ns: u64,
+        encode: impl FnOnce(&mut Vec<u8>) -> Result<()>,
+    ) -> Result<()> {
         let mut data = core::mem::take(&mut self.json);
         data.clear();
-        let r = value
-            .encode_json(&mut data)
-            .map_err(anyhow::Error::from)
-            .and_then(|()| self.write(channel, time_ns, &data));
+        let r = encode(&mut data).and_then(|()| self.write(channel, time_ns, &data));
         self.json = data;
         r
     }

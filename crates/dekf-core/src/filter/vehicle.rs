@@ -381,9 +381,18 @@ fn usable_drive<T: Float>(
     }
 }
 
-/// Hands the step's wheel torques to the model for one step ([`usable_drive`]).
-fn set_drive<T: Float, C>(m: &mut VehicleModel<T, C>, torque: Option<&[T; NW]>, vx: T, ax: T) {
-    m.drive = usable_drive(torque, m.drive_noise.as_ref(), vx, ax);
+/// One step of `f` with the wheel torques `drive` handed to its model for this step only.
+fn step_with_drive<T: Float, C: ParamMap<T, NPF>, const NPF: usize>(
+    f: &mut DualEkf<T, VehicleModel<T, C>, NXA, NU, NY, NPF>,
+    drive: Option<[T; NW]>,
+    dt: T,
+    u: &SVector<T, NU>,
+    z: &SVector<T, NY>,
+) -> Result<StepReport<T, NY, NPF>, Error> {
+    f.model_mut().drive = drive;
+    let r = f.step(dt, u, z);
+    f.model_mut().drive = None;
+    r
 }
 
 fn check<T: Float, const R: usize, const C: usize>(
@@ -1043,20 +1052,18 @@ impl<T: Float> VehicleEstimator<T> {
         torque: Option<&[T; NW]>,
     ) -> Result<VehicleReport<T>, Error> {
         let vx = self.filter_state().0[sx::VX];
-        let ax = z[yx::AX];
+        let drive = usable_drive(torque, self.drive_noise().as_ref(), vx, z[yx::AX]);
         match self {
-            VehicleEstimator::Coupled(f) => {
-                set_drive(f.model_mut(), torque, vx, ax);
-                let r = f.step(dt, u, z).map(|r| widen(&r));
-                f.model_mut().drive = None;
-                r
-            }
-            VehicleEstimator::Independent(f) => {
-                set_drive(f.model_mut(), torque, vx, ax);
-                let r = f.step(dt, u, z);
-                f.model_mut().drive = None;
-                r
-            }
+            VehicleEstimator::Coupled(f) => step_with_drive(f, drive, dt, u, z).map(|r| widen(&r)),
+            VehicleEstimator::Independent(f) => step_with_drive(f, drive, dt, u, z),
+        }
+    }
+
+    /// The wheel torques' settings ([`VehicleSettings::drive_torque`]).
+    fn drive_noise(&self) -> Option<DriveTorque<T>> {
+        match self {
+            VehicleEstimator::Coupled(f) => f.model().drive_noise,
+            VehicleEstimator::Independent(f) => f.model().drive_noise,
         }
     }
 
@@ -1071,14 +1078,8 @@ impl<T: Float> VehicleEstimator<T> {
         ax_measured: T,
     ) -> Outputs<T> {
         let (x, _) = self.filter_state();
-        let (params, _) = self.params_and_cov();
-        let noise = match self {
-            VehicleEstimator::Coupled(f) => f.model().drive_noise,
-            VehicleEstimator::Independent(f) => f.model().drive_noise,
-        };
-        let drive = usable_drive(torque, noise.as_ref(), x[sx::VX], ax_measured);
-        let p: [T; NP] = core::array::from_fn(|i| params[i]);
-        self.model().eval_driven(&vehicle_state(x), &arr(u), &p, drive.as_ref())
+        let drive = usable_drive(torque, self.drive_noise().as_ref(), x[sx::VX], ax_measured);
+        self.model().eval_driven(&vehicle_state(x), &arr(u), &self.params5(), drive.as_ref())
     }
 
     /// The current estimate in five-parameter form.
@@ -1119,6 +1120,14 @@ impl<T: Float> VehicleEstimator<T> {
     }
 
     /// The five parameters and their covariance, from one evaluation of the parameter map.
+    /// The five model parameters `[m, b, hs, iz, ix]` (without their covariance).
+    fn params5(&self) -> [T; NP] {
+        match self {
+            VehicleEstimator::Coupled(f) => f.model().map.to_model(f.params()).0,
+            VehicleEstimator::Independent(f) => arr(f.params()),
+        }
+    }
+
     fn params_and_cov(&self) -> (SVector<T, NP>, SMatrix<T, NP, NP>) {
         match self {
             VehicleEstimator::Coupled(f) => {
