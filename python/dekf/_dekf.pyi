@@ -113,6 +113,8 @@ class Settings:
     accel_bias_walk: float
     drive_torque: bool
     consider_params: bool
+    torque_gain_std: list[float]
+    torque_gain_estimate: bool
     integrator: str
     linearization: str
     slip: str
@@ -196,7 +198,8 @@ class DualEkf:
     ``used (n,)`` int64, ``decisions (n,4)`` int8 (0 used, 1 missing, 2 rejected, -1 no
     step), ``params_updated (n,5)`` bool, ``ok (n,)`` bool, ``sideslip (n,)``,
     ``accel_bias (n,2)`` and ``accel_bias_std (n,2)`` (the accelerometer's ``ax``, ``ay``
-    biases, 0 when not estimated: ``Settings.accel_bias_std = 0``); with
+    biases, 0 when not estimated: ``Settings.accel_bias_std = 0``), ``torque_gain (n,2)``
+    and ``torque_gain_std (n,2)`` (the torque sensor's drive and brake gains); with
     ``outputs=True`` also ``ax``, ``ay``, ``ay_sensor``, ``ax_sensor``, ``pitch``,
     ``ltr (n,)`` and ``fz (n,4)`` of the model at the estimate.
 

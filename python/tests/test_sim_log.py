@@ -204,3 +204,38 @@ def test_wheel_torques_round_trip_and_weigh_the_van(fmt: str, tmp_path: pathlib.
     assert abs(errs["without"]) > 1.3 * abs(errs["with"]), errs
     with pytest.raises(ValueError, match="torques"):
         dekf.DualEkf().run(sim["t"], sim["u"], sim["z"], torques=sim["wheel_torques"][:10])
+
+
+def test_torque_gains_are_parameters_with_honest_uncertainty() -> None:
+    """The torque sensor's gains (drive, brake) are the last two parameters of the filter:
+    ``run`` returns them (n, 2) with their standard deviations, starting at 1 with the
+    settings' prior; estimated (the default) the data shrink their uncertainty; only
+    considered (``torque_gain_estimate = False``) they stay at 1 with the prior std. On this
+    straight run only the brake gain relative to the drive gain is seen (the longitudinal
+    channel sees ``g T / m``), so the brake gain's std shrinks and the drive gain's does not
+    grow. Either
+    way the mass keeps their uncertainty, so its 2-sigma bound holds the truth despite the
+    simulated gain errors (``simulate()["torque_gain_error"]``)."""
+    sim = dekf.simulate("accel-brake", "load2", seed=4)
+    err = sim["torque_gain_error"]
+    assert err.shape == (2,) and np.all(np.abs(err) > 1e-4) and np.all(np.abs(err) < 0.2)
+    truth = sim["truth_params"]["mass"]
+    s = dekf.Settings()
+    assert s.torque_gain_std == [0.03, 0.05] and s.torque_gain_estimate
+    out = {}
+    for estimate in (True, False):
+        s = dekf.Settings(torque_gain_estimate=estimate)
+        f = dekf.DualEkf(settings=s, vx0=vx0_of(sim))
+        r = f.run(sim["t"], sim["u"], sim["z"], torques=sim["wheel_torques"])
+        assert r["torque_gain"].shape == (len(sim["t"]), 2)
+        np.testing.assert_array_equal(r["torque_gain"][0], [1.0, 1.0])
+        np.testing.assert_allclose(r["torque_gain_std"][0], [0.03, 0.05], rtol=1e-12)
+        m, sd = r["params"][-1, 0], r["params_std"][-1, 0]
+        assert abs(m - truth) <= 2.0 * sd, (estimate, m, sd, truth)
+        out[estimate] = r
+    sd = out[True]["torque_gain_std"][-1]
+    assert sd[0] <= 0.03 and sd[1] < 0.95 * 0.05, sd
+    np.testing.assert_array_equal(out[False]["torque_gain"][-1], [1.0, 1.0])
+    np.testing.assert_allclose(out[False]["torque_gain_std"][-1], [0.03, 0.05], rtol=1e-12)
+    with pytest.raises(ValueError, match="torque_gain_std"):
+        dekf.DualEkf(settings=dekf.Settings(torque_gain_std=[0.0, 0.05]))

@@ -7,7 +7,9 @@
 //! value given in the wrong unit (a wheelbase of 2700, in mm) is refused with a hint.
 
 use anyhow::{bail, Context, Result};
-use dekf_core::filter::{AccelBias, Coupling, DriveTorque, StepLinearization, VehicleSettings};
+use dekf_core::filter::{
+    AccelBias, Coupling, DriveTorque, StepLinearization, TorqueGain, VehicleSettings,
+};
 use dekf_core::tire::{MagicFormula, SlipMode};
 use dekf_core::vehicle::{FourDof, Inertial, VehicleParams};
 use serde::{Deserialize, Serialize};
@@ -140,6 +142,14 @@ pub struct FilterSection {
     pub torque_rel_std: Option<f64>,
     /// Measured `|ax|` below which the torques are not used [m/s^2] (default: the core's).
     pub torque_min_accel: Option<f64>,
+    /// Prior standard deviation of the drive torque's gain [-] ([`TorqueGain`]; default: the
+    /// core's).
+    pub torque_gain_std_drive: Option<f64>,
+    /// Prior standard deviation of the brake torque's gain [-] (default: the core's).
+    pub torque_gain_std_brake: Option<f64>,
+    /// Whether the parameter filter estimates the torque gains (false: it only considers
+    /// their uncertainty; default: the core's).
+    pub torque_gain_estimate: Option<bool>,
     /// Whether the state filter considers the parameters' uncertainty
     /// ([`VehicleSettings::consider_params`]; default: the core's).
     pub consider_params: Option<bool>,
@@ -385,6 +395,21 @@ impl ConfigFile {
                     torque.min_accel,
                     20.0,
                 )?,
+                gain: TorqueGain {
+                    drive_std: std_or(
+                        "torque_gain_std_drive",
+                        f.torque_gain_std_drive,
+                        torque.gain.drive_std,
+                        0.5,
+                    )?,
+                    brake_std: std_or(
+                        "torque_gain_std_brake",
+                        f.torque_gain_std_brake,
+                        torque.gain.brake_std,
+                        0.5,
+                    )?,
+                    estimate: f.torque_gain_estimate.unwrap_or(torque.gain.estimate),
+                },
                 ..torque
             })
         } else {
@@ -493,6 +518,9 @@ drive_torque = true        # the ax measurement from the log's wheel torques, wh
 torque_std = {tqs:?}          # N m, noise of each wheel torque
 torque_rel_std = {tqr:?}      # relative uncertainty of each wheel torque (engine torque map, brake gain)
 torque_min_accel = {tqa:?}    # m/s^2, measured |ax| below which the torques are not used (cruising, their gain error would read as mass)
+torque_gain_std_drive = {tgd:?} # prior std of the drive torques' gain (a constant error per run, estimated with the mass)
+torque_gain_std_brake = {tgb:?} # prior std of the brake torques' gain
+torque_gain_estimate = {tge}  # the parameter filter estimates the two gains (false: it only carries their uncertainty)
 consider_params = {cons}     # the state filter counts the parameters' uncertainty in its measurement noise (Schmidt consider filter)
 
 [topics]                   # input topics (the --topic-* flags win)
@@ -517,6 +545,9 @@ truth = "/truth"
         tqs = DriveTorque::<f64>::default().std,
         tqr = DriveTorque::<f64>::default().rel_std,
         tqa = DriveTorque::<f64>::default().min_accel,
+        tgd = DriveTorque::<f64>::default().gain.drive_std,
+        tgb = DriveTorque::<f64>::default().gain.brake_std,
+        tge = DriveTorque::<f64>::default().gain.estimate,
         cons = VehicleSettings::<f64>::thesis_van().consider_params,
         slip = core.slip_mode.name(),
         relax = core.lateral_relaxation,
@@ -713,6 +744,16 @@ mod tests {
             let e = build_err(&with(&key, bad));
             assert!(e.contains("[filter] torque_rel_std"), "{e}");
         }
+        let key = format!("torque_gain_std_brake = {:?}", d.gain.brake_std);
+        let t = build(&with(&key, "torque_gain_std_brake = 0.08")).unwrap().settings.drive_torque;
+        assert_eq!(t.unwrap().gain, TorqueGain { brake_std: 0.08, ..d.gain });
+        for bad in ["torque_gain_std_brake = 0.0", "torque_gain_std_brake = 0.9"] {
+            let e = build_err(&with(&key, bad));
+            assert!(e.contains("[filter] torque_gain_std_brake"), "{e}");
+        }
+        let key = format!("torque_gain_estimate = {}", d.gain.estimate);
+        let t = build(&with(&key, "torque_gain_estimate = false")).unwrap().settings.drive_torque;
+        assert!(!t.unwrap().gain.estimate);
         let v = VehicleParams::<f64>::default();
         let key = format!("rolling_resistance = {:?}", v.rolling_resistance);
         let e = build_err(&with(&key, "rolling_resistance = 0.5"));

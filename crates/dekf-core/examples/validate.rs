@@ -13,7 +13,7 @@
 //!
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
 //! `FRS` (front roll share), `RELAXMODEL` / `NORELAX` (lateral tyre relaxation on / off), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
-//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `NOCONSIDER` (the state filter takes the parameters as exact), `NOTORQUE` (wheel torques not used), `TORQUE_REL`, `TORQUE_MINSPEED`, `TORQUE_MINACC`, `SHARED` / `SEPARATE` (one / two
+//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `NOCONSIDER` (the state filter takes the parameters as exact), `NOTORQUE` (wheel torques not used), `TORQUE_REL`, `TORQUE_MINSPEED`, `TORQUE_MINACC`, `GAIN_CONSIDER` (torque gains considered, not estimated), `GAIN_STD_SCALE` (scales their prior std; 1e-4: the gains as good as known), `SHARED` / `SEPARATE` (one / two
 //! linearisations per step), `ONESTEP` (the thesis' one-step
 //! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator's knobs of
 //! `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`, `NOBIAS`, `NOTORQUEGAIN`);
@@ -181,6 +181,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if env_set("TORQUE_NOBRAKE") {
             d.braking = false;
         }
+        if env_set("GAIN_CONSIDER") {
+            d.gain.estimate = false;
+        }
+        if let Some(v) = env_f64("GAIN_STD_SCALE") {
+            d.gain.drive_std *= v;
+            d.gain.brake_std *= v;
+        }
     }
     if env_set("SHARED") {
         settings.linearization = dekf_core::filter::StepLinearization::Shared;
@@ -197,10 +204,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for man in &list {
         println!("## {man}\n");
         println!(
-            "| load | update | m % | b % | hs % | iz % | ix % | {} | NEES | in 2 sigma |",
+            "| load | update | m % | b % | hs % | iz % | ix % | {} | NEES | in 2 sigma | g_drive % | g_brake % | gains in 2 sigma |",
             RMS_NAMES.join(" | ")
         );
-        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
         for (lname, load) in LOADS {
             for update in [false, true] {
                 let mut err_sum = [0.0; NP];
@@ -208,19 +215,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let mut rms = [0.0; 6];
                 let mut nees = 0.0;
                 let mut inside = [0u32; NP];
+                let mut gain_sum = [0.0; 2];
+                let mut gain_max = [0.0f64; 2];
+                let mut gain_inside = [0u32; 2];
                 for seed in 1..=seeds {
                     let run = sim(man, load, seed)?;
                     let r = run_one(&run, &settings, update)?;
                     if update && env_set("PERSEED") {
                         eprintln!(
-                            "SEED {man} {lname} {seed}: {:+.2?} std {:.2?}",
-                            r.param_err_pct, r.param_std_pct
+                            "SEED {man} {lname} {seed}: {:+.2?} std {:.2?} gains {:+.2?}",
+                            r.param_err_pct, r.param_std_pct, r.gain_err_pct
                         );
                     }
                     for i in 0..NP {
                         err_sum[i] += r.param_err_pct[i];
                         err_max[i] = err_max[i].max(r.param_err_pct[i].abs());
                         inside[i] += u32::from(r.inside_2sigma[i]);
+                    }
+                    for i in 0..2 {
+                        gain_sum[i] += r.gain_err_pct[i];
+                        gain_max[i] = gain_max[i].max(r.gain_err_pct[i].abs());
+                        gain_inside[i] += u32::from(r.gain_inside_2sigma[i]);
                     }
                     for i in 0..6 {
                         rms[i] += r.rms[i] / seeds as f64;
@@ -240,8 +255,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let cov: Vec<String> = (0..NP)
                     .map(|i| format!("{:.0}%", 100.0 * f64::from(inside[i]) / seeds as f64))
                     .collect();
+                let (ge, gc) = if update {
+                    let ge: Vec<String> = (0..2)
+                        .map(|i| {
+                            format!("{:+.1} (max {:.1})", gain_sum[i] / seeds as f64, gain_max[i])
+                        })
+                        .collect();
+                    let gc: Vec<String> = (0..2)
+                        .map(|i| {
+                            format!("{:.0}%", 100.0 * f64::from(gain_inside[i]) / seeds as f64)
+                        })
+                        .collect();
+                    (ge.join(" | "), gc.join(" "))
+                } else {
+                    ("- | -".into(), "-".into())
+                };
                 println!(
-                    "| {lname} | {} | {} | {} | {nees:.1} | {} |",
+                    "| {lname} | {} | {} | {} | {nees:.1} | {} | {ge} | {gc} |",
                     if update { "with" } else { "without" },
                     pe.join(" | "),
                     rm.join(" | "),

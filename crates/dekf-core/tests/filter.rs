@@ -779,6 +779,8 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
         drive_noise: None,
     };
     let p = Inertial::<f64>::unladen().to_array();
+    // The filter's parameters: the five, then the torque gains (unused here).
+    let pf = SVector::<f64, 7>::from_fn(|i, _| p.get(i).copied().unwrap_or(1.0));
     let dt = 0.01;
     let mut r_ax = Vec::new();
     for vx in [5.0, 20.0] {
@@ -786,8 +788,8 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
         let w = vx / 0.35;
         let u = [0.02, w, w * 1.001, w * 1.01, w * 1.012];
         let xa = SVector::<f64, NXA>::from_fn(|i, _| x.get(i).copied().unwrap_or(0.0));
-        let obs = vm.observation(&xa, &SVector::from(u), &SVector::from(p)).unwrap();
-        let tr = vm.transition(&xa, &SVector::from(u), &SVector::from(p), dt).unwrap();
+        let obs = vm.observation(&xa, &SVector::from(u), &pf).unwrap();
+        let tr = vm.transition(&xa, &SVector::from(u), &pf, dt).unwrap();
         let tr_q = tr.q_input.fixed_view::<NX, NX>(0, 0).into_owned();
         let var = noise.input_var(ratio);
         let mut r_fd = [0.0; 4];
@@ -834,17 +836,19 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
 
 /// The coupled parameterisation's parameter Jacobians (the model evaluated with its parameters
 /// seeded by the coupling's Jacobian, `FourDof::linearize_mapped`) match central finite
-/// differences of the transition and the observation in `[m, b, hs]`, and equal the five-
-/// parameter Jacobians times the coupling's Jacobian to rounding.
+/// differences of the transition and the observation in `[m, b, hs, g_drive, g_brake]`, with
+/// and without wheel torques (two wheels driving, two braking, so that both gains act), and
+/// without torques equal the five-parameter Jacobians times the coupling's Jacobian to
+/// rounding.
 #[test]
 fn coupled_parameter_jacobians_match_finite_differences() {
     use dekf_core::filter::vehicle::ParamMap;
-    use dekf_core::filter::{Coupled, Excitation, SensorNoise, VehicleModel};
+    use dekf_core::filter::{Coupled, DriveTorque, Excitation, SensorNoise, VehicleModel};
     use dekf_core::vehicle::{Integrator, LoadShape};
     let mut model = FourDof::<f64>::thesis_van();
     model.vehicle.lateral_relaxation = true;
     let map = Coupled { empty: Inertial::unladen(), shape: LoadShape::default() };
-    let vm = VehicleModel {
+    let mut vm = VehicleModel {
         model: model.clone(),
         integrator: Integrator::Euler,
         map,
@@ -852,11 +856,17 @@ fn coupled_parameter_jacobians_match_finite_differences() {
         input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
         accel_bias: true,
         drive: None,
-        drive_noise: None,
+        drive_noise: Some(DriveTorque::default()),
     };
-    let p = SVector::<f64, 3>::new(3200.0, 1.5, 0.8);
+    let p = SVector::<f64, 5>::from([3200.0, 1.5, 0.8, 1.04, 0.93]);
     let dt = 0.01;
-    for (vx, steer) in [(8.0, 0.05_f64), (25.0, -0.02)] {
+    let cases = [
+        (8.0, 0.05_f64, None),
+        (25.0, -0.02, None),
+        (25.0, -0.02, Some([310.0, 290.0, -450.0, -420.0])),
+    ];
+    for (vx, steer, torque) in cases {
+        vm.drive = torque;
         let x = [vx, 0.1, 0.05 * steer.signum(), 0.01, 0.02, -0.01, 0.005];
         let w = vx / 0.35;
         let u = SVector::from([steer, w, w * 1.001, w * 1.01, w * 1.012]);
@@ -867,14 +877,23 @@ fn coupled_parameter_jacobians_match_finite_differences() {
         let (p5, j) = map.to_model(&p);
         let ua: [f64; NU] = u.into();
         let s5 = model.step_linearized(&x, &ua, &p5, dt, Integrator::Euler);
-        let (lin5, _) = model.linearize(&x, &ua, &p5);
-        let (gp, hp) = (s5.f_p * j, lin5.dhdp * j);
-        let tr_p = tr.f_p.fixed_rows::<NX>(0).into_owned();
+        let (gp, tr_p) = (s5.f_p * j, tr.f_p.fixed_rows::<NX>(0).into_owned());
         assert!((tr_p - gp).abs().max() <= 1e-12 * gp.abs().max(), "{tr_p} vs {gp}");
-        assert!((obs.h_p - hp).abs().max() <= 1e-12 * hp.abs().max(), "{} vs {hp}", obs.h_p);
+        if torque.is_none() {
+            let (lin5, _) = model.linearize(&x, &ua, &p5);
+            let hp = lin5.dhdp * j;
+            assert!((obs.h_p - hp).abs().max() <= 1e-12 * hp.abs().max(), "{} vs {hp}", obs.h_p);
+            // Without torques the gains are invisible.
+            assert!(obs.h_p.fixed_columns::<2>(3).iter().all(|v| *v == 0.0));
+        } else {
+            // The torques' `ax` grows with both gains.
+            assert!(obs.h_p[(yx::AX, 3)] > 0.1 && obs.h_p[(yx::AX, 4)] < -0.1, "{}", obs.h_p);
+        }
         assert!(tr.f_p.fixed_rows::<2>(NX).iter().all(|v| *v == 0.0));
+        // The transition does not see the gains.
+        assert!(tr.f_p.fixed_columns::<2>(3).iter().all(|v| *v == 0.0));
         // Against central finite differences.
-        for c in 0..3 {
+        for c in 0..5 {
             let h = 1e-6 * p[c].abs();
             let (mut up, mut dn) = (p, p);
             up[c] += h;
@@ -960,7 +979,9 @@ fn the_drift_transition_is_the_euler_step_to_first_order() {
         drive: None,
         drive_noise: None,
     };
-    let p0 = SVector::from(Load::<f64>::load1().apply(&Inertial::unladen()).to_array());
+    let p5 = Load::<f64>::load1().apply(&Inertial::unladen()).to_array();
+    // The five, then the torque gains.
+    let p0 = SVector::<f64, 7>::from_fn(|i, _| p5.get(i).copied().unwrap_or(1.0));
     let x0 = SVector::from([20.0, 0.3, 0.25, 0.03, 0.05, -0.01, 0.004, 0.02, -0.01]);
     let w = 20.0 / 0.35;
     let u = SVector::from([0.04, w * 1.01, w * 0.99, w * 1.02, w * 0.995]);
@@ -980,7 +1001,7 @@ fn the_drift_transition_is_the_euler_step_to_first_order() {
     assert!((at.q_input - exact.q_input).abs().max() <= 1e-12 * qs);
     // Away from it: second-order error in the state and parameter offsets.
     let dx = SVector::from([0.2, 0.05, 0.02, 0.004, 0.02, 0.003, -0.002, 0.01, 0.01]);
-    let dp = SVector::from([150.0, 0.03, 0.04, 60.0, 40.0]);
+    let dp = SVector::from([150.0, 0.03, 0.04, 60.0, 40.0, 0.0, 0.0]);
     let err = |k: f64| {
         let (x, p) = (x0 + dx * k, p0 + dp * k);
         let a = drift.euler(&x, &p, dt).x;

@@ -177,9 +177,10 @@ fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, b -3.3 % with load 1 (limit 2 %); mass within \
-            1.8 %, hs 1.6 %, iz 1.5 %, ix 4.8 % here, but 20 seeds reach mass 7.7 %, ix 16 % \
-            (the simulated torque gain errors, docs/validation.md)"]
+#[ignore = "target not met (issue 4): 3 seeds, mass -3.4 to -3.9 % unladen and +2.1 % load 1, \
+            b -3.0 % load 1 (limit 2 %); hs, iz, ix within 2.6 %; 20 seeds: mass up to 7.3 %. \
+            The mass is known as well as the torque gains are (3 % drive, 5 % brake): with \
+            exact gains it is within 0.4 % (docs/diagnosis.md section 11)"]
 fn route_parameters_within_targets() {
     check_params("route", route(), &[0, 1, 2, 3, 4], ROUTE_LIMITS);
 }
@@ -192,9 +193,80 @@ fn route_update_never_worsens_a_state() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): route 2-sigma coverage 67 % for the mass (every load), \
-            0 % for b, iz, ix with load 1, 33 % for b with load 2: the filter takes the torque \
-            gain error as white noise"]
+#[ignore = "target not met (issue 4): 3 seeds, b with load 1 in 0 % (its -3 % lateral model \
+            bias); every other parameter and load 100 %. 20 seeds: mass 75 / 90 / 95 %, b \
+            100 / 0 / 85 % (docs/validation.md)"]
 fn route_two_sigma_bounds_hold_in_90_percent_of_runs() {
     check_coverage("route", route());
+}
+
+/// The torque sensor's gains (`TorqueGain`) on the straight acceleration and braking run with
+/// load 2, whose torques carry the simulated sensor's gain errors: estimated (the default) or
+/// only considered, the mass keeps the gains' uncertainty (its standard deviation stays near
+/// the drive gain's 3 % instead of shrinking to what the white torque noise allows, and the
+/// truth lies inside its 2-sigma bound); considered, the gains stay exactly at 1 with their
+/// prior variance. Estimated, on a straight run the longitudinal channel sees only
+/// `g_drive T / m`, so the drive gain keeps its prior (it cannot be told from the mass), but
+/// the brake gain relative to the drive gain is seen (the same mass accelerates and brakes),
+/// and its variance shrinks. The "known" run (prior std 1e-4) is the filter that takes the
+/// torques as exact. Measured when written (gain errors +1.5 / +5.2 %): mass error / std
+/// +3.84 / 4.81 % estimated, +5.55 / 5.06 % considered, +5.62 / 2.97 % known; gain std
+/// 0.0297 / 0.0449 estimated.
+#[test]
+fn the_torque_gains_carry_their_uncertainty_into_the_mass() {
+    use dekf_core::sim::LoadCase;
+    let cfg = SimConfig::new(Maneuver::from_name("accel-brake").unwrap(), LoadCase::Load2, 4);
+    let run = simulate(&cfg).unwrap();
+    let model = FourDof::<f64>::thesis_van();
+    let truth = run.truth_params.mass;
+    let base = VehicleSettings::<f64>::thesis_van();
+    let prior = base.drive_torque.unwrap().gain;
+    let with_gain = |f: &dyn Fn(&mut dekf_core::filter::TorqueGain<f64>)| {
+        let mut s = base.clone();
+        f(&mut s.drive_torque.as_mut().unwrap().gain);
+        s
+    };
+    let estimated = with_gain(&|_| {});
+    let considered = with_gain(&|g| g.estimate = false);
+    let known = with_gain(&|g| {
+        g.drive_std = 1e-4;
+        g.brake_std = 1e-4;
+    });
+    let final_of = |s: &VehicleSettings<f64>| {
+        let mut last = None;
+        let mut obs = |_: &dekf_core::sim::SimRecord,
+                       e: &dekf_core::filter::Estimate<f64>,
+                       _: &dekf_core::filter::VehicleReport<f64>| {
+            last = Some(*e);
+        };
+        let r = run_case(&run, model.clone(), s, true, Some(&mut obs)).unwrap();
+        assert_eq!(r.failed, 0);
+        last.unwrap()
+    };
+    let (e, c, k) = (final_of(&estimated), final_of(&considered), final_of(&known));
+    let rel_sd = |x: &dekf_core::filter::Estimate<f64>| 100.0 * x.params_std[0] / truth;
+    let err = |x: &dekf_core::filter::Estimate<f64>| 100.0 * (x.params[0] - truth) / truth;
+    println!(
+        "gain errors {:?}; mass error / sd %: estimated {:+.2} / {:.2} (gains {:.4?} sd {:.4?}), \
+         considered {:+.2} / {:.2}, known {:+.2} / {:.2}",
+        run.torque_gain_error,
+        err(&e),
+        rel_sd(&e),
+        e.torque_gain,
+        e.torque_gain_std,
+        err(&c),
+        rel_sd(&c),
+        err(&k),
+        rel_sd(&k)
+    );
+    assert_eq!(c.torque_gain.as_slice(), &[1.0, 1.0]);
+    assert!((c.torque_gain_std[0] - prior.drive_std).abs() <= 1e-12);
+    assert!((c.torque_gain_std[1] - prior.brake_std).abs() <= 1e-12);
+    assert!(e.torque_gain_std[0] <= prior.drive_std, "{:?}", e.torque_gain_std);
+    assert!(e.torque_gain_std[0] > 0.95 * prior.drive_std, "{:?}", e.torque_gain_std);
+    assert!(e.torque_gain_std[1] < 0.95 * prior.brake_std, "{:?}", e.torque_gain_std);
+    for x in [&e, &c] {
+        assert!(rel_sd(x) > 1.4 * rel_sd(&k), "{} vs {}", rel_sd(x), rel_sd(&k));
+        assert!(err(x).abs() <= 2.0 * rel_sd(x), "{} outside 2 x {}", err(x), rel_sd(x));
+    }
 }

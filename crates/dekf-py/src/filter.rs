@@ -103,6 +103,9 @@ struct Rows {
     /// Accelerometer bias estimates `(ax, ay)` and their standard deviations.
     accel_bias: Vec<f64>,
     accel_bias_std: Vec<f64>,
+    /// Torque sensor gain estimates `(drive, brake)` and their standard deviations.
+    torque_gain: Vec<f64>,
+    torque_gain_std: Vec<f64>,
     /// Model outputs at the estimate (`outputs=True`).
     derived: Option<Derived>,
 }
@@ -136,6 +139,8 @@ impl Rows {
             sideslip: c(1),
             accel_bias: c(2),
             accel_bias_std: c(2),
+            torque_gain: c(2),
+            torque_gain_std: c(2),
             derived: outputs.then(|| Derived {
                 ax: c(1),
                 ay: c(1),
@@ -165,6 +170,8 @@ impl Rows {
         self.sideslip.push(dekf_cli::boundary::sideslip(&e.state));
         self.accel_bias.extend_from_slice(e.accel_bias.as_slice());
         self.accel_bias_std.extend_from_slice(e.accel_bias_std.as_slice());
+        self.torque_gain.extend_from_slice(e.torque_gain.as_slice());
+        self.torque_gain_std.extend_from_slice(e.torque_gain_std.as_slice());
         match rep {
             Some(Ok(r)) => {
                 self.ok.push(true);
@@ -433,6 +440,8 @@ impl PyDualEkf {
         d.set_item("state_std", vec_of(py, &e.state_std))?;
         d.set_item("params", vec_of(py, &e.params))?;
         d.set_item("params_std", vec_of(py, &e.params_std))?;
+        d.set_item("torque_gain", vec_of(py, &e.torque_gain))?;
+        d.set_item("torque_gain_std", vec_of(py, &e.torque_gain_std))?;
         d.set_item("nis", r.nis)?;
         d.set_item("nis_each", vec_of(py, &r.nis_each))?;
         d.set_item("innovation", vec_of(py, &r.innovation))?;
@@ -495,6 +504,8 @@ impl PyDualEkf {
         d.set_item("sideslip", out1(py, rows.sideslip))?;
         d.set_item("accel_bias", out2(py, rows.accel_bias, 2)?)?;
         d.set_item("accel_bias_std", out2(py, rows.accel_bias_std, 2)?)?;
+        d.set_item("torque_gain", out2(py, rows.torque_gain, 2)?)?;
+        d.set_item("torque_gain_std", out2(py, rows.torque_gain_std, 2)?)?;
         if let Some(o) = rows.derived {
             d.set_item("ax", out1(py, o.ax))?;
             d.set_item("ay", out1(py, o.ay))?;

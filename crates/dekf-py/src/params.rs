@@ -347,6 +347,14 @@ pub struct PySettings {
     /// `consider_params`).
     #[pyo3(get, set)]
     pub consider_params: bool,
+    /// Prior standard deviations of the torque sensor's gains `[drive, brake]` [-] (the
+    /// core's `TorqueGain`), each > 0.
+    #[pyo3(get, set)]
+    pub torque_gain_std: [f64; 2],
+    /// Whether the parameter filter estimates the torque gains (False: it only carries their
+    /// uncertainty).
+    #[pyo3(get, set)]
+    pub torque_gain_estimate: bool,
     /// `"euler"` or `"rk4"`.
     #[pyo3(get, set)]
     pub integrator: String,
@@ -391,7 +399,7 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 32] = [
+const SETTINGS_KEYS: [&str; 34] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
@@ -411,6 +419,8 @@ const SETTINGS_KEYS: [&str; 32] = [
     "accel_bias_walk",
     "drive_torque",
     "consider_params",
+    "torque_gain_std",
+    "torque_gain_estimate",
     "integrator",
     "linearization",
     "slip",
@@ -491,6 +501,11 @@ impl PySettings {
             accel_bias_walk: s.accel_bias.unwrap_or_default().walk,
             drive_torque: s.drive_torque.is_some(),
             consider_params: s.consider_params,
+            torque_gain_std: {
+                let g = s.drive_torque.unwrap_or_default().gain;
+                [g.drive_std, g.brake_std]
+            },
+            torque_gain_estimate: s.drive_torque.unwrap_or_default().gain.estimate,
             integrator: match s.integrator {
                 Integrator::Euler => "euler",
                 Integrator::Rk4 => "rk4",
@@ -565,8 +580,23 @@ impl PySettings {
                 return Err(BindError::Value(format!("{name} = {v}: must be finite and >= 0")));
             }
         }
-        s.drive_torque =
-            if self.drive_torque { Some(s.drive_torque.unwrap_or_default()) } else { None };
+        for v in self.torque_gain_std {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(BindError::Value(format!(
+                    "torque_gain_std = {:?}: each must be finite and > 0",
+                    self.torque_gain_std
+                )));
+            }
+        }
+        s.drive_torque = if self.drive_torque {
+            let mut d = s.drive_torque.unwrap_or_default();
+            d.gain.drive_std = self.torque_gain_std[0];
+            d.gain.brake_std = self.torque_gain_std[1];
+            d.gain.estimate = self.torque_gain_estimate;
+            Some(d)
+        } else {
+            None
+        };
         s.consider_params = self.consider_params;
         s.accel_bias = (self.accel_bias_std > 0.0).then_some(dekf_core::filter::AccelBias {
             std0: self.accel_bias_std,
@@ -611,6 +641,10 @@ impl PySettings {
             "accel_bias_walk" => self.accel_bias_walk.into_pyobject(py)?.into_any(),
             "drive_torque" => self.drive_torque.into_pyobject(py)?.to_owned().into_any(),
             "consider_params" => self.consider_params.into_pyobject(py)?.to_owned().into_any(),
+            "torque_gain_std" => self.torque_gain_std.into_pyobject(py)?.into_any(),
+            "torque_gain_estimate" => {
+                self.torque_gain_estimate.into_pyobject(py)?.to_owned().into_any()
+            }
             "integrator" => self.integrator.clone().into_pyobject(py)?.into_any(),
             "linearization" => self.linearization.clone().into_pyobject(py)?.into_any(),
             "slip" => self.slip.clone().into_pyobject(py)?.into_any(),

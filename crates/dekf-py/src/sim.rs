@@ -147,6 +147,8 @@ pub fn simulate<'py>(
     d.set_item("truth_params", tp)?;
     let b = run.imu_bias;
     d.set_item("imu_bias", out1(py, vec![b[3], b[1], b[2], b[0]]))?;
+    // The torque sensor reads `(1 + e) T`: the relative errors `[drive, brake]`.
+    d.set_item("torque_gain_error", out1(py, run.torque_gain_error.to_vec()))?;
     d.set_item("steering_ratio", ratio)?;
     d.set_item("maneuver", maneuver)?;
     d.set_item("load", load)?;
@@ -165,6 +167,8 @@ fn case_dict<'py>(
     d.set_item("param_err_pct", out1(py, r.param_err_pct.to_vec()))?;
     d.set_item("param_std_pct", out1(py, r.param_std_pct.to_vec()))?;
     d.set_item("inside_2sigma", r.inside_2sigma.to_vec())?;
+    d.set_item("gain_err_pct", out1(py, r.gain_err_pct.to_vec()))?;
+    d.set_item("gain_inside_2sigma", r.gain_inside_2sigma.to_vec())?;
     let rms = PyDict::new(py);
     for (k, v) in RMS_NAMES.iter().zip(r.rms) {
         rms.set_item(k, v)?;
@@ -181,8 +185,10 @@ fn case_dict<'py>(
 /// targets): simulates `maneuver` with `load` and noise `seed`, runs the estimator
 /// (`vehicle`, `tire`, `settings`: defaults as `DualEkf`) with and without the parameter
 /// update. Returns `{"with": case, "without": case}`, each with `param_err_pct` (5,),
-/// `param_std_pct` (5,), `inside_2sigma` (5 bools), `rms` (dict: ax, ay, roll_rate, roll,
-/// yaw_rate, sideslip; SI), `nees`, `failed`, `steps`.
+/// `param_std_pct` (5,), `inside_2sigma` (5 bools), `gain_err_pct` (2,: the torque gains
+/// `[drive, brake]` against the ones that undo the simulated sensor's errors),
+/// `gain_inside_2sigma` (2 bools), `rms` (dict: ax, ay, roll_rate, roll, yaw_rate, sideslip;
+/// SI), `nees`, `failed`, `steps`.
 #[pyfunction]
 #[pyo3(signature = (maneuver, load, seed=1, *, vehicle=None, tire=None, settings=None))]
 pub fn validate<'py>(

@@ -100,6 +100,10 @@ pub struct Summary {
     pub duration_s: f64,
     /// Final parameters: value and standard deviation, SI.
     pub params: BTreeMap<String, ParamSummary>,
+    /// Final torque sensor gains `drive`, `brake` [-]: value and standard deviation (the
+    /// wheels see the gain times the measured torque; 1 with its prior standard deviation when
+    /// the log had no usable torques).
+    pub torque_gains: BTreeMap<String, GainSummary>,
     /// Rejections and skips.
     pub rejected: BTreeMap<String, u64>,
     /// Per-topic counts.
@@ -129,6 +133,15 @@ pub struct ParamSummary {
     /// Log time [s from the first sample] at which the relative standard deviation first fell
     /// below [`CONVERGED_REL_STD`], if it did.
     pub converged_at_s: Option<f64>,
+}
+
+/// One torque gain in the summary.
+#[derive(Debug, Serialize)]
+pub struct GainSummary {
+    /// Final value [-].
+    pub value: f64,
+    /// Final standard deviation [-].
+    pub std: f64,
 }
 
 /// NIS statistics of the state filter.
@@ -640,6 +653,10 @@ impl ReplayState {
                 hs_std: e.params_std[px::HS],
                 iz_std: e.params_std[px::IZ],
                 ix_std: e.params_std[px::IX],
+                torque_gain_drive: e.torque_gain[0],
+                torque_gain_brake: e.torque_gain[1],
+                torque_gain_drive_std: e.torque_gain_std[0],
+                torque_gain_brake_std: e.torque_gain_std[1],
                 covariance: flat(&ps),
                 updated: rep.params_updated,
             }),
@@ -680,6 +697,7 @@ impl ReplayState {
 
     fn summary(&self, reader_warnings: &[String], wall_s: f64) -> Summary {
         let mut params = BTreeMap::new();
+        let mut torque_gains = BTreeMap::new();
         let mut param_error_pct = None;
         let mut steps = 0;
         let mut rejected = BTreeMap::new();
@@ -695,6 +713,10 @@ impl ReplayState {
                         converged_at_s: self.converged_at[i],
                     },
                 );
+            }
+            for (i, name) in ["drive", "brake"].into_iter().enumerate() {
+                let g = GainSummary { value: e.torque_gain[i], std: e.torque_gain_std[i] };
+                torque_gains.insert(name.to_string(), g);
             }
             for (i, c) in est.measurement_counts().iter().enumerate() {
                 rejected.insert(format!("gate_{}", yx::NAMES[i]), c.2);
@@ -730,6 +752,7 @@ impl ReplayState {
             steps_with_torques: self.torque_steps,
             duration_s,
             params,
+            torque_gains,
             rejected,
             topics: self.topics.iter().map(|t| (t.name.clone(), t.counts.clone())).collect(),
             nis: NisSummary {
@@ -816,6 +839,17 @@ fn print_summary(s: &Summary, out: &Path) -> std::io::Result<()> {
                 2.0 * p.std,
                 units[i],
                 conv
+            );
+        }
+    }
+    if s.steps_with_torques > 0 {
+        if let (Some(d), Some(b)) = (s.torque_gains.get("drive"), s.torque_gains.get("brake")) {
+            say!(
+                "torque gains: drive {:.4} +- {:.4}, brake {:.4} +- {:.4} (2 sigma)",
+                d.value,
+                2.0 * d.std,
+                b.value,
+                2.0 * b.std
             );
         }
     }

@@ -237,6 +237,14 @@ pub struct ParamsMsg {
     pub iz_std: f64,
     /// [kg m^2]
     pub ix_std: f64,
+    /// The torque sensor's drive gain [-] (the wheels see this times the measured torque).
+    pub torque_gain_drive: f64,
+    /// The brake gain [-].
+    pub torque_gain_brake: f64,
+    /// [-]
+    pub torque_gain_drive_std: f64,
+    /// [-]
+    pub torque_gain_brake_std: f64,
     /// 5 x 5 row-major.
     pub covariance: [f64; 25],
     /// Per parameter: updated this step.
@@ -466,6 +474,10 @@ impl EncodeJson for ParamsMsg {
             (key!("hs_std"), self.hs_std),
             (key!("iz_std"), self.iz_std),
             (key!("ix_std"), self.ix_std),
+            (key!("torque_gain_drive"), self.torque_gain_drive),
+            (key!("torque_gain_brake"), self.torque_gain_brake),
+            (key!("torque_gain_drive_std"), self.torque_gain_drive_std),
+            (key!("torque_gain_brake_std"), self.torque_gain_brake_std),
         ] {
             o.f64(k, v);
         }
@@ -642,6 +654,10 @@ pub fn schema(name: &str) -> Option<Value> {
                 ("hs_std", num("m")),
                 ("iz_std", num("kg m^2")),
                 ("ix_std", num("kg m^2")),
+                ("torque_gain_drive", num("-, the wheels see this times a measured driving torque")),
+                ("torque_gain_brake", num("-, the wheels see this times a measured braking torque")),
+                ("torque_gain_drive_std", num("-")),
+                ("torque_gain_brake_std", num("-")),
                 ("covariance", array(25, "5x5 row-major")),
                 ("updated", json!({"type": "array", "items": {"type": "boolean"}, "description": "per parameter, updated this step"})),
             ],
@@ -818,6 +834,10 @@ mod tests {
                 hs_std: f(),
                 iz_std: f(),
                 ix_std: f(),
+                torque_gain_drive: f(),
+                torque_gain_brake: f(),
+                torque_gain_drive_std: f(),
+                torque_gain_brake_std: f(),
                 covariance: core::array::from_fn(|_| f()),
                 updated: core::array::from_fn(|i| (seed >> i) & 1 == 1),
             });

@@ -31,5 +31,5 @@ pub use dual::{
 pub use ekf::{Correction, CorrectionOptions, CovarianceUpdate, Decision, Ekf, EkfModel};
 pub use vehicle::{
     AccelBias, Coupled, Coupling, DriveTorque, Estimate, Excitation, FixedParams, Independent,
-    SensorNoise, VehicleEstimator, VehicleModel, VehicleReport, VehicleSettings,
+    SensorNoise, TorqueGain, VehicleEstimator, VehicleModel, VehicleReport, VehicleSettings,
 };

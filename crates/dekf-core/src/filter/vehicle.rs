@@ -5,7 +5,12 @@
 //! - [`Coupled`]: `[m, b, hs]` are estimated (`NP = 3`) and `iz`, `ix` follow from them by the
 //!   parallel-axis coupling ([`crate::vehicle::coupling`]), with its exact Jacobian.
 //!
-//! [`VehicleEstimator`] wraps either behind one API that always reports five parameters.
+//! Both append the torque sensor's two gains `[g_drive, g_brake]` ([`TorqueGain`]), so the
+//! filter's parameter vectors are `[m, b, hs, g_drive, g_brake]` and `[m, b, hs, iz, ix,
+//! g_drive, g_brake]`.
+//!
+//! [`VehicleEstimator`] wraps either behind one API that always reports five parameters
+//! (and the gains apart).
 
 use super::dual::{
     Convergence, Drift, DualEkf, DualModel, DualSettings, Observation, ParamInnovation,
@@ -38,33 +43,66 @@ pub const BIAS_AX: usize = NX;
 /// Index of the `ay` accelerometer bias in the filter state.
 pub const BIAS_AY: usize = NX + 1;
 
-/// Number of parameters of the coupled parameterisation `[m, b, hs]`.
-pub const NP_COUPLED: usize = 3;
+/// Number of torque sensor gains `[g_drive, g_brake]` ([`TorqueGain`]), the last parameters
+/// of either parameterisation.
+pub const NG: usize = 2;
 
-/// Derivative directions of the coupled parameterisation's model evaluations: the states,
-/// `[m, b, hs]` and the inputs ([`crate::vehicle::FourDof::linearize_mapped`]).
+/// Model parameters `[m, b, hs]` estimated by the coupled parameterisation.
+pub const NM_COUPLED: usize = 3;
+
+/// Number of parameters of the coupled parameterisation `[m, b, hs, g_drive, g_brake]`.
+pub const NP_COUPLED: usize = NM_COUPLED + NG;
+
+/// Number of parameters of the independent parameterisation `[m, b, hs, iz, ix, g_drive,
+/// g_brake]`.
+pub const NP_INDEPENDENT: usize = NP + NG;
+
+/// Derivative directions of the coupled parameterisation's measurement evaluations: the
+/// states, its parameters and the inputs ([`crate::vehicle::FourDof::linearize_mapped`]).
 pub const ND_COUPLED: usize = NX + NP_COUPLED + NU;
 
-/// How the parameter filter's parameters map onto the model's five.
+/// Derivative directions of the coupled parameterisation's transitions, which do not depend
+/// on the torques: the states, `[m, b, hs]` and the inputs.
+const ND_COUPLED_STEP: usize = NX + NM_COUPLED + NU;
+
+/// Derivative directions of the independent parameterisation's measurement evaluations.
+const ND_INDEPENDENT: usize = NX + NP_INDEPENDENT + NU;
+
+/// Index of the drive gain in a parameter vector of `npf` parameters.
+const fn gain_drive(npf: usize) -> usize {
+    npf - NG
+}
+
+/// Index of the brake gain in a parameter vector of `npf` parameters.
+const fn gain_brake(npf: usize) -> usize {
+    npf - 1
+}
+
+/// How the parameter filter's parameters map onto the model's five. The last [`NG`] of the
+/// `NPF` are the torque sensor's gains, which only the wheel torques see.
 pub trait ParamMap<T: Float, const NPF: usize>: Clone {
-    /// The model parameters `[m, b, hs, iz, ix]` and their Jacobian `(5 x NPF)`.
+    /// The model parameters `[m, b, hs, iz, ix]` and their Jacobian `(5 x NPF)` (zero in the
+    /// gains' columns).
     fn to_model(&self, p: &SVector<T, NPF>) -> ([T; NP], SMatrix<T, NP, NPF>);
 
-    /// [`FourDof::linearize_driven`] at the filter's parameters `p` with the wheel torques
-    /// `torque`, its parameter Jacobians with respect to them `(. x NPF)`: the model
-    /// evaluated on `NX + NPF + NU` directions, the model parameters seeded with the rows of
-    /// the map's Jacobian ([`crate::vehicle::jacobian`], mapped parameter directions).
+    /// [`FourDof::linearize_mapped`] at the filter's parameters `p` with the wheel torques
+    /// the model sees and their derivative with respect to `p` (`torque`,
+    /// [`TorqueGain::apply`]), its parameter Jacobians with respect to `p` `(. x NPF)`: the
+    /// model evaluated on `NX + NPF + NU` directions, the model parameters seeded with the
+    /// rows of the map's Jacobian ([`crate::vehicle::jacobian`], mapped parameter
+    /// directions).
     fn linearize(
         &self,
         model: &FourDof<T>,
         x: &[T; NX],
         u: &[T; NU],
         p: &SVector<T, NPF>,
-        torque: Option<&[T; NW]>,
+        torque: Option<(&[T; NW], &SMatrix<T, NW, NPF>)>,
     ) -> Linearization<T, NPF>;
 
     /// [`FourDof::step_linearized`] at the filter's parameters `p`, `G` with respect to them
-    /// `(NX x NPF)`, as [`Self::linearize`].
+    /// `(NX x NPF)`, as [`Self::linearize`]; the transition does not depend on the gains
+    /// (their columns are zero, and are not carried through the evaluation).
     fn step_linearized(
         &self,
         model: &FourDof<T>,
@@ -80,11 +118,15 @@ pub trait ParamMap<T: Float, const NPF: usize>: Clone {
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Independent;
 
-impl<T: Float> ParamMap<T, NP> for Independent {
-    fn to_model(&self, p: &SVector<T, NP>) -> ([T; NP], SMatrix<T, NP, NP>) {
-        let mut a = [T::ZERO; NP];
-        a.copy_from_slice(p.as_slice());
-        (a, SMatrix::identity())
+impl<T: Float> ParamMap<T, NP_INDEPENDENT> for Independent {
+    fn to_model(
+        &self,
+        p: &SVector<T, NP_INDEPENDENT>,
+    ) -> ([T; NP], SMatrix<T, NP, NP_INDEPENDENT>) {
+        (
+            core::array::from_fn(|i| p[i]),
+            SMatrix::from_fn(|i, j| if i == j { T::ONE } else { T::ZERO }),
+        )
     }
 
     fn linearize(
@@ -92,10 +134,11 @@ impl<T: Float> ParamMap<T, NP> for Independent {
         model: &FourDof<T>,
         x: &[T; NX],
         u: &[T; NU],
-        p: &SVector<T, NP>,
-        torque: Option<&[T; NW]>,
-    ) -> Linearization<T> {
-        model.linearize_driven(x, u, &arr(p), torque).0
+        p: &SVector<T, NP_INDEPENDENT>,
+        torque: Option<(&[T; NW], &SMatrix<T, NW, NP_INDEPENDENT>)>,
+    ) -> Linearization<T, NP_INDEPENDENT> {
+        let (p5, j) = self.to_model(p);
+        model.linearize_mapped::<NP_INDEPENDENT, ND_INDEPENDENT>(x, u, &p5, &j, torque).0
     }
 
     fn step_linearized(
@@ -103,11 +146,25 @@ impl<T: Float> ParamMap<T, NP> for Independent {
         model: &FourDof<T>,
         x: &[T; NX],
         u: &[T; NU],
-        p: &SVector<T, NP>,
+        p: &SVector<T, NP_INDEPENDENT>,
         dt: T,
         integrator: Integrator,
-    ) -> DiscreteStep<T> {
-        model.step_linearized(x, u, &arr(p), dt, integrator)
+    ) -> DiscreteStep<T, NP_INDEPENDENT> {
+        pad_gains(model.step_linearized(x, u, &self.to_model(p).0, dt, integrator))
+    }
+}
+
+/// A discrete step in the model parameters' `NM` directions with zero columns for the
+/// torque gains appended (`NPF = NM + NG`).
+fn pad_gains<T: Float, const NM: usize, const NPF: usize>(
+    s: DiscreteStep<T, NM>,
+) -> DiscreteStep<T, NPF> {
+    const { assert!(NPF == NM + NG) };
+    DiscreteStep {
+        x: s.x,
+        f_x: s.f_x,
+        f_p: SMatrix::from_fn(|i, j| if j < NM { s.f_p[(i, j)] } else { T::ZERO }),
+        f_u: s.f_u,
     }
 }
 
@@ -120,21 +177,29 @@ pub struct Coupled<T> {
     pub shape: LoadShape<T>,
 }
 
-impl<T: Float> ParamMap<T, NP_COUPLED> for Coupled<T> {
-    fn to_model(&self, p: &SVector<T, NP_COUPLED>) -> ([T; NP], SMatrix<T, NP, NP_COUPLED>) {
-        let m = Dual::<T, NP_COUPLED>::variable(p[0], 0);
-        let b = Dual::variable(p[1], 1);
-        let hs = Dual::variable(p[2], 2);
+impl<T: Float> Coupled<T> {
+    /// The model parameters of `[m, b, hs]` and their Jacobian `(5 x 3)`.
+    fn model_of_three(&self, m: T, b: T, hs: T) -> ([T; NP], SMatrix<T, NP, NM_COUPLED>) {
+        let m = Dual::<T, NM_COUPLED>::variable(m, 0);
+        let b = Dual::variable(b, 1);
+        let hs = Dual::variable(hs, 2);
         let (iz, ix) = estimated_inertias(&self.empty, &self.shape, m, b, hs);
         let mut out = [T::ZERO; NP];
-        let mut j = SMatrix::<T, NP, NP_COUPLED>::zeros();
+        let mut j = SMatrix::<T, NP, NM_COUPLED>::zeros();
         for (row, d) in [(px::MASS, m), (px::B, b), (px::HS, hs), (px::IZ, iz), (px::IX, ix)] {
             out[row] = d.re;
-            for c in 0..NP_COUPLED {
+            for c in 0..NM_COUPLED {
                 j[(row, c)] = d.eps[c];
             }
         }
         (out, j)
+    }
+}
+
+impl<T: Float> ParamMap<T, NP_COUPLED> for Coupled<T> {
+    fn to_model(&self, p: &SVector<T, NP_COUPLED>) -> ([T; NP], SMatrix<T, NP, NP_COUPLED>) {
+        let (out, j3) = self.model_of_three(p[0], p[1], p[2]);
+        (out, SMatrix::from_fn(|i, c| if c < NM_COUPLED { j3[(i, c)] } else { T::ZERO }))
     }
 
     fn linearize(
@@ -143,7 +208,7 @@ impl<T: Float> ParamMap<T, NP_COUPLED> for Coupled<T> {
         x: &[T; NX],
         u: &[T; NU],
         p: &SVector<T, NP_COUPLED>,
-        torque: Option<&[T; NW]>,
+        torque: Option<(&[T; NW], &SMatrix<T, NW, NP_COUPLED>)>,
     ) -> Linearization<T, NP_COUPLED> {
         let (p5, j) = self.to_model(p);
         model.linearize_mapped::<NP_COUPLED, ND_COUPLED>(x, u, &p5, &j, torque).0
@@ -158,8 +223,12 @@ impl<T: Float> ParamMap<T, NP_COUPLED> for Coupled<T> {
         dt: T,
         integrator: Integrator,
     ) -> DiscreteStep<T, NP_COUPLED> {
-        let (p5, j) = self.to_model(p);
-        model.step_linearized_mapped::<NP_COUPLED, ND_COUPLED>(x, u, &p5, &j, dt, integrator)
+        let (p5, j) = self.model_of_three(p[0], p[1], p[2]);
+        pad_gains(
+            model.step_linearized_mapped::<NM_COUPLED, ND_COUPLED_STEP>(
+                x, u, &p5, &j, dt, integrator,
+            ),
+        )
     }
 }
 
@@ -308,6 +377,28 @@ impl<T: Float, C> VehicleModel<T, C> {
             self.drive.as_ref()
         } else {
             None
+        }
+    }
+
+    /// The step's wheel torques as the wheels see them at the filter's parameters `p` (the
+    /// torque sensor's gains applied, [`TorqueGain::apply`]), with their derivative.
+    fn gained_torque<const NPF: usize>(
+        &self,
+        p: &SVector<T, NPF>,
+    ) -> Option<([T; NW], SMatrix<T, NW, NPF>)> {
+        self.torque().map(|t| TorqueGain::apply(t, p))
+    }
+
+    /// Whether this step's torques can inform the drive and the brake gain: they are used
+    /// ([`VehicleEstimator::step_driven`]), the gains are estimated ([`TorqueGain::estimate`]),
+    /// the van is faster than the excitation's `min_speed`, and a wheel drives (brakes) by
+    /// more than the torques' noise [`DriveTorque::std`].
+    fn gains_excited(&self, vx: T) -> [bool; NG] {
+        match (self.torque(), &self.drive_noise) {
+            (Some(t), Some(n)) if n.gain.estimate && Real::abs(vx) >= self.excitation.min_speed => {
+                [t.iter().any(|v| *v > n.std), t.iter().any(|v| *v < -n.std)]
+            }
+            _ => [false; NG],
         }
     }
 
@@ -477,7 +568,14 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         u: &SVector<T, NU>,
         p: &SVector<T, NPF>,
     ) -> Result<Observation<T, NXA, NY, NPF>, Error> {
-        let lin = self.map.linearize(&self.model, &vehicle_state(x), &arr(u), p, self.torque());
+        let t = self.gained_torque(p);
+        let lin = self.map.linearize(
+            &self.model,
+            &vehicle_state(x),
+            &arr(u),
+            p,
+            t.as_ref().map(|(t, d)| (t, d)),
+        );
         // Both parameterisations list the mass first (`px::MASS`).
         self.observation_of(x, &lin, p[px::MASS])
     }
@@ -489,7 +587,14 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         p: &SVector<T, NPF>,
     ) -> Result<(Observation<T, NXA, NY, NPF>, Option<Drift<T, NXA, NPF>>), Error> {
         // One evaluation gives f, h and all their Jacobians (`FourDof::linearize`).
-        let lin = self.map.linearize(&self.model, &vehicle_state(x), &arr(u), p, self.torque());
+        let t = self.gained_torque(p);
+        let lin = self.map.linearize(
+            &self.model,
+            &vehicle_state(x),
+            &arr(u),
+            p,
+            t.as_ref().map(|(t, d)| (t, d)),
+        );
         let obs = self.observation_of(x, &lin, p[px::MASS])?;
         // Below a few times the slip regularisation's speed the slips are strongly curved in
         // vx (`kappa = (omega r - Vcx) / D`), and the first-order drift would be off: the next
@@ -522,11 +627,13 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         y_pred: &SVector<T, NY>,
         dt: T,
     ) -> [bool; NPF] {
-        // Both parameterisations list their parameters in the order of `px`: the coupled
-        // `[m, b, hs]` take their own gates (`iz`, `ix` follow them).
+        // Both parameterisations list their model parameters in the order of `px`: the
+        // coupled `[m, b, hs]` take their own gates (`iz`, `ix` follow them); the gains come
+        // last.
         let (a, b) = (SVector::from(vehicle_state(x_prev)), SVector::from(vehicle_state(x_pred)));
         let g5 = self.excitation.gate5(&a, &b, y_pred, dt);
-        core::array::from_fn(|i| g5.get(i).copied().unwrap_or(false))
+        let gains = self.gains_excited(x_pred[sx::VX]);
+        core::array::from_fn(|i| if i < NPF - NG { g5[i] } else { gains[i - (NPF - NG)] })
     }
 }
 
@@ -693,6 +800,8 @@ pub struct DriveTorque<T> {
     /// comes from its pressure times a gain that varies with pad friction, a less certain
     /// figure than the engine's or motor's torque.
     pub braking: bool,
+    /// The torque sensor's gains ([`TorqueGain`]).
+    pub gain: TorqueGain<T>,
 }
 
 impl<T: Float> Default for DriveTorque<T> {
@@ -703,7 +812,60 @@ impl<T: Float> Default for DriveTorque<T> {
             min_speed: T::of(2.0),
             min_accel: T::of(0.5),
             braking: true,
+            gain: TorqueGain::default(),
         }
+    }
+}
+
+/// The torque sensor's gains `[g_drive, g_brake]`: the wheels see `g_drive T_i` of a driving
+/// torque (`T_i >= 0`) and `g_brake T_i` of a braking one, `T_i` as measured. They are the
+/// last two parameters of the parameter filter, starting at 1 with these standard
+/// deviations and no random walk.
+///
+/// A torque signal's error is mostly a gain that holds over a run (an engine torque map's
+/// error, a brake's pad friction), not white noise. Accelerating or braking, the torques
+/// show the filter `g T / m`: a gain error of 3 % reads as a mass error of 3 %, and taken as
+/// white noise it is averaged away, so that the mass's standard deviation shrinks far below
+/// it while its error does not (docs/diagnosis.md section 11). As parameters, the mass
+/// keeps the gains' uncertainty in its covariance. Estimated (`estimate`), the lateral
+/// channel, which sees the mass without the torques, can also learn them; otherwise they are
+/// only considered (a Schmidt consider parameter: their gain rows are zero, their
+/// covariance with the mass is kept exactly by the Joseph form).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TorqueGain<T> {
+    /// Standard deviation of the drive torque's gain [-]. Default 0.03 (an engine or motor
+    /// torque signal; the truth simulator's torque sensor uses the same figure).
+    pub drive_std: T,
+    /// Standard deviation of the brake torque's gain [-]. Default 0.05 (brake pressure times
+    /// a gain that varies with pad friction; the truth simulator's figure).
+    pub brake_std: T,
+    /// Whether the parameter filter updates the gains (otherwise they stay at 1 and only
+    /// their uncertainty is carried). Default true.
+    pub estimate: bool,
+}
+
+impl<T: Float> Default for TorqueGain<T> {
+    fn default() -> Self {
+        Self { drive_std: T::of(0.03), brake_std: T::of(0.05), estimate: true }
+    }
+}
+
+impl<T: Float> TorqueGain<T> {
+    /// The torques the wheels see, `g T_i` with the gains of the filter's parameters `p`
+    /// (the last [`NG`]: drive for `T_i >= 0`, brake below), and their derivative with
+    /// respect to `p` `(NW x NPF)`: `T_i` in the column of the wheel's gain.
+    pub fn apply<const NPF: usize>(
+        t: &[T; NW],
+        p: &SVector<T, NPF>,
+    ) -> ([T; NW], SMatrix<T, NW, NPF>) {
+        let mut seen = [T::ZERO; NW];
+        let mut d = SMatrix::<T, NW, NPF>::zeros();
+        for i in 0..NW {
+            let col = if t[i] >= T::ZERO { gain_drive(NPF) } else { gain_brake(NPF) };
+            seen[i] = p[col] * t[i];
+            d[(i, col)] = t[i];
+        }
+        (seen, d)
     }
 }
 
@@ -862,20 +1024,43 @@ impl<T: Float> VehicleSettings<T> {
         Self::new(T::of(2.7), Inertial::unladen())
     }
 
-    /// The filter's settings for the parameters `idx`; `relaxes`: whether the model's relaxed
-    /// slips move (otherwise their process noise is zero).
+    /// The torque sensor's gains' settings (the default ones when the torques are off: the
+    /// gains then never move).
+    fn torque_gain(&self) -> TorqueGain<T> {
+        self.drive_torque.map(|d| d.gain).unwrap_or_default()
+    }
+
+    /// The filter's settings for the model parameters `idx` (`NPF - NG` of them) and the
+    /// torque gains after them; `relaxes`: whether the model's relaxed slips move (otherwise
+    /// their process noise is zero).
     fn dual_settings<const NPF: usize>(
         &self,
-        idx: &[usize; NPF],
+        idx: &[usize],
         relaxes: bool,
     ) -> DualSettings<T, NXA, NY, NPF> {
-        let pick = |a: &[T; NP], sq: bool| {
-            SVector::<T, NPF>::from_fn(|i, _| if sq { a[idx[i]] * a[idx[i]] } else { a[idx[i]] })
+        debug_assert_eq!(idx.len() + NG, NPF);
+        let g = self.torque_gain();
+        let gain_var = [g.drive_std * g.drive_std, g.brake_std * g.brake_std];
+        // A model parameter's entry of `a`, squared or not, or the gain's `gain_value`.
+        let pick_or = |a: &[T; NP], sq: bool, gain_value: [T; NG]| {
+            SVector::<T, NPF>::from_fn(|i, _| match idx.get(i) {
+                Some(&k) if sq => a[k] * a[k],
+                Some(&k) => a[k],
+                None => gain_value[i - idx.len()],
+            })
         };
-        let big = SVector::<T, NPF>::from_fn(|i, _| {
-            let w = self.p_max[idx[i]] - self.p_min[idx[i]];
-            w * w
+        let pick = |a: &[T; NP], sq: bool| pick_or(a, sq, [T::ZERO; NG]);
+        let big = SVector::<T, NPF>::from_fn(|i, _| match idx.get(i) {
+            Some(&k) => {
+                let w = self.p_max[k] - self.p_min[k];
+                w * w
+            }
+            // Never less certain than the prior.
+            None => gain_var[i - idx.len()],
         });
+        let half = T::of(0.5);
+        let gain_min = [T::ONE - half; NG];
+        let gain_max = [T::ONE + half; NG];
         DualSettings {
             // Without bias estimation the bias states are decoupled (no measurement sees
             // them, no noise moves them): any positive prior variance leaves them at zero.
@@ -892,12 +1077,13 @@ impl<T: Float> VehicleSettings<T> {
                 (false, None) => T::ZERO,
             }),
             r: self.noise.r(),
-            pp0: pick(&self.param_std0, true),
+            pp0: pick_or(&self.param_std0, true, gain_var),
+            // The gains hold over a run: no random walk.
             qp0: pick(&self.param_walk0, true),
             lambda: self.lambda,
             qp_min: pick(&self.param_walk_min, true),
-            p_min: pick(&self.p_min, false),
-            p_max: pick(&self.p_max, false),
+            p_min: pick_or(&self.p_min, false, gain_min),
+            p_max: pick_or(&self.p_max, false, gain_max),
             var_min: pick(&self.param_std_min, true),
             var_max: big,
             gate: self.gate,
@@ -908,7 +1094,9 @@ impl<T: Float> VehicleSettings<T> {
             consider_params: self.consider_params,
             param_r_scale: self.param_r_scale,
             convergence: self.freeze_rel_std.map(|rel| Convergence {
-                rel_std: pick(&rel, false),
+                // The gains do not hold the freeze back (a relative standard deviation of 1
+                // always holds).
+                rel_std: pick_or(&rel, false, [T::ONE; NG]),
                 abs_std: SVector::zeros(),
                 hold_steps: self.freeze_hold_steps,
             }),
@@ -932,6 +1120,10 @@ pub struct Estimate<T: Float> {
     pub accel_bias: SVector<T, NB>,
     /// Their standard deviations (zero when not estimated).
     pub accel_bias_std: SVector<T, NB>,
+    /// The torque sensor's gains `[g_drive, g_brake]` [-] ([`TorqueGain`]).
+    pub torque_gain: SVector<T, NG>,
+    /// Their standard deviations.
+    pub torque_gain_std: SVector<T, NG>,
 }
 
 /// The vehicle Dual EKF in either parameterisation.
@@ -940,15 +1132,16 @@ pub enum VehicleEstimator<T: Float> {
     /// `[m, b, hs]` estimated, inertias coupled.
     Coupled(DualEkf<T, VehicleModel<T, Coupled<T>>, NXA, NU, NY, NP_COUPLED>),
     /// All five estimated.
-    Independent(DualEkf<T, VehicleModel<T, Independent>, NXA, NU, NY, NP>),
+    Independent(DualEkf<T, VehicleModel<T, Independent>, NXA, NU, NY, NP_INDEPENDENT>),
 }
 
-/// The step report in five-parameter form.
+/// The step report in five-parameter form (`params_updated`: the estimated model
+/// parameters; the gains are not reported).
 pub type VehicleReport<T> = StepReport<T, NY, NP>;
 
-fn widen<T: Float>(r: &StepReport<T, NY, NP_COUPLED>) -> VehicleReport<T> {
+fn widen<T: Float, const NPF: usize>(r: &StepReport<T, NY, NPF>) -> VehicleReport<T> {
     let mut u = [false; NP];
-    u[..NP_COUPLED].copy_from_slice(&r.params_updated);
+    u[..NPF - NG].copy_from_slice(&r.params_updated[..NPF - NG]);
     StepReport {
         innovation: r.innovation,
         innovation_var: r.innovation_var,
@@ -977,6 +1170,7 @@ impl<T: Float> VehicleEstimator<T> {
         let accel_bias = settings.accel_bias.is_some();
         if let Some(d) = &settings.drive_torque {
             super::check_sign(&[d.std, d.rel_std, d.min_speed], "drive_torque", false)?;
+            super::check_sign(&[d.gain.drive_std, d.gain.brake_std], "drive_torque.gain", true)?;
         }
         let drive_noise = settings.drive_torque;
         // Standard deviations are squared into variances below: a negative one must not pass.
@@ -1007,7 +1201,7 @@ impl<T: Float> VehicleEstimator<T> {
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS], relaxes);
                 let i = &settings.initial;
-                let p0 = SVector::<T, NP_COUPLED>::new(i.mass, i.b, i.hs);
+                let p0 = SVector::<T, NP_COUPLED>::from([i.mass, i.b, i.hs, T::ONE, T::ONE]);
                 VehicleEstimator::Coupled(DualEkf::new(m, s, x0, p0)?)
             }
             Coupling::Independent => {
@@ -1022,7 +1216,10 @@ impl<T: Float> VehicleEstimator<T> {
                     drive_noise,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS, px::IZ, px::IX], relaxes);
-                let p0 = SVector::<T, NP>::from_fn(|i, _| settings.initial.to_array()[i]);
+                let a = settings.initial.to_array();
+                let p0 = SVector::<T, NP_INDEPENDENT>::from_fn(|i, _| {
+                    a.get(i).copied().unwrap_or(T::ONE)
+                });
                 VehicleEstimator::Independent(DualEkf::new(m, s, x0, p0)?)
             }
         })
@@ -1055,7 +1252,9 @@ impl<T: Float> VehicleEstimator<T> {
         let drive = usable_drive(torque, self.drive_noise().as_ref(), vx, z[yx::AX]);
         match self {
             VehicleEstimator::Coupled(f) => step_with_drive(f, drive, dt, u, z).map(|r| widen(&r)),
-            VehicleEstimator::Independent(f) => step_with_drive(f, drive, dt, u, z),
+            VehicleEstimator::Independent(f) => {
+                step_with_drive(f, drive, dt, u, z).map(|r| widen(&r))
+            }
         }
     }
 
@@ -1079,7 +1278,24 @@ impl<T: Float> VehicleEstimator<T> {
     ) -> Outputs<T> {
         let (x, _) = self.filter_state();
         let drive = usable_drive(torque, self.drive_noise().as_ref(), x[sx::VX], ax_measured);
-        self.model().eval_driven(&vehicle_state(x), &arr(u), &self.params5(), drive.as_ref())
+        let g = self.gains().0;
+        let seen = drive.map(|t| TorqueGain::apply(&t, &g).0);
+        self.model().eval_driven(&vehicle_state(x), &arr(u), &self.params5(), seen.as_ref())
+    }
+
+    /// The torque sensor's gains `[g_drive, g_brake]` and their covariance.
+    fn gains(&self) -> (SVector<T, NG>, SMatrix<T, NG, NG>) {
+        fn tail<T: Float, const NPF: usize>(
+            p: &SVector<T, NPF>,
+            c: &SMatrix<T, NPF, NPF>,
+        ) -> (SVector<T, NG>, SMatrix<T, NG, NG>) {
+            let k = NPF - NG;
+            (p.fixed_rows::<NG>(k).into_owned(), c.fixed_view::<NG, NG>(k, k).into_owned())
+        }
+        match self {
+            VehicleEstimator::Coupled(f) => tail(f.params(), f.param_cov()),
+            VehicleEstimator::Independent(f) => tail(f.params(), f.param_cov()),
+        }
     }
 
     /// The current estimate in five-parameter form.
@@ -1088,6 +1304,7 @@ impl<T: Float> VehicleEstimator<T> {
         let (params, cov) = self.params_and_cov();
         let (x, ps) = self.filter_state();
         let on = self.accel_bias_estimated();
+        let (gain, gain_cov) = self.gains();
         Estimate {
             state: SVector::from(vehicle_state(x)),
             state_std: SVector::from_fn(|i, _| sd(ps[(i, i)])),
@@ -1097,6 +1314,8 @@ impl<T: Float> VehicleEstimator<T> {
             accel_bias_std: SVector::from_fn(
                 |i, _| if on { sd(ps[(NX + i, NX + i)]) } else { T::ZERO },
             ),
+            torque_gain: gain,
+            torque_gain_std: gain_cov.diagonal().map(sd),
         }
     }
 
@@ -1124,7 +1343,7 @@ impl<T: Float> VehicleEstimator<T> {
     fn params5(&self) -> [T; NP] {
         match self {
             VehicleEstimator::Coupled(f) => f.model().map.to_model(f.params()).0,
-            VehicleEstimator::Independent(f) => arr(f.params()),
+            VehicleEstimator::Independent(f) => f.model().map.to_model(f.params()).0,
         }
     }
 
@@ -1134,7 +1353,10 @@ impl<T: Float> VehicleEstimator<T> {
                 let (p5, j) = f.model().map.to_model(f.params());
                 (SVector::from(p5), j * f.param_cov() * j.transpose())
             }
-            VehicleEstimator::Independent(f) => (*f.params(), *f.param_cov()),
+            VehicleEstimator::Independent(f) => (
+                f.params().fixed_rows::<NP>(0).into_owned(),
+                f.param_cov().fixed_view::<NP, NP>(0, 0).into_owned(),
+            ),
         }
     }
 

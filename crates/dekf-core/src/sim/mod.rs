@@ -290,6 +290,9 @@ pub struct SimRun {
     pub course: Course,
     /// The IMU biases drawn for the run `[ax, ay, roll_rate, yaw_rate]`.
     pub imu_bias: [f64; 4],
+    /// The torque sensor's relative gain errors drawn for the run `[drive, brake]`: it reads
+    /// `(1 + e) T` of a true torque `T`.
+    pub torque_gain_error: [f64; 2],
 }
 
 /// Runs one simulation.
@@ -398,7 +401,14 @@ pub fn simulate(cfg: &SimConfig) -> Result<SimRun, SimError> {
         circle: scenario.circle,
         events: driver.events.iter().map(|&(t, n)| (t, n.to_string())).collect(),
     };
-    Ok(SimRun { records, truth_params, config: cfg.clone(), course, imu_bias: sensors.bias })
+    Ok(SimRun {
+        records,
+        truth_params,
+        config: cfg.clone(),
+        course,
+        imu_bias: sensors.bias,
+        torque_gain_error: sensors.torque_gain,
+    })
 }
 
 fn finite_record(r: &SimRecord) -> bool {

@@ -50,6 +50,11 @@ pub struct CaseResult {
     pub inside_2sigma: [bool; NP],
     /// Final standard deviations in % of the truth.
     pub param_std_pct: [f64; NP],
+    /// Final errors of the estimator's torque gains `[drive, brake]` [%] against the gains
+    /// that undo the run's sensor errors, `1 / (1 + e)` ([`SimRun::torque_gain_error`]).
+    pub gain_err_pct: [f64; 2],
+    /// Whether each of them is inside its final +-2 sigma bound.
+    pub gain_inside_2sigma: [bool; 2],
     /// RMS errors in the order of [`RMS_NAMES`] (SI).
     pub rms: [f64; 6],
     /// Mean NEES of the state filter over the run.
@@ -146,11 +151,20 @@ pub fn run_case(
         inside_2sigma[i] = (e.params[i] - truth[i]).abs() <= 2.0 * e.params_std[i];
         param_std_pct[i] = 100.0 * e.params_std[i] / truth[i];
     }
+    let mut gain_err_pct = [0.0; 2];
+    let mut gain_inside_2sigma = [false; 2];
+    for i in 0..2 {
+        let want = 1.0 / (1.0 + run.torque_gain_error[i]);
+        gain_err_pct[i] = 100.0 * (e.torque_gain[i] - want) / want;
+        gain_inside_2sigma[i] = (e.torque_gain[i] - want).abs() <= 2.0 * e.torque_gain_std[i];
+    }
     let rms = core::array::from_fn(|i| (sq[i] / if i == 5 { n_beta } else { n }.max(1.0)).sqrt());
     Ok(CaseResult {
         param_err_pct,
         inside_2sigma,
         param_std_pct,
+        gain_err_pct,
+        gain_inside_2sigma,
         rms,
         nees: nees / n.max(1.0),
         failed,
