@@ -137,12 +137,12 @@ w("## Targets")
 w("")
 w("| target | measured | status |")
 w("| --- | --- | --- |")
-w(f"| one Dual-EKF step (coupled) <= 3x one plain model evaluation `f` | instructions: "
-  f"{ins_ratio64 and f'{ins_ratio64:.1f}'}x (f64), {ins_ratio32 and f'{ins_ratio32:.1f}'}x (f32); "
-  f"time: {ratio(dual64, eval64, 1)}x (f64), {ratio(dual32, eval32, 1)}x (f32); with one "
-  f"linearisation per step (`linearization = \"shared\"`, not the default): instructions "
+w(f"| one Dual-EKF step (coupled) <= 3x one plain model evaluation `f` | one linearisation "
+  f"per step (`linearization = \"shared\"`, the default): instructions "
   f"{sh_ratio64 and f'{sh_ratio64:.1f}'}x (f64), {sh_ratio32 and f'{sh_ratio32:.1f}'}x (f32), "
-  f"time {ratio(shared64, eval64, 1)}x (f64) | "
+  f"time {ratio(shared64, eval64, 1)}x (f64); two (`separate`): instructions "
+  f"{ins_ratio64 and f'{ins_ratio64:.1f}'}x (f64), {ins_ratio32 and f'{ins_ratio32:.1f}'}x (f32); "
+  f"time: {ratio(dual64, eval64, 1)}x (f64), {ratio(dual32, eval32, 1)}x (f32) | "
   f"{status(None if ins_ratio64 is None else min(ins_ratio64, sh_ratio64 or ins_ratio64) <= 3)} |")
 ik = {p: (ins.get(("typed_kalman", p)), ins.get(("typed_kalman_reuse", p)), ins.get(("ekf", p)))
       for p in ("f32", "f64")}
@@ -169,15 +169,15 @@ else:
 h = replay.get("hour")
 if h and h["wall"]:
     sps = h["steps"] / h["wall"]
-    hs_ = replay.get("hour_shared")
+    hs_ = replay.get("hour_separate")
     sps_sh = hs_["steps"] / hs_["wall"] if hs_ and hs_["wall"] else None
-    extra = "" if sps_sh is None else f"; with `linearization = \"shared\"`: {sps_sh:,.0f} samples/s"
-    hn = replay.get("hour_shared_nocomp")
+    extra = "" if sps_sh is None else f"; with `linearization = \"separate\"`: {sps_sh:,.0f} samples/s"
+    hn = replay.get("hour_nocomp")
     sps_n = hn["steps"] / hn["wall"] if hn and hn["wall"] else None
     if sps_n is not None:
-        extra += f"; shared and `--compression none`: {sps_n:,.0f} samples/s"
+        extra += f"; `--compression none`: {sps_n:,.0f} samples/s"
     best = max(sps, sps_sh or 0, sps_n or 0)
-    w(f"| replay >= 100,000 samples/s | one-hour log: {sps:,.0f} samples/s{extra} | "
+    w(f"| replay >= 100,000 samples/s | one-hour log (defaults): {sps:,.0f} samples/s{extra} | "
       f"{status(best >= 1e5)} |")
 else:
     w("| replay >= 100,000 samples/s | one-hour log not run | n/a |")
@@ -203,9 +203,9 @@ rows = [
     ("state_step/typed_kalman", "typed_kalman", "state EKF: typed-kalman (straightforward)"),
     ("state_step/typed_kalman_reuse", "typed_kalman_reuse", "state EKF: typed-kalman, dual value reused"),
     ("state_step/naive_nalgebra", "naive_nalgebra", "state EKF: plain nalgebra (`try_inverse`)"),
-    ("dual_step/coupled", "dual_coupled", "Dual EKF step, coupled `[m, b, hs]`, parameter filter on"),
+    ("dual_step/coupled", "dual_coupled", "Dual EKF step, coupled `[m, b, hs]` (+ 2 torque gains), parameter filter on, two linearisations (`separate`)"),
     ("dual_step/coupled_shared", "dual_coupled_shared",
-     "Dual EKF step, coupled, one linearisation per step (`shared`)"),
+     "Dual EKF step, coupled, one linearisation per step (`shared`, the default)"),
     ("dual_step/independent", "dual_independent", "Dual EKF step, 5 independent parameters, on"),
 ]
 for key, iname, label in rows:
@@ -293,10 +293,11 @@ for label, r in replay.items():
 w("")
 w("Wall time and peak RSS from `/usr/bin/time -v` (whole process: read, filter, write the output "
   "MCAP with the copied inputs unless `--outputs-only`).")
-if h and dual64:
-    filt = h["steps"] * dual64 / 1e9
+if h and shared64:
+    filt = h["steps"] * shared64 / 1e9
     w(f"The filter alone would take {filt:.1f} s of the one-hour replay's {h['wall']:.1f} s "
-      f"({100 * filt / h['wall']:.0f} %), at the criterion median of the f64 Dual-EKF step.")
+      f"({100 * filt / h['wall']:.0f} %), at the criterion median of the f64 Dual-EKF step "
+      f"with the default (shared) linearisation.")
 if h and h.get("params"):
     ps = ", ".join(f"{k} {v['value']:.4g}" for k, v in sorted(h["params"].items()))
     w(f"Final parameters of the one-hour replay (truth: load 1): {ps}.")

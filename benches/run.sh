@@ -131,16 +131,17 @@ replay() { # label log extra-args...
 replay sample "$SAMPLE"
 replay sample_outputs_only "$SAMPLE" --outputs-only
 if [ -z "${SKIP_HOUR:-}" ]; then
-  # The same with one model linearisation per step ([filter] linearization = "shared").
-  "$DEKF" config | sed 's/^linearization = "[a-z]*"/linearization = "shared"/' >"$OUT/shared.toml"
-  grep -q '^linearization = "shared"' "$OUT/shared.toml"
+  # The same with two model linearisations per step ([filter] linearization = "separate"; the
+  # default is "shared").
+  "$DEKF" config | sed 's/^linearization = "[a-z]*"/linearization = "separate"/' >"$OUT/separate.toml"
+  grep -q '^linearization = "separate"' "$OUT/separate.toml"
   # The wall time of a replay varies by ~20 % between runs on a shared 2-core machine:
   # HOUR_RUNS runs of each, interleaved, and the report takes the median.
   for _ in $(seq "${HOUR_RUNS:-3}"); do
     replay hour "$HOUR"
-    replay hour_shared "$HOUR" --vehicle "$OUT/shared.toml"
-    # The fastest configuration: one linearisation and no output compression (4x the disk).
-    replay hour_shared_nocomp "$HOUR" --vehicle "$OUT/shared.toml" --compression none
+    replay hour_separate "$HOUR" --vehicle "$OUT/separate.toml"
+    # Without output compression (4x the disk).
+    replay hour_nocomp "$HOUR" --compression none
   done
 fi
 

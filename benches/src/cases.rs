@@ -160,9 +160,12 @@ impl<T: Float> FilterCase<T> {
         if kind == FilterKind::DualIndependent {
             settings.coupling = Coupling::Independent;
         }
-        if kind == FilterKind::DualCoupledShared {
-            settings.linearization = StepLinearization::Shared;
-        }
+        // Each kind names its linearisation (the default is shared since session 7).
+        settings.linearization = if kind == FilterKind::DualCoupledShared {
+            StepLinearization::Shared
+        } else {
+            StepLinearization::Separate
+        };
         let first = drive.samples.first().copied().unwrap_or(Sample {
             x: [T::ZERO; NX],
             u: [T::ZERO; NU],

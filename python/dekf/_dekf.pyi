@@ -57,6 +57,8 @@ class VehicleParams:
     steering_ratio: float
     pitch_stiffness: float
     front_roll_share: float
+    wheel_inertia: float
+    rolling_resistance: float
     mass: float
     b: float
     hs: float
@@ -75,6 +77,8 @@ class VehicleParams:
         steering_ratio: Optional[float] = None,
         pitch_stiffness: Optional[float] = None,
         front_roll_share: Optional[float] = None,
+        wheel_inertia: Optional[float] = None,
+        rolling_resistance: Optional[float] = None,
         mass: Optional[float] = None,
         b: Optional[float] = None,
         hs: Optional[float] = None,

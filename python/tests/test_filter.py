@@ -19,6 +19,7 @@ KEYS = {
     "decisions": ((4,), np.int8), "params_updated": ((5,), np.bool_),
     "ok": ((), np.bool_), "sideslip": ((), np.float64),
     "accel_bias": ((2,), np.float64), "accel_bias_std": ((2,), np.float64),
+    "torque_gain": ((2,), np.float64), "torque_gain_std": ((2,), np.float64),
 }
 
 
@@ -246,14 +247,16 @@ def test_settings_take_effect(dlc: dict) -> None:
 
 
 def test_shared_linearization_follows_the_separate_filter(dlc: dict) -> None:
-    # One model linearisation per step: a different filter (first order in the correction),
-    # close to the default; the Rust tests bound the difference on the 4-DOF data.
-    # Without the consider term, which amplifies the small difference (the Rust test's note).
+    # One model linearisation per step (the default): a different filter from the textbook
+    # EKF's two (first order in the correction), close to it; the Rust tests bound the
+    # difference on the 4-DOF data. Without the consider term, which amplifies the small
+    # difference (the Rust test's note).
     t, u, z = dlc["t"], dlc["u"], dlc["z"]
     base = dict(consider_params=False)
-    sep = dekf.DualEkf(settings=dekf.Settings(**base), vx0=vx0_of(dlc)).run(t, u, z)
-    sh = dekf.DualEkf(settings=dekf.Settings(linearization="shared", **base),
-                      vx0=vx0_of(dlc)).run(t, u, z)
+    assert dekf.Settings().linearization == "shared"
+    sep = dekf.DualEkf(settings=dekf.Settings(linearization="separate", **base),
+                       vx0=vx0_of(dlc)).run(t, u, z)
+    sh = dekf.DualEkf(settings=dekf.Settings(**base), vx0=vx0_of(dlc)).run(t, u, z)
     assert sh["ok"].all()
     assert not np.array_equal(sh["state"], sep["state"])
     np.testing.assert_allclose(sh["params"][-1], sep["params"][-1], rtol=5e-3)

@@ -27,10 +27,10 @@ def test_state_ekf_matches_filterpy(maneuver: str, relaxation: bool, dlc: dict) 
     sim = dlc if maneuver == "dlc" else dekf.simulate(maneuver, "load2", seed=5)
     n = min(len(sim["t"]), 3000)
     t, u, z = sim["t"][:n], sim["u"][:n], sim["z"][:n]
-    # The peer is the vehicle-state EKF: no accelerometer bias states, and no consider term
-    # (the frozen parameters taken as exact).
+    # The peer is the textbook vehicle-state EKF: two linearisations per step, no accelerometer
+    # bias states, and no consider term (the frozen parameters taken as exact).
     settings = dekf.Settings(freeze=True, gate=float("inf"), relaxation=relaxation,
-                             accel_bias_std=0.0, consider_params=False)
+                             accel_bias_std=0.0, consider_params=False, linearization="separate")
     vx0 = vx0_of(sim)
     f = dekf.DualEkf(settings=settings, vx0=vx0)
     out = f.run(t, u, z)

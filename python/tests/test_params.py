@@ -12,7 +12,7 @@ import dekf
 VEHICLE_KEYS = [
     "wheelbase", "track_front", "track_rear", "wheel_radius", "unsprung_mass",
     "roll_stiffness", "roll_damping", "steering_ratio", "pitch_stiffness", "front_roll_share",
-    "mass", "b", "hs", "iz", "ix",
+    "wheel_inertia", "rolling_resistance", "mass", "b", "hs", "iz", "ix",
 ]
 
 
@@ -22,6 +22,7 @@ def test_vehicle_defaults_are_the_thesis_van() -> None:
     assert (v.mass, v.b, v.hs, v.iz, v.ix) == (2200.0, 1.3, 0.41, 3000.0, 950.0)
     assert v.pitch_stiffness == 350000.0
     assert v.front_roll_share == 0.5
+    assert (v.wheel_inertia, v.rolling_resistance) == (1.136, 0.010)
     assert list(v.to_dict()) == VEHICLE_KEYS
     assert math.isinf(dekf.VehicleParams(pitch_stiffness=math.inf).pitch_stiffness)
     assert "wheelbase=2.7" in repr(v)
@@ -121,6 +122,10 @@ def test_settings_errors() -> None:
         dekf.VehicleParams(pitch_stiffness=0.0)
     with pytest.raises(dekf.InvalidParameterError, match="front_roll_share"):
         dekf.VehicleParams(front_roll_share=1.5)
+    with pytest.raises(dekf.InvalidParameterError, match="wheel_inertia"):
+        dekf.VehicleParams(wheel_inertia=-1.0)
+    with pytest.raises(dekf.InvalidParameterError, match="rolling_resistance"):
+        dekf.VehicleParams(rolling_resistance=-0.1)
     s = dekf.Settings()
     s.param_innovation = "nope"
     with pytest.raises(ValueError, match="param_innovation"):

@@ -100,10 +100,10 @@ def test_filterpy_on_the_reference_model_matches_dekf(model: ref.FourDof, dlc: d
     n = 400
     t, u, z = dlc["t"][:n], dlc["u"][:n], dlc["z"][:n]
     # dekf's default model (tyre relaxation on); the peer has no accelerometer bias states.
-    # The plain state EKF that filterpy runs: no consider term (frozen parameters taken as
-    # exact).
+    # The plain state EKF that filterpy runs: two linearisations per step, no consider term
+    # (frozen parameters taken as exact).
     settings = dekf.Settings(freeze=True, gate=float("inf"), accel_bias_std=0.0,
-                             consider_params=False)
+                             consider_params=False, linearization="separate")
     assert settings.relaxation
     model = ref.FourDof(dekf.VehicleParams().to_dict(), model.tyre, dekf.Tire.thesis().side,
                         relaxation=True)

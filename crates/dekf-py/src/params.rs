@@ -48,6 +48,12 @@ pub struct PyVehicleParams {
     /// Front axle's share of the roll stiffness and roll damping [-], in [0, 1].
     #[pyo3(get, set)]
     pub front_roll_share: f64,
+    /// Spin inertia of each wheel about its axle [kg m^2] (used with the wheel torques).
+    #[pyo3(get, set)]
+    pub wheel_inertia: f64,
+    /// Rolling resistance coefficient at rest [-] (used with the wheel torques).
+    #[pyo3(get, set)]
+    pub rolling_resistance: f64,
     /// Empty-vehicle mass [kg].
     #[pyo3(get, set)]
     pub mass: f64,
@@ -65,7 +71,7 @@ pub struct PyVehicleParams {
     pub ix: f64,
 }
 
-const VEHICLE_KEYS: [&str; 15] = [
+const VEHICLE_KEYS: [&str; 17] = [
     "wheelbase",
     "track_front",
     "track_rear",
@@ -76,6 +82,8 @@ const VEHICLE_KEYS: [&str; 15] = [
     "steering_ratio",
     "pitch_stiffness",
     "front_roll_share",
+    "wheel_inertia",
+    "rolling_resistance",
     "mass",
     "b",
     "hs",
@@ -98,6 +106,8 @@ impl PyVehicleParams {
             steering_ratio: v.steering_ratio,
             pitch_stiffness: core.pitch_stiffness,
             front_roll_share: core.front_roll_share,
+            wheel_inertia: core.wheel_inertia,
+            rolling_resistance: core.rolling_resistance,
             mass: v.empty.mass,
             b: v.empty.b,
             hs: v.empty.hs,
@@ -118,9 +128,8 @@ impl PyVehicleParams {
             steering_ratio: self.steering_ratio,
             pitch_stiffness: Some(self.pitch_stiffness),
             front_roll_share: Some(self.front_roll_share),
-            // Not exposed in Python yet: the core's defaults.
-            wheel_inertia: None,
-            rolling_resistance: None,
+            wheel_inertia: Some(self.wheel_inertia),
+            rolling_resistance: Some(self.rolling_resistance),
             empty: InertialSection {
                 mass: self.mass,
                 b: self.b,
@@ -160,7 +169,7 @@ impl PyVehicleParams {
         Ok(())
     }
 
-    fn values(&self) -> [f64; 15] {
+    fn values(&self) -> [f64; 17] {
         [
             self.wheelbase,
             self.track_front,
@@ -172,6 +181,8 @@ impl PyVehicleParams {
             self.steering_ratio,
             self.pitch_stiffness,
             self.front_roll_share,
+            self.wheel_inertia,
+            self.rolling_resistance,
             self.mass,
             self.b,
             self.hs,
@@ -187,7 +198,8 @@ impl PyVehicleParams {
     #[new]
     #[pyo3(signature = (*, wheelbase=None, track_front=None, track_rear=None, wheel_radius=None,
         unsprung_mass=None, roll_stiffness=None, roll_damping=None, steering_ratio=None,
-        pitch_stiffness=None, front_roll_share=None, mass=None, b=None, hs=None, iz=None, ix=None))]
+        pitch_stiffness=None, front_roll_share=None, wheel_inertia=None, rolling_resistance=None,
+        mass=None, b=None, hs=None, iz=None, ix=None))]
     fn new(
         wheelbase: Option<f64>,
         track_front: Option<f64>,
@@ -199,6 +211,8 @@ impl PyVehicleParams {
         steering_ratio: Option<f64>,
         pitch_stiffness: Option<f64>,
         front_roll_share: Option<f64>,
+        wheel_inertia: Option<f64>,
+        rolling_resistance: Option<f64>,
         mass: Option<f64>,
         b: Option<f64>,
         hs: Option<f64>,
@@ -217,6 +231,8 @@ impl PyVehicleParams {
             steering_ratio: steering_ratio.unwrap_or(d.steering_ratio),
             pitch_stiffness: pitch_stiffness.unwrap_or(d.pitch_stiffness),
             front_roll_share: front_roll_share.unwrap_or(d.front_roll_share),
+            wheel_inertia: wheel_inertia.unwrap_or(d.wheel_inertia),
+            rolling_resistance: rolling_resistance.unwrap_or(d.rolling_resistance),
             mass: mass.unwrap_or(d.mass),
             b: b.unwrap_or(d.b),
             hs: hs.unwrap_or(d.hs),

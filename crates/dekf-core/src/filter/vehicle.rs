@@ -952,7 +952,13 @@ pub struct VehicleSettings<T: Float> {
     pub excitation: Excitation<T>,
     /// Discretisation. Default forward Euler (the thesis).
     pub integrator: Integrator,
-    /// Model linearisations per step ([`StepLinearization`]). Default: separate (two).
+    /// Model linearisations per step ([`StepLinearization`]). Default: shared (one; since
+    /// session 7). Measured on the truth simulator (20 seeds x DLC, constant radius, route x
+    /// 3 loads, with the torque gains): every mean and worst parameter error within 0.1 % of
+    /// the separate filter's, every state RMS error within 0.0001 of it, the 2-sigma coverage
+    /// equal but for single seeds (route load 1 mass 85 against 90 %, constant radius load 1
+    /// `iz` 10 against 15 %), at 0.63 of the separate step's instructions
+    /// (docs/diagnosis.md section 11).
     pub linearization: StepLinearization,
     /// Accelerometer bias estimation; `None`: not estimated (the biases are held at zero).
     /// Default on ([`AccelBias::default`]). Measured on the truth simulator's double lane
@@ -1012,7 +1018,7 @@ impl<T: Float> VehicleSettings<T> {
             freeze_hold_steps: 200,
             excitation: Excitation::default(),
             integrator: Integrator::Euler,
-            linearization: StepLinearization::Separate,
+            linearization: StepLinearization::Shared,
             accel_bias: Some(AccelBias::default()),
             drive_torque: Some(DriveTorque::default()),
             consider_params: true,
