@@ -150,8 +150,8 @@ fn double_lane_change_b_hs_iz_ix_within_targets() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 10 seeds, worst mass error 3.28 % unladen (seed 6, the \
-            one run over 3 %), 1.95 % load 1, 2.96 % load 2; 20 seeds: 3.3 / 2.2 / 3.0 %"]
+#[ignore = "target not met (issue 4): 10 seeds, worst mass error 3.30 % unladen (seed 6, the \
+            one run over 3 %), 1.94 % load 1, 2.96 % load 2; 20 seeds: 3.3 / 2.2 / 3.0 %"]
 fn double_lane_change_mass_within_3_percent() {
     check_params("DLC", dlc(), &[0], DLC_LIMITS);
 }
@@ -177,8 +177,8 @@ fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, mass -3.4 to -3.9 % unladen and +2.1 % load 1, \
-            b -3.0 % load 1 (limit 2 %); hs, iz, ix within 2.6 %; 20 seeds: mass up to 7.3 %. \
+#[ignore = "target not met (issue 4): 3 seeds, mass -3.5 to -3.9 % unladen and +2.2 % load 1, \
+            b -3.0 % load 1 (limit 2 %); hs, iz, ix within 2.6 %; 20 seeds: mass up to 7.4 %. \
             The mass is known as well as the torque gains are (3 % drive, 5 % brake): with \
             exact gains it is within 0.4 % (docs/diagnosis.md section 11)"]
 fn route_parameters_within_targets() {
@@ -194,7 +194,7 @@ fn route_update_never_worsens_a_state() {
 
 #[test]
 #[ignore = "target not met (issue 4): 3 seeds, b with load 1 in 0 % (its -3 % lateral model \
-            bias); every other parameter and load 100 %. 20 seeds: mass 75 / 90 / 95 %, b \
+            bias); every other parameter and load 100 %. 20 seeds: mass 75 / 85 / 95 %, b \
             100 / 0 / 85 % (docs/validation.md)"]
 fn route_two_sigma_bounds_hold_in_90_percent_of_runs() {
     check_coverage("route", route());
