@@ -150,6 +150,28 @@ fn jacobians_match_finite_differences_driven(mode: SlipMode, relax: bool, driven
         check_jacobian("dh/dp", &lin.dhdp, &cols_hp, 1e-6);
         check_jacobian("df/du", &lin.dfdu, &cols_fu, 1e-6);
         check_jacobian("dh/du", &lin.dhdu, &cols_hu, 1e-6);
+        // The measurement's sensitivity to each torque (the filter chains the torque gains
+        // through it), against central differences in the torques; nothing else moves.
+        if let (true, Some(per)) = (driven, out.ax_sensor_per_torque) {
+            let per = per.map(|d| d.re);
+            for w in 0..4 {
+                let y_of_t = |tt: &[f64; 4]| model.eval_driven(&x, &u, &p, Some(tt)).y;
+                let col = diff4(&y_of_t, &torque, w);
+                let want = col[yx::AX];
+                assert!(
+                    (per[w] - want).abs() <= 1e-6 * want.abs() + 1e-12,
+                    "{w}: {} vs {want}",
+                    per[w]
+                );
+                for (i, c) in col.iter().enumerate() {
+                    if i != yx::AX {
+                        assert!(c.abs() <= 1e-12, "y[{i}] moved with torque {w}: {c}");
+                    }
+                }
+            }
+        } else {
+            assert_eq!(out.ax_sensor_per_torque.is_some(), driven);
+        }
         // The value part of the dual evaluation is the plain evaluation, bit for bit.
         let plain = model.eval_driven(&x, &u, &p, t);
         for i in 0..NX {

@@ -57,16 +57,11 @@ pub const NP_COUPLED: usize = NM_COUPLED + NG;
 /// g_brake]`.
 pub const NP_INDEPENDENT: usize = NP + NG;
 
-/// Derivative directions of the coupled parameterisation's measurement evaluations: the
-/// states, its parameters and the inputs ([`crate::vehicle::FourDof::linearize_mapped`]).
-pub const ND_COUPLED: usize = NX + NP_COUPLED + NU;
-
-/// Derivative directions of the coupled parameterisation's transitions, which do not depend
-/// on the torques: the states, `[m, b, hs]` and the inputs.
-const ND_COUPLED_STEP: usize = NX + NM_COUPLED + NU;
-
-/// Derivative directions of the independent parameterisation's measurement evaluations.
-const ND_INDEPENDENT: usize = NX + NP_INDEPENDENT + NU;
+/// Derivative directions of the coupled parameterisation's model evaluations: the states,
+/// `[m, b, hs]` and the inputs ([`crate::vehicle::FourDof::linearize_mapped`]). The gains
+/// are not among them: only the torques see them, and their columns are chained in
+/// afterwards ([`widen_lin`]).
+pub const ND_COUPLED: usize = NX + NM_COUPLED + NU;
 
 /// Index of the drive gain in a parameter vector of `npf` parameters.
 const fn gain_drive(npf: usize) -> usize {
@@ -88,9 +83,9 @@ pub trait ParamMap<T: Float, const NPF: usize>: Clone {
     /// [`FourDof::linearize_mapped`] at the filter's parameters `p` with the wheel torques
     /// the model sees and their derivative with respect to `p` (`torque`,
     /// [`TorqueGain::apply`]), its parameter Jacobians with respect to `p` `(. x NPF)`: the
-    /// model evaluated on `NX + NPF + NU` directions, the model parameters seeded with the
-    /// rows of the map's Jacobian ([`crate::vehicle::jacobian`], mapped parameter
-    /// directions).
+    /// model evaluated on `NX + (NPF - NG) + NU` directions, the model parameters seeded with
+    /// the rows of the map's Jacobian ([`crate::vehicle::jacobian`], mapped parameter
+    /// directions), and the gains' columns chained in through the torques ([`widen_lin`]).
     fn linearize(
         &self,
         model: &FourDof<T>,
@@ -137,8 +132,8 @@ impl<T: Float> ParamMap<T, NP_INDEPENDENT> for Independent {
         p: &SVector<T, NP_INDEPENDENT>,
         torque: Option<(&[T; NW], &SMatrix<T, NW, NP_INDEPENDENT>)>,
     ) -> Linearization<T, NP_INDEPENDENT> {
-        let (p5, j) = self.to_model(p);
-        model.linearize_mapped::<NP_INDEPENDENT, ND_INDEPENDENT>(x, u, &p5, &j, torque).0
+        let (lin, out) = model.linearize_driven(x, u, &self.to_model(p).0, torque.map(|t| t.0));
+        widen_lin(lin, &out, torque.map(|t| t.1))
     }
 
     fn step_linearized(
@@ -151,6 +146,41 @@ impl<T: Float> ParamMap<T, NP_INDEPENDENT> for Independent {
         integrator: Integrator,
     ) -> DiscreteStep<T, NP_INDEPENDENT> {
         pad_gains(model.step_linearized(x, u, &self.to_model(p).0, dt, integrator))
+    }
+}
+
+/// A linearisation in the model parameters' `NM` directions widened to the filter's
+/// `NPF = NM + NG` parameters: the gains' columns of `df/dp` are zero (the transition does
+/// not see the torques), and `dh/dp` gains the torques' dependence on the filter's
+/// parameters `dt` `(NW x NPF)` by the chain rule, `d y_ax / dp += sum_i (d ax_sensor / d T_i)
+/// (d T_i / dp)` ([`crate::vehicle::Outputs::ax_sensor_per_torque`]; the torques enter no
+/// other output).
+fn widen_lin<T: Float, const NM: usize, const NPF: usize, const NDD: usize>(
+    lin: Linearization<T, NM>,
+    out: &Outputs<Dual<T, NDD>>,
+    dt: Option<&SMatrix<T, NW, NPF>>,
+) -> Linearization<T, NPF> {
+    const { assert!(NPF == NM + NG) };
+    let mut dhdp =
+        SMatrix::<T, NY, NPF>::from_fn(|i, j| if j < NM { lin.dhdp[(i, j)] } else { T::ZERO });
+    if let (Some(dt), Some(per)) = (dt, &out.ax_sensor_per_torque) {
+        for j in 0..NPF {
+            let mut d = T::ZERO;
+            for w in 0..NW {
+                d += per[w].re * dt[(w, j)];
+            }
+            dhdp[(yx::AX, j)] += d;
+        }
+    }
+    Linearization {
+        f: lin.f,
+        h: lin.h,
+        dfdx: lin.dfdx,
+        dfdp: SMatrix::from_fn(|i, j| if j < NM { lin.dfdp[(i, j)] } else { T::ZERO }),
+        dhdx: lin.dhdx,
+        dhdp,
+        dfdu: lin.dfdu,
+        dhdu: lin.dhdu,
     }
 }
 
@@ -210,8 +240,10 @@ impl<T: Float> ParamMap<T, NP_COUPLED> for Coupled<T> {
         p: &SVector<T, NP_COUPLED>,
         torque: Option<(&[T; NW], &SMatrix<T, NW, NP_COUPLED>)>,
     ) -> Linearization<T, NP_COUPLED> {
-        let (p5, j) = self.to_model(p);
-        model.linearize_mapped::<NP_COUPLED, ND_COUPLED>(x, u, &p5, &j, torque).0
+        let (p5, j) = self.model_of_three(p[0], p[1], p[2]);
+        let (lin, out) =
+            model.linearize_mapped::<NM_COUPLED, ND_COUPLED>(x, u, &p5, &j, torque.map(|t| t.0));
+        widen_lin(lin, &out, torque.map(|t| t.1))
     }
 
     fn step_linearized(
@@ -225,9 +257,7 @@ impl<T: Float> ParamMap<T, NP_COUPLED> for Coupled<T> {
     ) -> DiscreteStep<T, NP_COUPLED> {
         let (p5, j) = self.model_of_three(p[0], p[1], p[2]);
         pad_gains(
-            model.step_linearized_mapped::<NM_COUPLED, ND_COUPLED_STEP>(
-                x, u, &p5, &j, dt, integrator,
-            ),
+            model.step_linearized_mapped::<NM_COUPLED, ND_COUPLED>(x, u, &p5, &j, dt, integrator),
         )
     }
 }

@@ -142,6 +142,12 @@ pub struct Outputs<S> {
     /// Longitudinal acceleration of the CoG from the measured wheel torques [m/s^2]
     /// ([`FourDof::eval_driven`]; `None` without them). [`Self::ax`] is the tyres' slip forces'.
     pub ax_drive: Option<S>,
+    /// The torques' measurement's sensitivity to each wheel's torque, `d ax_sensor / d T_i`
+    /// [m/s^2 per N m] (`None` without torques): a filter whose torques depend on parameters
+    /// (the torque sensor's gains, [`crate::filter::TorqueGain`]) chains their derivative
+    /// through it instead of carrying more derivative directions through the whole
+    /// evaluation (the torques enter nothing else).
+    pub ax_sensor_per_torque: Option<[S; NW]>,
     /// Quasi-static pitch angle, positive nose down [rad] (zero in the thesis form).
     pub pitch: S,
     /// Vehicle sideslip angle `beta` [rad].
@@ -417,8 +423,17 @@ impl<T: Float> FourDof<T> {
                     }
                 }
             }
-            (force - drag) / (m + spin_mass)
+            // `d ax / d T_i = cos(delta_i) / (r (m + spin_mass))`.
+            let per = core::array::from_fn::<S, NW, _>(|i| {
+                let co = steer_sc[i].map_or(S::one(), |(_, co)| co);
+                co / (m + spin_mass).scale(rw)
+            });
+            ((force - drag) / (m + spin_mass), per)
         });
+        let (ax_drive, ax_per_torque) = match ax_drive {
+            Some((a, per)) => (Some(a), Some(per)),
+            None => (None, None),
+        };
 
         let mut yaw_moment = S::zero();
         for i in 0..NW {
@@ -431,14 +446,15 @@ impl<T: Float> FourDof<T> {
         xdot[sx::ROLL] = roll_rate;
         xdot[sx::SLIP_FRONT] = slip_dot[0];
         xdot[sx::SLIP_REAR] = slip_dot[1];
-        let (ay_sensor, ax_sensor, pitch) = match v.form {
+        // `d ax_sensor / d ax_drive` comes with the sensor reading (1 in the thesis form).
+        let (ay_sensor, ax_sensor, pitch, sensor_per_ax) = match v.form {
             ModelForm::Thesis => {
                 // Eq. 4.8 (ISO form): roll about the axle plane, sprung mass at hs.
                 let roll_moment = ms * hs * ay + (ms * g * hs - k(v.roll_stiffness)) * phi
                     - roll_rate.scale(v.roll_damping);
                 xdot[sx::VY] = ay - vx * r;
                 xdot[sx::ROLL_RATE] = roll_moment / (ix + ms * hs.sq());
-                (ay * phi.cos() + g * phi.sin(), ax_drive.unwrap_or(ax), S::zero())
+                (ay * phi.cos() + g * phi.sin(), ax_drive.unwrap_or(ax), S::zero(), S::one())
             }
             ModelForm::Coupled => {
                 // The sprung body rolls about the axle plane with its CoG e above it; with the
@@ -470,15 +486,18 @@ impl<T: Float> FourDof<T> {
                 let a_sy = a_y - e * cp * p_dot + e * sp * (roll_rate.sq() + r.sq());
                 let a_sz = -e * (sp * p_dot + cp * roll_rate.sq());
                 let vert = (g + a_sz) * ct + ax * st;
-                let ax_sensor = match ax_drive {
-                    // The torques' `ax` with the pitch of its own force sum `m ax + drag`.
+                let (ax_sensor, sensor_per_ax) = match ax_drive {
+                    // The torques' `ax` with the pitch of its own force sum `m ax + drag`;
+                    // `d/da (a cos(th) - (g + a_sz) sin(th))` with `d th / d a` = m times the
+                    // pitch per unit force.
                     Some(a) => {
                         let (st, ct) = pitch_of(m * a + drag).sin_cos();
-                        a * ct - (g + a_sz) * st
+                        let th_a = pitch_of(m);
+                        (a * ct - (g + a_sz) * st, ct - (a * st + (g + a_sz) * ct) * th_a)
                     }
-                    None => ax * ct - (g + a_sz) * st,
+                    None => (ax * ct - (g + a_sz) * st, S::one()),
                 };
-                (a_sy * cp + vert * sp, ax_sensor, theta)
+                (a_sy * cp + vert * sp, ax_sensor, theta, sensor_per_ax)
             }
         };
         let mut y = [S::zero(); NY];
@@ -501,6 +520,7 @@ impl<T: Float> FourDof<T> {
             ay_sensor,
             ax_sensor,
             ax_drive,
+            ax_sensor_per_torque: ax_per_torque.map(|per| per.map(|d| d * sensor_per_ax)),
             pitch,
             beta: vy.atan2(vx.abs()),
             ltr: (fz_left - fz_right) / (fz_left + fz_right),

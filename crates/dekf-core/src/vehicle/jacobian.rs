@@ -122,35 +122,25 @@ impl<T: Float> FourDof<T> {
         p: &[T; NP],
         torque: Option<&[T; NW]>,
     ) -> (Linearization<T>, Outputs<Dual<T, ND>>) {
-        let constant = SMatrix::zeros();
-        self.linearize_mapped(x, u, p, &SMatrix::identity(), torque.map(|t| (t, &constant)))
+        self.linearize_mapped(x, u, p, &SMatrix::identity(), torque)
     }
 
     /// [`Self::linearize_driven`] with the parameter Jacobians in `NPD` directions: `dp`
     /// `(NP x NPD)` is the derivative of the model parameters `p` with respect to the `NPD`
     /// parameters of interest, and `dfdp`, `dhdp` are the derivatives with respect to those
-    /// (module docs). `torque` is the wheel torques with their derivative `(NW x NPD)` with
-    /// respect to the same parameters (zero for torques that do not depend on them; the
-    /// torque sensor's gains, [`crate::filter::TorqueGain`], make them depend).
-    /// `NDD = NX + NPD + NU` (checked at compile time).
+    /// (module docs). The torques are data; a caller whose torques depend on its parameters
+    /// chains that through [`Outputs::ax_sensor_per_torque`] (the filter's torque gains,
+    /// [`crate::filter::TorqueGain`]). `NDD = NX + NPD + NU` (checked at compile time).
     pub fn linearize_mapped<const NPD: usize, const NDD: usize>(
         &self,
         x: &[T; NX],
         u: &[T; NU],
         p: &[T; NP],
         dp: &SMatrix<T, NP, NPD>,
-        torque: Option<(&[T; NW], &SMatrix<T, NW, NPD>)>,
+        torque: Option<&[T; NW]>,
     ) -> (Linearization<T, NPD>, Outputs<Dual<T, NDD>>) {
         let (xd, pd, ud) = seed_mapped(x, p, dp, u);
-        let td = torque.map(|(t, dt)| {
-            core::array::from_fn::<_, NW, _>(|i| {
-                let mut d = Dual::constant(t[i]);
-                for c in 0..NPD {
-                    d.eps[NX + c] = dt[(i, c)];
-                }
-                d
-            })
-        });
+        let td = torque.map(|t| t.map(Dual::constant));
         let out = self.eval_driven(&xd, &ud, &pd, td.as_ref());
         let (f, dfdx, dfdp, dfdu) = split_mapped(&out.xdot);
         let (h, dhdx, dhdp, dhdu) = split_mapped(&out.y);
