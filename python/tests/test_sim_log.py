@@ -207,7 +207,8 @@ def test_wheel_torques_round_trip_and_weigh_the_van(fmt: str, tmp_path: pathlib.
 
 
 def test_torque_gains_are_parameters_with_honest_uncertainty() -> None:
-    """The torque sensor's gains (drive, brake) are the last two parameters of the filter:
+    """The torque sensor's gains (drive, brake), opt-in (``Settings.torque_gain``), are the last
+    two parameters of the filter:
     ``run`` returns them (n, 2) with their standard deviations, starting at 1 with the
     settings' prior; estimated (the default) the data shrink their uncertainty; only
     considered (``torque_gain_estimate = False``) they stay at 1 with the prior std. On this
@@ -221,10 +222,15 @@ def test_torque_gains_are_parameters_with_honest_uncertainty() -> None:
     assert err.shape == (2,) and np.all(np.abs(err) > 1e-4) and np.all(np.abs(err) < 0.2)
     truth = sim["truth_params"]["mass"]
     s = dekf.Settings()
-    assert s.torque_gain_std == [0.03, 0.05] and s.torque_gain_estimate
+    assert not s.torque_gain and s.torque_gain_std == [0.03, 0.05] and s.torque_gain_estimate
+    # Off (the default): the gains stay at 1 and carry no uncertainty.
+    off = dekf.DualEkf(settings=s, vx0=vx0_of(sim)).run(sim["t"], sim["u"], sim["z"],
+                                                       torques=sim["wheel_torques"])
+    np.testing.assert_array_equal(off["torque_gain"][-1], [1.0, 1.0])
+    np.testing.assert_array_equal(off["torque_gain_std"][-1], [0.0, 0.0])
     out = {}
     for estimate in (True, False):
-        s = dekf.Settings(torque_gain_estimate=estimate)
+        s = dekf.Settings(torque_gain=True, torque_gain_estimate=estimate)
         f = dekf.DualEkf(settings=s, vx0=vx0_of(sim))
         r = f.run(sim["t"], sim["u"], sim["z"], torques=sim["wheel_torques"])
         assert r["torque_gain"].shape == (len(sim["t"]), 2)
@@ -238,4 +244,4 @@ def test_torque_gains_are_parameters_with_honest_uncertainty() -> None:
     np.testing.assert_array_equal(out[False]["torque_gain"][-1], [1.0, 1.0])
     np.testing.assert_allclose(out[False]["torque_gain_std"][-1], [0.03, 0.05], rtol=1e-12)
     with pytest.raises(ValueError, match="torque_gain_std"):
-        dekf.DualEkf(settings=dekf.Settings(torque_gain_std=[0.0, 0.05]))
+        dekf.DualEkf(settings=dekf.Settings(torque_gain=True, torque_gain_std=[0.0, 0.05]))

@@ -142,8 +142,11 @@ pub struct FilterSection {
     pub torque_rel_std: Option<f64>,
     /// Measured `|ax|` below which the torques are not used [m/s^2] (default: the core's).
     pub torque_min_accel: Option<f64>,
-    /// Prior standard deviation of the drive torque's gain [-] ([`TorqueGain`]; default: the
-    /// core's).
+    /// Whether the torque sensor's gains are parameters of the filter ([`TorqueGain`];
+    /// default false, the core's).
+    pub torque_gain: Option<bool>,
+    /// Prior standard deviation of the drive torque's gain [-] (with `torque_gain`; default:
+    /// the core's).
     pub torque_gain_std_drive: Option<f64>,
     /// Prior standard deviation of the brake torque's gain [-] (default: the core's).
     pub torque_gain_std_brake: Option<f64>,
@@ -395,20 +398,19 @@ impl ConfigFile {
                     torque.min_accel,
                     20.0,
                 )?,
-                gain: TorqueGain {
-                    drive_std: std_or(
-                        "torque_gain_std_drive",
-                        f.torque_gain_std_drive,
-                        torque.gain.drive_std,
-                        0.5,
-                    )?,
-                    brake_std: std_or(
-                        "torque_gain_std_brake",
-                        f.torque_gain_std_brake,
-                        torque.gain.brake_std,
-                        0.5,
-                    )?,
-                    estimate: f.torque_gain_estimate.unwrap_or(torque.gain.estimate),
+                gain: {
+                    let g = TorqueGain::default();
+                    // Checked even when off, so that a bad value is never silently kept.
+                    let drive_std =
+                        std_or("torque_gain_std_drive", f.torque_gain_std_drive, g.drive_std, 0.5)?;
+                    let brake_std =
+                        std_or("torque_gain_std_brake", f.torque_gain_std_brake, g.brake_std, 0.5)?;
+                    let estimate = f.torque_gain_estimate.unwrap_or(g.estimate);
+                    f.torque_gain.unwrap_or(torque.gain.is_some()).then_some(TorqueGain {
+                        drive_std,
+                        brake_std,
+                        estimate,
+                    })
                 },
                 ..torque
             })
@@ -518,9 +520,10 @@ drive_torque = true        # the ax measurement from the log's wheel torques, wh
 torque_std = {tqs:?}          # N m, noise of each wheel torque
 torque_rel_std = {tqr:?}      # white relative noise of each wheel torque (the constant gain error is the torque_gain_* parameters)
 torque_min_accel = {tqa:?}    # m/s^2, measured |ax| below which the torques are not used (cruising, their gain error would read as mass)
-torque_gain_std_drive = {tgd:?} # prior std of the drive torques' gain (a constant error per run, estimated with the mass)
-torque_gain_std_brake = {tgb:?} # prior std of the brake torques' gain
-torque_gain_estimate = {tge}  # the parameter filter estimates the two gains (false: it only carries their uncertainty)
+torque_gain = {tg}        # the torque sensor's drive and brake gains as filter parameters (honest mass bounds on single runs; long logs drift with them, docs/diagnosis.md section 11)
+torque_gain_std_drive = {tgd:?} # with torque_gain: prior std of the drive torques' gain (a constant error per run)
+torque_gain_std_brake = {tgb:?} # with torque_gain: prior std of the brake torques' gain
+torque_gain_estimate = {tge}  # with torque_gain: the parameter filter estimates the two gains (false: it only carries their uncertainty)
 consider_params = {cons}     # the state filter counts the parameters' uncertainty in its measurement noise (Schmidt consider filter)
 
 [topics]                   # input topics (the --topic-* flags win)
@@ -545,9 +548,10 @@ truth = "/truth"
         tqs = DriveTorque::<f64>::default().std,
         tqr = DriveTorque::<f64>::default().rel_std,
         tqa = DriveTorque::<f64>::default().min_accel,
-        tgd = DriveTorque::<f64>::default().gain.drive_std,
-        tgb = DriveTorque::<f64>::default().gain.brake_std,
-        tge = DriveTorque::<f64>::default().gain.estimate,
+        tg = DriveTorque::<f64>::default().gain.is_some(),
+        tgd = TorqueGain::<f64>::default().drive_std,
+        tgb = TorqueGain::<f64>::default().brake_std,
+        tge = TorqueGain::<f64>::default().estimate,
         cons = VehicleSettings::<f64>::thesis_van().consider_params,
         slip = core.slip_mode.name(),
         relax = core.lateral_relaxation,
@@ -744,16 +748,24 @@ mod tests {
             let e = build_err(&with(&key, bad));
             assert!(e.contains("[filter] torque_rel_std"), "{e}");
         }
-        let key = format!("torque_gain_std_brake = {:?}", d.gain.brake_std);
-        let t = build(&with(&key, "torque_gain_std_brake = 0.08")).unwrap().settings.drive_torque;
-        assert_eq!(t.unwrap().gain, TorqueGain { brake_std: 0.08, ..d.gain });
+        assert_eq!(d.gain, None);
+        let g = TorqueGain::<f64>::default();
+        let on = with("torque_gain = false", "torque_gain = true");
+        assert_eq!(build(&on).unwrap().settings.drive_torque.unwrap().gain, Some(g));
+        let key = format!("torque_gain_std_brake = {:?}", g.brake_std);
+        // Off (the default), the std keys are checked but do not switch the gains on.
+        let t = build(&with(&key, "torque_gain_std_brake = 0.08"));
+        assert_eq!(t.unwrap().settings.drive_torque.unwrap().gain, None);
+        let on_key = on.replace(&key, "torque_gain_std_brake = 0.08");
+        let t = build(&on_key).unwrap().settings.drive_torque;
+        assert_eq!(t.unwrap().gain, Some(TorqueGain { brake_std: 0.08, ..g }));
         for bad in ["torque_gain_std_brake = 0.0", "torque_gain_std_brake = 0.9"] {
             let e = build_err(&with(&key, bad));
             assert!(e.contains("[filter] torque_gain_std_brake"), "{e}");
         }
-        let key = format!("torque_gain_estimate = {}", d.gain.estimate);
-        let t = build(&with(&key, "torque_gain_estimate = false")).unwrap().settings.drive_torque;
-        assert!(!t.unwrap().gain.estimate);
+        let key = format!("torque_gain_estimate = {}", g.estimate);
+        let t = build(&on.replace(&key, "torque_gain_estimate = false")).unwrap();
+        assert!(!t.settings.drive_torque.unwrap().gain.unwrap().estimate);
         let v = VehicleParams::<f64>::default();
         let key = format!("rolling_resistance = {:?}", v.rolling_resistance);
         let e = build_err(&with(&key, "rolling_resistance = 0.5"));

@@ -13,7 +13,7 @@
 //!
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
 //! `FRS` (front roll share), `RELAXMODEL` / `NORELAX` (lateral tyre relaxation on / off), `THESISFORM`; the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
-//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `NOCONSIDER` (the state filter takes the parameters as exact), `NOTORQUE` (wheel torques not used), `TORQUE_REL`, `TORQUE_MINSPEED`, `TORQUE_MINACC`, `GAIN_CONSIDER` (torque gains considered, not estimated), `GAIN_STD_SCALE` (scales their prior std; 1e-4: the gains as good as known), `SHARED` / `SEPARATE` (one / two
+//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `NOCONSIDER` (the state filter takes the parameters as exact), `NOTORQUE` (wheel torques not used), `TORQUE_REL`, `TORQUE_MINSPEED`, `TORQUE_MINACC`, `GAIN` (the torque gains as parameters, `TorqueGain`), `GAIN_CONSIDER` (with `GAIN`: considered, not estimated), `GAIN_STD_SCALE` (with `GAIN`: scales their prior std; 1e-4: as good as known), `SHARED` / `SEPARATE` (one / two
 //! linearisations per step), `ONESTEP` (the thesis' one-step
 //! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator's knobs of
 //! `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`, `NOBIAS`, `NOTORQUEGAIN`);
@@ -181,12 +181,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if env_set("TORQUE_NOBRAKE") {
             d.braking = false;
         }
-        if env_set("GAIN_CONSIDER") {
-            d.gain.estimate = false;
+        if env_set("GAIN") {
+            d.gain = Some(dekf_core::filter::TorqueGain::default());
         }
-        if let Some(v) = env_f64("GAIN_STD_SCALE") {
-            d.gain.drive_std *= v;
-            d.gain.brake_std *= v;
+        if let Some(g) = d.gain.as_mut() {
+            if env_set("GAIN_CONSIDER") {
+                g.estimate = false;
+            }
+            if let Some(v) = env_f64("GAIN_STD_SCALE") {
+                g.drive_std *= v;
+                g.brake_std *= v;
+            }
         }
     }
     if env_set("SHARED") {
@@ -255,7 +260,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let cov: Vec<String> = (0..NP)
                     .map(|i| format!("{:.0}%", 100.0 * f64::from(inside[i]) / seeds as f64))
                     .collect();
-                let (ge, gc) = if update {
+                let gains_modelled = settings.drive_torque.is_some_and(|d| d.gain.is_some());
+                let (ge, gc) = if update && gains_modelled {
                     let ge: Vec<String> = (0..2)
                         .map(|i| {
                             format!("{:+.1} (max {:.1})", gain_sum[i] / seeds as f64, gain_max[i])

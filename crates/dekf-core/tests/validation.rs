@@ -151,7 +151,7 @@ fn double_lane_change_b_hs_iz_ix_within_targets() {
 
 #[test]
 #[ignore = "target not met (issue 4): 10 seeds, worst mass error 3.30 % unladen (seed 6, the \
-            one run over 3 %), 1.94 % load 1, 2.96 % load 2; 20 seeds: 3.3 / 2.2 / 3.0 %"]
+            one run over 3 %), 1.92 % load 1, 2.96 % load 2; 20 seeds: 3.3 / 2.2 / 3.0 %"]
 fn double_lane_change_mass_within_3_percent() {
     check_params("DLC", dlc(), &[0], DLC_LIMITS);
 }
@@ -177,10 +177,10 @@ fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, mass -3.5 to -3.9 % unladen and +2.2 % load 1, \
-            b -3.0 % load 1 (limit 2 %); hs, iz, ix within 2.6 %; 20 seeds: mass up to 7.4 %. \
-            The mass is known as well as the torque gains are (3 % drive, 5 % brake): with \
-            exact gains it is within 0.4 % (docs/diagnosis.md section 11)"]
+#[ignore = "target not met (issue 4): 3 seeds, b -2.9 to -3.3 % with load 1 (limit 2 %); mass \
+            within 1.8 %, hs 1.6 %, iz 1.5 %, ix 4.8 % here, but 20 seeds reach mass 7.7 %, \
+            ix 16 %: the simulated torque gain errors (with exact gains the mass is within \
+            0.4 %, docs/diagnosis.md section 11)"]
 fn route_parameters_within_targets() {
     check_params("route", route(), &[0, 1, 2, 3, 4], ROUTE_LIMITS);
 }
@@ -193,15 +193,16 @@ fn route_update_never_worsens_a_state() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, b with load 1 in 0 % (its -3 % lateral model \
-            bias); every other parameter and load 100 %. 20 seeds: mass 75 / 85 / 95 %, b \
-            100 / 0 / 85 % (docs/validation.md)"]
+#[ignore = "target not met (issue 4): 3 seeds, mass 67 % (every load), b, iz, ix 0 % with load \
+            1, b 33 % and iz 67 % with load 2: the default filter takes the torque gain error \
+            as white noise. With the opt-in gains (TorqueGain) only b with load 1 fails (0 %), \
+            but long logs drift with them (docs/diagnosis.md section 11)"]
 fn route_two_sigma_bounds_hold_in_90_percent_of_runs() {
     check_coverage("route", route());
 }
 
-/// The torque sensor's gains (`TorqueGain`) on the straight acceleration and braking run with
-/// load 2, whose torques carry the simulated sensor's gain errors: estimated (the default) or
+/// The torque sensor's gains (`TorqueGain`, opt-in) on the straight acceleration and braking
+/// run with load 2, whose torques carry the simulated sensor's gain errors: estimated or
 /// only considered, the mass keeps the gains' uncertainty (its standard deviation stays near
 /// the drive gain's 3 % instead of shrinking to what the white torque noise allows, and the
 /// truth lies inside its 2-sigma bound); considered, the gains stay exactly at 1 with their
@@ -220,10 +221,13 @@ fn the_torque_gains_carry_their_uncertainty_into_the_mass() {
     let model = FourDof::<f64>::thesis_van();
     let truth = run.truth_params.mass;
     let base = VehicleSettings::<f64>::thesis_van();
-    let prior = base.drive_torque.unwrap().gain;
+    assert_eq!(base.drive_torque.unwrap().gain, None, "off by default");
+    let prior = dekf_core::filter::TorqueGain::<f64>::default();
     let with_gain = |f: &dyn Fn(&mut dekf_core::filter::TorqueGain<f64>)| {
         let mut s = base.clone();
-        f(&mut s.drive_torque.as_mut().unwrap().gain);
+        let mut g = prior;
+        f(&mut g);
+        s.drive_torque.as_mut().unwrap().gain = Some(g);
         s
     };
     let estimated = with_gain(&|_| {});

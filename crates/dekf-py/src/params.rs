@@ -363,8 +363,12 @@ pub struct PySettings {
     /// `consider_params`).
     #[pyo3(get, set)]
     pub consider_params: bool,
+    /// Whether the torque sensor's gains are parameters of the filter (the core's
+    /// `DriveTorque::gain`; off by default).
+    #[pyo3(get, set)]
+    pub torque_gain: bool,
     /// Prior standard deviations of the torque sensor's gains `[drive, brake]` [-] (the
-    /// core's `TorqueGain`), each > 0.
+    /// core's `TorqueGain`), each > 0; used with `torque_gain`.
     #[pyo3(get, set)]
     pub torque_gain_std: [f64; 2],
     /// Whether the parameter filter estimates the torque gains (False: it only carries their
@@ -415,7 +419,7 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 34] = [
+const SETTINGS_KEYS: [&str; 35] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
@@ -435,6 +439,7 @@ const SETTINGS_KEYS: [&str; 34] = [
     "accel_bias_walk",
     "drive_torque",
     "consider_params",
+    "torque_gain",
     "torque_gain_std",
     "torque_gain_estimate",
     "integrator",
@@ -517,11 +522,12 @@ impl PySettings {
             accel_bias_walk: s.accel_bias.unwrap_or_default().walk,
             drive_torque: s.drive_torque.is_some(),
             consider_params: s.consider_params,
+            torque_gain: s.drive_torque.is_some_and(|d| d.gain.is_some()),
             torque_gain_std: {
-                let g = s.drive_torque.unwrap_or_default().gain;
+                let g = s.drive_torque.and_then(|d| d.gain).unwrap_or_default();
                 [g.drive_std, g.brake_std]
             },
-            torque_gain_estimate: s.drive_torque.unwrap_or_default().gain.estimate,
+            torque_gain_estimate: s.drive_torque.and_then(|d| d.gain).unwrap_or_default().estimate,
             integrator: match s.integrator {
                 Integrator::Euler => "euler",
                 Integrator::Rk4 => "rk4",
@@ -606,9 +612,11 @@ impl PySettings {
         }
         s.drive_torque = if self.drive_torque {
             let mut d = s.drive_torque.unwrap_or_default();
-            d.gain.drive_std = self.torque_gain_std[0];
-            d.gain.brake_std = self.torque_gain_std[1];
-            d.gain.estimate = self.torque_gain_estimate;
+            d.gain = self.torque_gain.then_some(dekf_core::filter::TorqueGain {
+                drive_std: self.torque_gain_std[0],
+                brake_std: self.torque_gain_std[1],
+                estimate: self.torque_gain_estimate,
+            });
             Some(d)
         } else {
             None
@@ -657,6 +665,7 @@ impl PySettings {
             "accel_bias_walk" => self.accel_bias_walk.into_pyobject(py)?.into_any(),
             "drive_torque" => self.drive_torque.into_pyobject(py)?.to_owned().into_any(),
             "consider_params" => self.consider_params.into_pyobject(py)?.to_owned().into_any(),
+            "torque_gain" => self.torque_gain.into_pyobject(py)?.to_owned().into_any(),
             "torque_gain_std" => self.torque_gain_std.into_pyobject(py)?.into_any(),
             "torque_gain_estimate" => {
                 self.torque_gain_estimate.into_pyobject(py)?.to_owned().into_any()

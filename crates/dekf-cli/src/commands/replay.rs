@@ -102,7 +102,8 @@ pub struct Summary {
     pub params: BTreeMap<String, ParamSummary>,
     /// Final torque sensor gains `drive`, `brake` [-]: value and standard deviation (the
     /// wheels see the gain times the measured torque; 1 with its prior standard deviation when
-    /// the log had no usable torques).
+    /// the log had no usable torques, 1 with standard deviation 0 when `[filter] torque_gain`
+    /// is off).
     pub torque_gains: BTreeMap<String, GainSummary>,
     /// Rejections and skips.
     pub rejected: BTreeMap<String, u64>,
@@ -843,7 +844,10 @@ fn print_summary(s: &Summary, out: &Path) -> std::io::Result<()> {
         }
     }
     if s.steps_with_torques > 0 {
-        if let (Some(d), Some(b)) = (s.torque_gains.get("drive"), s.torque_gains.get("brake")) {
+        // Only when the gains are modelled ([filter] torque_gain): otherwise 1 with std 0.
+        if let (Some(d), Some(b)) =
+            (s.torque_gains.get("drive").filter(|g| g.std > 0.0), s.torque_gains.get("brake"))
+        {
             say!(
                 "torque gains: drive {:.4} +- {:.4}, brake {:.4} +- {:.4} (2 sigma)",
                 d.value,

@@ -416,7 +416,12 @@ impl<T: Float, C> VehicleModel<T, C> {
         &self,
         p: &SVector<T, NPF>,
     ) -> Option<([T; NW], SMatrix<T, NW, NPF>)> {
-        self.torque().map(|t| TorqueGain::apply(t, p))
+        let modelled = self.drive_noise.is_some_and(|n| n.gain.is_some());
+        self.torque().map(|t| {
+            let (seen, d) = TorqueGain::apply(t, p);
+            // Not modelled: the gains stay at 1 and nothing depends on them.
+            (seen, if modelled { d } else { SMatrix::zeros() })
+        })
     }
 
     /// Whether this step's torques can inform the drive and the brake gain: they are used
@@ -425,7 +430,10 @@ impl<T: Float, C> VehicleModel<T, C> {
     /// more than the torques' noise [`DriveTorque::std`].
     fn gains_excited(&self, vx: T) -> [bool; NG] {
         match (self.torque(), &self.drive_noise) {
-            (Some(t), Some(n)) if n.gain.estimate && Real::abs(vx) >= self.excitation.min_speed => {
+            (Some(t), Some(n))
+                if n.gain.is_some_and(|g| g.estimate)
+                    && Real::abs(vx) >= self.excitation.min_speed =>
+            {
                 [t.iter().any(|v| *v > n.std), t.iter().any(|v| *v < -n.std)]
             }
             _ => [false; NG],
@@ -830,8 +838,14 @@ pub struct DriveTorque<T> {
     /// comes from its pressure times a gain that varies with pad friction, a less certain
     /// figure than the engine's or motor's torque.
     pub braking: bool,
-    /// The torque sensor's gains ([`TorqueGain`]).
-    pub gain: TorqueGain<T>,
+    /// The torque sensor's gains as parameters ([`TorqueGain`]); `None` (the default): not
+    /// modelled, the gains stay at 1 and the torque error is the white `std` and `rel_std`
+    /// only. Off by default because of what the long logs show: on single 3-6 minute runs
+    /// the gains make the mass's 2-sigma bound honest (route coverage 25 % -> 75-95 %, 20
+    /// seeds), but over repeated passes of a route the mass drifts with them (load 1, 17
+    /// passes: +7.6 % against -0.7 % without; load 2: -1.2 % -> +2.9 %; unladen -3.7 % -> -10
+    /// %), not yet understood (docs/diagnosis.md section 11).
+    pub gain: Option<TorqueGain<T>>,
 }
 
 impl<T: Float> Default for DriveTorque<T> {
@@ -842,7 +856,7 @@ impl<T: Float> Default for DriveTorque<T> {
             min_speed: T::of(2.0),
             min_accel: T::of(0.5),
             braking: true,
-            gain: TorqueGain::default(),
+            gain: None,
         }
     }
 }
@@ -1063,7 +1077,7 @@ impl<T: Float> VehicleSettings<T> {
     /// The torque sensor's gains' settings (the default ones when the torques are off: the
     /// gains then never move).
     fn torque_gain(&self) -> TorqueGain<T> {
-        self.drive_torque.map(|d| d.gain).unwrap_or_default()
+        self.drive_torque.and_then(|d| d.gain).unwrap_or_default()
     }
 
     /// The filter's settings for the model parameters `idx` (`NPF - NG` of them) and the
@@ -1156,9 +1170,10 @@ pub struct Estimate<T: Float> {
     pub accel_bias: SVector<T, NB>,
     /// Their standard deviations (zero when not estimated).
     pub accel_bias_std: SVector<T, NB>,
-    /// The torque sensor's gains `[g_drive, g_brake]` [-] ([`TorqueGain`]).
+    /// The torque sensor's gains `[g_drive, g_brake]` [-] ([`TorqueGain`]; 1 when not
+    /// modelled).
     pub torque_gain: SVector<T, NG>,
-    /// Their standard deviations.
+    /// Their standard deviations (0 when not modelled).
     pub torque_gain_std: SVector<T, NG>,
 }
 
@@ -1206,7 +1221,9 @@ impl<T: Float> VehicleEstimator<T> {
         let accel_bias = settings.accel_bias.is_some();
         if let Some(d) = &settings.drive_torque {
             super::check_sign(&[d.std, d.rel_std, d.min_speed], "drive_torque", false)?;
-            super::check_sign(&[d.gain.drive_std, d.gain.brake_std], "drive_torque.gain", true)?;
+            if let Some(g) = &d.gain {
+                super::check_sign(&[g.drive_std, g.brake_std], "drive_torque.gain", true)?;
+            }
         }
         let drive_noise = settings.drive_torque;
         // Standard deviations are squared into variances below: a negative one must not pass.
@@ -1351,7 +1368,12 @@ impl<T: Float> VehicleEstimator<T> {
                 |i, _| if on { sd(ps[(NX + i, NX + i)]) } else { T::ZERO },
             ),
             torque_gain: gain,
-            torque_gain_std: gain_cov.diagonal().map(sd),
+            // Not modelled: exactly 1, no uncertainty carried.
+            torque_gain_std: if self.drive_noise().is_some_and(|d| d.gain.is_some()) {
+                gain_cov.diagonal().map(sd)
+            } else {
+                SVector::zeros()
+            },
         }
     }
 
