@@ -843,7 +843,9 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
 #[test]
 fn coupled_parameter_jacobians_match_finite_differences() {
     use dekf_core::filter::vehicle::ParamMap;
-    use dekf_core::filter::{Coupled, DriveTorque, Excitation, SensorNoise, VehicleModel};
+    use dekf_core::filter::{
+        Coupled, DriveTorque, Excitation, SensorNoise, TorqueGain, VehicleModel,
+    };
     use dekf_core::vehicle::{Integrator, LoadShape};
     let mut model = FourDof::<f64>::thesis_van();
     model.vehicle.lateral_relaxation = true;
@@ -856,7 +858,11 @@ fn coupled_parameter_jacobians_match_finite_differences() {
         input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
         accel_bias: true,
         drive: None,
-        drive_noise: Some(DriveTorque::default()),
+        // The gains as parameters (opt-in), so that their columns are not zero.
+        drive_noise: Some(DriveTorque {
+            gain: Some(TorqueGain::default()),
+            ..DriveTorque::default()
+        }),
     };
     let p = SVector::<f64, 5>::from([3200.0, 1.5, 0.8, 1.04, 0.93]);
     let dt = 0.01;
@@ -888,6 +894,11 @@ fn coupled_parameter_jacobians_match_finite_differences() {
         } else {
             // The torques' `ax` grows with both gains.
             assert!(obs.h_p[(yx::AX, 3)] > 0.1 && obs.h_p[(yx::AX, 4)] < -0.1, "{}", obs.h_p);
+            // With the gains off (the default) nothing depends on them.
+            let mut off = vm.clone();
+            off.drive_noise = Some(DriveTorque::default());
+            let o = off.observation(&xa, &u, &p).unwrap();
+            assert!(o.h_p.fixed_columns::<2>(3).iter().all(|v| *v == 0.0), "{}", o.h_p);
         }
         assert!(tr.f_p.fixed_rows::<2>(NX).iter().all(|v| *v == 0.0));
         // The transition does not see the gains.
