@@ -161,8 +161,7 @@ fn widen_lin<T: Float, const NM: usize, const NPF: usize, const NDD: usize>(
     dt: Option<&SMatrix<T, NW, NPF>>,
 ) -> Linearization<T, NPF> {
     const { assert!(NPF == NM + NG) };
-    let mut dhdp =
-        SMatrix::<T, NY, NPF>::from_fn(|i, j| if j < NM { lin.dhdp[(i, j)] } else { T::ZERO });
+    let mut dhdp = pad_cols::<T, NY, NM, NPF>(&lin.dhdp);
     if let (Some(dt), Some(per)) = (dt, &out.ax_sensor_per_torque) {
         for j in 0..NPF {
             let mut d = T::ZERO;
@@ -176,12 +175,21 @@ fn widen_lin<T: Float, const NM: usize, const NPF: usize, const NDD: usize>(
         f: lin.f,
         h: lin.h,
         dfdx: lin.dfdx,
-        dfdp: SMatrix::from_fn(|i, j| if j < NM { lin.dfdp[(i, j)] } else { T::ZERO }),
+        dfdp: pad_cols(&lin.dfdp),
         dhdx: lin.dhdx,
         dhdp,
         dfdu: lin.dfdu,
         dhdu: lin.dhdu,
     }
+}
+
+/// A matrix of `NM` parameter columns with zero columns for the torque gains appended
+/// (`NPF = NM + NG`).
+fn pad_cols<T: Float, const R: usize, const NM: usize, const NPF: usize>(
+    m: &SMatrix<T, R, NM>,
+) -> SMatrix<T, R, NPF> {
+    const { assert!(NPF == NM + NG) };
+    SMatrix::from_fn(|i, j| if j < NM { m[(i, j)] } else { T::ZERO })
 }
 
 /// A discrete step in the model parameters' `NM` directions with zero columns for the
@@ -190,12 +198,7 @@ fn pad_gains<T: Float, const NM: usize, const NPF: usize>(
     s: DiscreteStep<T, NM>,
 ) -> DiscreteStep<T, NPF> {
     const { assert!(NPF == NM + NG) };
-    DiscreteStep {
-        x: s.x,
-        f_x: s.f_x,
-        f_p: SMatrix::from_fn(|i, j| if j < NM { s.f_p[(i, j)] } else { T::ZERO }),
-        f_u: s.f_u,
-    }
+    DiscreteStep { x: s.x, f_x: s.f_x, f_p: pad_cols(&s.f_p), f_u: s.f_u }
 }
 
 /// `[m, b, hs]` estimated; `iz`, `ix` from the parallel-axis coupling.
@@ -229,7 +232,7 @@ impl<T: Float> Coupled<T> {
 impl<T: Float> ParamMap<T, NP_COUPLED> for Coupled<T> {
     fn to_model(&self, p: &SVector<T, NP_COUPLED>) -> ([T; NP], SMatrix<T, NP, NP_COUPLED>) {
         let (out, j3) = self.model_of_three(p[0], p[1], p[2]);
-        (out, SMatrix::from_fn(|i, c| if c < NM_COUPLED { j3[(i, c)] } else { T::ZERO }))
+        (out, pad_cols(&j3))
     }
 
     fn linearize(
@@ -424,6 +427,28 @@ impl<T: Float, C> VehicleModel<T, C> {
         })
     }
 
+    /// The map's linearisation at the filter state `x` with this step's torques as the
+    /// wheels see them ([`Self::gained_torque`]): `f`, `h` and every Jacobian from one
+    /// evaluation.
+    fn linearize_gained<const NPF: usize>(
+        &self,
+        x: &SVector<T, NXA>,
+        u: &SVector<T, NU>,
+        p: &SVector<T, NPF>,
+    ) -> Linearization<T, NPF>
+    where
+        C: ParamMap<T, NPF>,
+    {
+        let t = self.gained_torque(p);
+        self.map.linearize(
+            &self.model,
+            &vehicle_state(x),
+            &arr(u),
+            p,
+            t.as_ref().map(|(t, d)| (t, d)),
+        )
+    }
+
     /// Whether this step's torques can inform the drive and the brake gain: they are used
     /// ([`VehicleEstimator::step_driven`]), the gains are estimated ([`TorqueGain::estimate`]),
     /// the van is faster than the excitation's `min_speed`, and a wheel drives (brakes) by
@@ -606,14 +631,7 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         u: &SVector<T, NU>,
         p: &SVector<T, NPF>,
     ) -> Result<Observation<T, NXA, NY, NPF>, Error> {
-        let t = self.gained_torque(p);
-        let lin = self.map.linearize(
-            &self.model,
-            &vehicle_state(x),
-            &arr(u),
-            p,
-            t.as_ref().map(|(t, d)| (t, d)),
-        );
+        let lin = self.linearize_gained(x, u, p);
         // Both parameterisations list the mass first (`px::MASS`).
         self.observation_of(x, &lin, p[px::MASS])
     }
@@ -625,14 +643,7 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         p: &SVector<T, NPF>,
     ) -> Result<(Observation<T, NXA, NY, NPF>, Option<Drift<T, NXA, NPF>>), Error> {
         // One evaluation gives f, h and all their Jacobians (`FourDof::linearize`).
-        let t = self.gained_torque(p);
-        let lin = self.map.linearize(
-            &self.model,
-            &vehicle_state(x),
-            &arr(u),
-            p,
-            t.as_ref().map(|(t, d)| (t, d)),
-        );
+        let lin = self.linearize_gained(x, u, p);
         let obs = self.observation_of(x, &lin, p[px::MASS])?;
         // Below a few times the slip regularisation's speed the slips are strongly curved in
         // vx (`kappa = (omega r - Vcx) / D`), and the first-order drift would be off: the next

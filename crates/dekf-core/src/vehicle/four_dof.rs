@@ -213,15 +213,14 @@ impl<T: Float> FourDof<T> {
     /// [`Self::eval_full`] with the measured wheel torques `torque` [N m] (layout [`wheel`];
     /// drive minus brake as it acts on each wheel, positive driving forward): the measurement's
     /// `ax` then comes from the torques' longitudinal balance (module docs, "Drive torque").
-    /// `None` is [`Self::eval_full`]. The torques are in the scalar of the states, so a dual
-    /// evaluation can carry their derivatives too (with respect to the torque sensor's gains,
-    /// [`crate::filter::TorqueGain`]); plain data are constants.
+    /// `None` is [`Self::eval_full`]. The torques are data, not differentiated; a caller whose
+    /// torques depend on its parameters chains that through [`Outputs::ax_sensor_per_torque`].
     pub fn eval_driven<S: Real<Prim = T>>(
         &self,
         x: &[S; NX],
         u: &[S; NU],
         p: &[S; NP],
-        torque: Option<&[S; NW]>,
+        torque: Option<&[T; NW]>,
     ) -> Outputs<S> {
         let v = &self.vehicle;
         let k = |c: T| S::cst(c);
@@ -409,7 +408,7 @@ impl<T: Float> FourDof<T> {
             let mut force = S::zero();
             let mut spin_mass = S::zero();
             for i in 0..NW {
-                let along = t[i].scale(T::ONE / rw) - f_r * fz[i];
+                let along = k(t[i] / rw) - f_r * fz[i];
                 match steer_sc[i] {
                     Some((s, co)) => {
                         // The wheel-frame side force from the body-frame pair.

@@ -140,8 +140,7 @@ impl<T: Float> FourDof<T> {
         torque: Option<&[T; NW]>,
     ) -> (Linearization<T, NPD>, Outputs<Dual<T, NDD>>) {
         let (xd, pd, ud) = seed_mapped(x, p, dp, u);
-        let td = torque.map(|t| t.map(Dual::constant));
-        let out = self.eval_driven(&xd, &ud, &pd, td.as_ref());
+        let out = self.eval_driven(&xd, &ud, &pd, torque);
         let (f, dfdx, dfdp, dfdu) = split_mapped(&out.xdot);
         let (h, dhdx, dhdp, dhdu) = split_mapped(&out.y);
         (Linearization { f, h, dfdx, dfdp, dhdx, dhdp, dfdu, dhdu }, out)
