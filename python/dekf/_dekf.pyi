@@ -117,6 +117,7 @@ class Settings:
     accel_bias_walk: float
     drive_torque: bool
     consider_params: bool
+    slip_ax_params: bool
     torque_gain: bool
     torque_gain_std: list[float]
     torque_gain_estimate: bool

@@ -207,8 +207,8 @@ def test_wheel_torques_round_trip_and_weigh_the_van(fmt: str, tmp_path: pathlib.
 
 
 def test_torque_gains_are_parameters_with_honest_uncertainty() -> None:
-    """The torque sensor's gains (drive, brake), opt-in (``Settings.torque_gain``), are the last
-    two parameters of the filter:
+    """The torque sensor's gains (drive, brake; ``Settings.torque_gain``, on by default) are the
+    last two parameters of the filter:
     ``run`` returns them (n, 2) with their standard deviations, starting at 1 with the
     settings' prior; estimated (the default) the data shrink their uncertainty; only
     considered (``torque_gain_estimate = False``) they stay at 1 with the prior std. On this
@@ -222,8 +222,10 @@ def test_torque_gains_are_parameters_with_honest_uncertainty() -> None:
     assert err.shape == (2,) and np.all(np.abs(err) > 1e-4) and np.all(np.abs(err) < 0.2)
     truth = sim["truth_params"]["mass"]
     s = dekf.Settings()
-    assert not s.torque_gain and s.torque_gain_std == [0.03, 0.05] and s.torque_gain_estimate
-    # Off (the default): the gains stay at 1 and carry no uncertainty.
+    assert s.torque_gain and s.torque_gain_std == [0.03, 0.05] and s.torque_gain_estimate
+    assert not s.slip_ax_params
+    # Off: the gains stay at 1 and carry no uncertainty.
+    s.torque_gain = False
     off = dekf.DualEkf(settings=s, vx0=vx0_of(sim)).run(sim["t"], sim["u"], sim["z"],
                                                        torques=sim["wheel_torques"])
     np.testing.assert_array_equal(off["torque_gain"][-1], [1.0, 1.0])

@@ -156,6 +156,9 @@ pub struct FilterSection {
     /// Whether the state filter considers the parameters' uncertainty
     /// ([`VehicleSettings::consider_params`]; default: the core's).
     pub consider_params: Option<bool>,
+    /// Whether the slip forces' `ax` informs the parameters
+    /// ([`VehicleSettings::slip_ax_params`]; default: the core's).
+    pub slip_ax_params: Option<bool>,
 }
 
 /// `[topics]`.
@@ -387,6 +390,9 @@ impl ConfigFile {
         if let Some(c) = f.consider_params {
             settings.consider_params = c;
         }
+        if let Some(c) = f.slip_ax_params {
+            settings.slip_ax_params = c;
+        }
         let torque = DriveTorque::default();
         settings.drive_torque = if f.drive_torque.unwrap_or(true) {
             Some(DriveTorque {
@@ -520,11 +526,12 @@ drive_torque = true        # the ax measurement from the log's wheel torques, wh
 torque_std = {tqs:?}          # N m, noise of each wheel torque
 torque_rel_std = {tqr:?}      # white relative noise of each wheel torque (the constant gain error is the torque_gain_* parameters)
 torque_min_accel = {tqa:?}    # m/s^2, measured |ax| below which the torques are not used (cruising, their gain error would read as mass)
-torque_gain = {tg}        # the torque sensor's drive and brake gains as filter parameters (honest mass bounds on single runs; long logs drift with them, docs/diagnosis.md section 11)
+torque_gain = {tg}         # the torque sensor's drive and brake gains as filter parameters: the torques then weigh g / m, and the mass's bound covers the sensor's gain error (docs/diagnosis.md sections 11-12)
 torque_gain_std_drive = {tgd:?} # with torque_gain: prior std of the drive torques' gain (a constant error per run)
 torque_gain_std_brake = {tgb:?} # with torque_gain: prior std of the brake torques' gain
 torque_gain_estimate = {tge}  # with torque_gain: the parameter filter estimates the two gains (false: it only carries their uncertainty)
 consider_params = {cons}     # the state filter counts the parameters' uncertainty in its measurement noise (Schmidt consider filter)
+slip_ax_params = {sax}      # the ax channel informs the parameters also when the tyres' slip forces give it (no usable torques): they see the mass only through the slip stiffness' load sensitivity (docs/diagnosis.md section 12)
 
 [topics]                   # input topics (the --topic-* flags win)
 imu = "/imu"
@@ -553,6 +560,7 @@ truth = "/truth"
         tgb = TorqueGain::<f64>::default().brake_std,
         tge = TorqueGain::<f64>::default().estimate,
         cons = VehicleSettings::<f64>::thesis_van().consider_params,
+        sax = VehicleSettings::<f64>::thesis_van().slip_ax_params,
         slip = core.slip_mode.name(),
         relax = core.lateral_relaxation,
         nyr = noise.yaw_rate,
@@ -740,6 +748,13 @@ mod tests {
         assert_eq!(build(&off).unwrap().settings.drive_torque, None);
         let off = with("consider_params = true", "consider_params = false");
         assert!(!build(&off).unwrap().settings.consider_params);
+        assert_eq!(c.settings.slip_ax_params, core.slip_ax_params);
+        let key = format!("slip_ax_params = {}", core.slip_ax_params);
+        let flipped = format!("slip_ax_params = {}", !core.slip_ax_params);
+        assert_eq!(
+            build(&with(&key, &flipped)).unwrap().settings.slip_ax_params,
+            !core.slip_ax_params
+        );
         let d = core.drive_torque.unwrap();
         let key = format!("torque_rel_std = {:?}", d.rel_std);
         let t = build(&with(&key, "torque_rel_std = 0.1")).unwrap().settings.drive_torque;
@@ -748,16 +763,17 @@ mod tests {
             let e = build_err(&with(&key, bad));
             assert!(e.contains("[filter] torque_rel_std"), "{e}");
         }
-        assert_eq!(d.gain, None);
         let g = TorqueGain::<f64>::default();
-        let on = with("torque_gain = false", "torque_gain = true");
+        assert_eq!(d.gain, Some(g));
+        let on = default_toml();
         assert_eq!(build(&on).unwrap().settings.drive_torque.unwrap().gain, Some(g));
+        let off = with("torque_gain = true", "torque_gain = false");
+        assert_eq!(build(&off).unwrap().settings.drive_torque.unwrap().gain, None);
         let key = format!("torque_gain_std_brake = {:?}", g.brake_std);
-        // Off (the default), the std keys are checked but do not switch the gains on.
-        let t = build(&with(&key, "torque_gain_std_brake = 0.08"));
+        // Off, the std keys are checked but do not switch the gains on.
+        let t = build(&off.replace(&key, "torque_gain_std_brake = 0.08"));
         assert_eq!(t.unwrap().settings.drive_torque.unwrap().gain, None);
-        let on_key = on.replace(&key, "torque_gain_std_brake = 0.08");
-        let t = build(&on_key).unwrap().settings.drive_torque;
+        let t = build(&with(&key, "torque_gain_std_brake = 0.08")).unwrap().settings.drive_torque;
         assert_eq!(t.unwrap().gain, Some(TorqueGain { brake_std: 0.08, ..g }));
         for bad in ["torque_gain_std_brake = 0.0", "torque_gain_std_brake = 0.9"] {
             let e = build_err(&with(&key, bad));

@@ -25,39 +25,15 @@ use dekf_core::filter::{Estimate, VehicleReport, VehicleSettings};
 use dekf_core::sim::validation::{run_case, CaseResult, LOADS, MANEUVERS, RMS_NAMES};
 use dekf_core::sim::{simulate, LoadCase, Maneuver, SimConfig, SimRecord, SimRun};
 use dekf_core::vehicle::state::NP;
-use dekf_core::vehicle::FourDof;
 
 mod common;
-use common::{env_f64, env_set};
+use common::env_set;
 
 /// Simulates a maneuver (sensor noise from `seed`).
 fn sim(maneuver: &str, load: LoadCase, seed: u64) -> Result<SimRun, Box<dyn std::error::Error>> {
     let mut cfg = SimConfig::new(Maneuver::from_name(maneuver)?, load, seed);
     common::apply_truth_knobs(&mut cfg);
     Ok(simulate(&cfg)?)
-}
-
-/// The estimator's model with the environment's knobs.
-fn model() -> FourDof<f64> {
-    let mut model = FourDof::<f64>::thesis_van();
-    if let Some(v) = env_f64("FRS") {
-        model.vehicle.front_roll_share = v;
-    }
-    if let Some(m) =
-        std::env::var("SLIP").ok().and_then(|s| dekf_core::tire::SlipMode::from_name(&s))
-    {
-        model.vehicle.slip_mode = m;
-    }
-    if env_set("RELAXMODEL") {
-        model.vehicle.lateral_relaxation = true;
-    }
-    if env_set("NORELAX") {
-        model.vehicle.lateral_relaxation = false;
-    }
-    if env_set("THESISFORM") {
-        model.vehicle.form = dekf_core::vehicle::ModelForm::Thesis;
-    }
-    model
 }
 
 /// The TRACE / UPDTRACE printer.
@@ -102,7 +78,7 @@ fn run_one(
     update: bool,
 ) -> Result<CaseResult, Box<dyn std::error::Error>> {
     let mut obs = tracer();
-    Ok(run_case(run, model(), settings, update, Some(&mut obs))?)
+    Ok(run_case(run, common::estimator_model(), settings, update, Some(&mut obs))?)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -118,91 +94,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .position(|a| a == "--maneuver")
         .and_then(|i| args.get(i + 1))
         .map(String::as_str);
-    let mut settings = VehicleSettings::<f64>::thesis_van();
-    if let Some(v) = env_f64("AXMIN") {
-        settings.excitation.ax_min = v;
-    }
-    if let Some(v) = env_f64("RAX") {
-        settings.noise.ax = v;
-    }
-    if let Some(v) = env_f64("RAY") {
-        settings.noise.ay = v;
-    }
-    if let Some(v) = env_f64("MINSPEED") {
-        settings.excitation.min_speed = v;
-    }
-    if let Some(v) = env_f64("AYMIN") {
-        settings.excitation.ay_min = v;
-    }
-    if let Some(v) = env_f64("QSS") {
-        for q in settings.qs.iter_mut() {
-            *q *= v;
-        }
-    }
-    if let Some(v) = env_f64("PRS") {
-        settings.param_r_scale = v;
-    }
-    if let Some(f) = env_f64("WALKMIN") {
-        settings.param_walk_min = settings.param_walk0.map(|w| w * f);
-    }
-    if env_set("ONESTEP") {
-        settings.param_jacobian = dekf_core::filter::ParamJacobian::OneStep;
-    }
-    if env_set("ABIAS") {
-        settings.accel_bias = Some(dekf_core::filter::AccelBias::default());
-    }
-    if env_set("NOABIAS") {
-        settings.accel_bias = None;
-    }
-    if let Some(b) = settings.accel_bias.as_mut() {
-        if let Some(v) = env_f64("ABIAS_STD0") {
-            b.std0 = v;
-        }
-        if let Some(v) = env_f64("ABIAS_WALK") {
-            b.walk = v;
-        }
-    }
-    if env_set("NOCONSIDER") {
-        settings.consider_params = false;
-    }
-    if env_set("NOTORQUE") {
-        settings.drive_torque = None;
-    }
-    if let Some(d) = settings.drive_torque.as_mut() {
-        if let Some(v) = env_f64("TORQUE_REL") {
-            d.rel_std = v;
-        }
-        if let Some(v) = env_f64("TORQUE_MINSPEED") {
-            d.min_speed = v;
-        }
-        if let Some(v) = env_f64("TORQUE_MINACC") {
-            d.min_accel = v;
-        }
-        if env_set("TORQUE_NOBRAKE") {
-            d.braking = false;
-        }
-        if env_set("GAIN") {
-            d.gain = Some(dekf_core::filter::TorqueGain::default());
-        }
-        if let Some(g) = d.gain.as_mut() {
-            if env_set("GAIN_CONSIDER") {
-                g.estimate = false;
-            }
-            if let Some(v) = env_f64("GAIN_STD_SCALE") {
-                g.drive_std *= v;
-                g.brake_std *= v;
-            }
-        }
-    }
-    if env_set("SHARED") {
-        settings.linearization = dekf_core::filter::StepLinearization::Shared;
-    }
-    if env_set("SEPARATE") {
-        settings.linearization = dekf_core::filter::StepLinearization::Separate;
-    }
-    if env_set("INDEP") {
-        settings.coupling = dekf_core::filter::Coupling::Independent;
-    }
+    let settings = common::estimator_settings();
     println!("# dekf validation against the truth simulator ({seeds} noise seeds)\n");
     // `--maneuver` also takes the simulator's other manoeuvres (accel-brake, sine).
     let list: Vec<&str> = only.map_or_else(|| MANEUVERS.to_vec(), |o| vec![o]);

@@ -13,8 +13,8 @@ use dekf_core::filter::ekf::CorrectionOptions;
 use dekf_core::filter::vehicle::NXA;
 use dekf_core::filter::{
     Convergence, Coupling, CovarianceUpdate, Decision, DualEkf, DualModel, DualSettings, Ekf,
-    EkfModel, Freeze, Observation, ParamInnovation, ParamJacobian, StepLinearization, Transition,
-    VehicleEstimator, VehicleSettings,
+    EkfModel, Freeze, JointEkf, Observation, ParamInnovation, ParamJacobian, StepLinearization,
+    Transition, VehicleEstimator, VehicleSettings,
 };
 use dekf_core::vehicle::state::{px, sx, yx, NU, NX};
 use dekf_core::vehicle::{FourDof, Inertial, Load};
@@ -34,9 +34,15 @@ struct Linear<T: Float, const N: usize, const M: usize> {
     /// `Observation::r_input`).
     q_input: SMatrix<T, N, N>,
     r_input: SVector<T, M>,
-    /// `dh/dp` the model reports (the parameter does not enter `h` itself; for the consider
-    /// test, where only the reported sensitivity matters).
+    /// `dh/dp` the model reports (the parameter does not enter `h` itself unless `p_enters`;
+    /// for the consider test, where only the reported sensitivity matters).
     h_p: SMatrix<T, M, 1>,
+    /// `df/dp` the model reports (zero unless set).
+    f_p: SMatrix<T, N, 1>,
+    /// Whether the parameter enters the model: `x_k = A x + B u + f_p p`, `y = C x + h_p p`.
+    p_enters: bool,
+    /// `Observation::informs_params`.
+    informs_params: [bool; M],
 }
 
 impl<T: Float, const N: usize, const M: usize> EkfModel<T, N, 1, M> for Linear<T, N, M> {
@@ -62,22 +68,35 @@ impl<T: Float, const N: usize, const M: usize> DualModel<T, N, 1, M, 1> for Line
         &self,
         x: &SVector<T, N>,
         u: &SVector<T, 1>,
-        _p: &SVector<T, 1>,
+        p: &SVector<T, 1>,
         _dt: T,
     ) -> Result<Transition<T, N, 1>, Error> {
         let mut next = self.a * x + self.b * u;
+        if self.p_enters {
+            next += self.f_p * p;
+        }
         if self.fail {
             next[0] = T::of(f64::NAN);
         }
-        Ok(Transition { x: next, f_x: self.a, f_p: SMatrix::zeros(), q_input: self.q_input })
+        Ok(Transition { x: next, f_x: self.a, f_p: self.f_p, q_input: self.q_input })
     }
     fn observation(
         &self,
         x: &SVector<T, N>,
         _u: &SVector<T, 1>,
-        _p: &SVector<T, 1>,
+        p: &SVector<T, 1>,
     ) -> Result<Observation<T, N, M, 1>, Error> {
-        Ok(Observation { y: self.c * x, h_x: self.c, h_p: self.h_p, r_input: self.r_input })
+        let mut y = self.c * x;
+        if self.p_enters {
+            y += self.h_p * p;
+        }
+        Ok(Observation {
+            y,
+            h_x: self.c,
+            h_p: self.h_p,
+            r_input: self.r_input,
+            informs_params: self.informs_params,
+        })
     }
 }
 
@@ -90,6 +109,9 @@ fn linear3() -> Linear<f64, 3, 2> {
         q_input: SMatrix::zeros(),
         r_input: SVector::zeros(),
         h_p: SMatrix::zeros(),
+        f_p: SMatrix::zeros(),
+        p_enters: false,
+        informs_params: [true; 2],
     }
 }
 
@@ -180,6 +202,99 @@ fn ekf_and_frozen_dual_ekf_on_a_linear_system_equal_the_closed_form_kalman_filte
     }
 }
 
+/// The joint EKF ([`JointEkf`]) on a linear system whose parameter enters both the
+/// transition and the measurement (`x_k = A x + B u + f_p p`, `y = C x + h_p p`) is the
+/// textbook Kalman filter on the augmented state `[x, p]` (`F = [[A, f_p], [0, 1]]`,
+/// `H = [C, h_p]`), written out here with an explicit inverse. Tolerance 1e-10 over 2000 steps
+/// (the same arithmetic in another order); the parameter (true value 0.7, prior 0) must end
+/// within 0.05 of the truth, so the test also fails if the filter does not learn it.
+#[test]
+fn the_joint_ekf_on_a_linear_system_equals_the_augmented_kalman_filter() {
+    let m = Linear {
+        f_p: SMatrix::<f64, 3, 1>::new(0.0, 0.002, 0.0),
+        h_p: SMatrix::<f64, 2, 1>::new(0.0, 0.5),
+        p_enters: true,
+        ..linear3()
+    };
+    let dt = 0.01;
+    let s = linear_settings([0.04, 0.01]);
+    let dual = DualEkf::new(m.clone(), s.clone(), SVector::zeros(), SVector::from([0.0])).unwrap();
+    let mut joint = JointEkf::<f64, _, 3, 1, 2, 1, 4>::from_dual(&dual).unwrap();
+    let mut fa = SMatrix::<f64, 4, 4>::identity();
+    fa.fixed_view_mut::<3, 3>(0, 0).copy_from(&m.a);
+    fa.fixed_view_mut::<3, 1>(0, 3).copy_from(&m.f_p);
+    let mut ha = SMatrix::<f64, 2, 4>::zeros();
+    ha.fixed_view_mut::<2, 3>(0, 0).copy_from(&m.c);
+    ha.fixed_view_mut::<2, 1>(0, 3).copy_from(&m.h_p);
+    let mut ba = SMatrix::<f64, 4, 1>::zeros();
+    ba.fixed_view_mut::<3, 1>(0, 0).copy_from(&m.b);
+    let q = SMatrix::<f64, 4, 4>::from_diagonal(&SVector::from([
+        s.qs[0] * dt,
+        s.qs[1] * dt,
+        s.qs[2] * dt,
+        0.0,
+    ]));
+    let r = SMatrix::<f64, 2, 2>::from_diagonal(&s.r);
+    let mut xa = SVector::<f64, 4>::zeros();
+    let mut pa = SMatrix::<f64, 4, 4>::from_diagonal(&SVector::from([
+        s.ps0[0], s.ps0[1], s.ps0[2], s.pp0[0],
+    ]));
+    let mut rng = Rng(5);
+    let p_true = 0.7;
+    let mut truth = SVector::<f64, 3>::from([1.0, 0.0, -0.5]);
+    let mut u_prev = 0.0;
+    for k in 0..2000 {
+        let u = (0.01 * f64::from(k)).sin();
+        truth = m.a * truth + m.b * u_prev + m.f_p * p_true;
+        let z =
+            m.c * truth + m.h_p * p_true + SVector::from([0.2 * rng.normal(), 0.1 * rng.normal()]);
+        let xp = fa * xa + ba * u_prev;
+        let pp = fa * pa * fa.transpose() + q;
+        let sm = ha * pp * ha.transpose() + r;
+        let kk = pp * ha.transpose() * sm.try_inverse().unwrap();
+        xa = xp + kk * (z - ha * xp);
+        pa = (SMatrix::<f64, 4, 4>::identity() - kk * ha) * pp;
+        joint.step(dt, &SVector::from([u]), &z).unwrap();
+        u_prev = u;
+        let tol = 1e-10;
+        assert!((joint.state() - xa.fixed_rows::<3>(0)).abs().max() < tol, "step {k}: state");
+        assert!((joint.params()[0] - xa[3]).abs() < tol, "step {k}: parameter");
+        assert!((joint.cov() - pa).abs().max() < tol, "step {k}: covariance");
+    }
+    assert!((joint.params()[0] - p_true).abs() < 0.05, "p {}", joint.params()[0]);
+    assert_eq!(joint.steps(), 2000);
+}
+
+/// `Observation::informs_params`: a channel withheld from the parameter filter still
+/// corrects the state exactly as before (the parameter does not enter this model, so the
+/// state filter cannot tell), and the parameter filter learns nothing from it: with both
+/// channels withheld the parameter and its variance stay at their priors, while with both
+/// informing (the model reports `dh/dp` on the first channel) the parameter moves.
+#[test]
+fn a_channel_withheld_from_the_parameters_still_corrects_the_state() {
+    let base = Linear { h_p: SMatrix::<f64, 2, 1>::new(0.8, 0.0), ..linear3() };
+    let run = |informs: [bool; 2]| {
+        let m = Linear { informs_params: informs, ..base.clone() };
+        let s = linear_settings([0.04, 0.01]);
+        let mut f = DualEkf::new(m.clone(), s, SVector::zeros(), SVector::from([0.0])).unwrap();
+        let mut rng = Rng(3);
+        let mut truth = SVector::<f64, 3>::from([1.0, 0.0, -0.5]);
+        for k in 0..500 {
+            let u = (0.01 * f64::from(k)).sin();
+            truth = m.a * truth + m.b * u;
+            let z = m.c * truth + SVector::from([0.3 + 0.2 * rng.normal(), 0.1 * rng.normal()]);
+            f.step(0.01, &SVector::from([u]), &z).unwrap();
+        }
+        (*f.state(), f.params()[0], f.param_cov()[(0, 0)])
+    };
+    let (x_all, p_all, _) = run([true, true]);
+    let (x_none, p_none, var_none) = run([false, false]);
+    assert_eq!(x_all, x_none, "the state filter must not depend on informs_params");
+    assert!(p_all.abs() > 0.01, "informing, the parameter must move (p {p_all})");
+    assert_eq!(p_none, 0.0);
+    assert_eq!(var_none, 1.0);
+}
+
 /// The consider option (`DualSettings::consider_params`): the state filter is the textbook
 /// Kalman filter with the measurement noise `R + diag(H_p P_p H_p^T)`. Reference: the closed
 /// form with that `R` (parameters frozen, so `P_p` stays at its prior variance 0.25 and the
@@ -249,6 +364,9 @@ fn long_run_invariants<T: Float>(tol_eig: f64) {
         q_input: SMatrix::zeros(),
         r_input: SVector::zeros(),
         h_p: SMatrix::zeros(),
+        f_p: SMatrix::zeros(),
+        p_enters: false,
+        informs_params: [true; 2],
     };
     let s64 = linear_settings([0.04, 0.01]);
     let s = DualSettings::<T, 3, 2, 1> {
@@ -530,6 +648,9 @@ fn a_missing_component_is_skipped_and_the_others_are_fused_exactly() {
         q_input: SMatrix::zeros(),
         r_input: SVector::zeros(),
         h_p: SMatrix::zeros(),
+        f_p: SMatrix::zeros(),
+        p_enters: false,
+        informs_params: [true; 1],
     };
     let mut s1 = DualSettings::<f64, 3, 1, 1> {
         ps0: s.ps0,
@@ -715,6 +836,43 @@ fn coupled_inertias_carry_propagated_uncertainty() {
         e.params[px::HS],
     );
     assert!((iz - e.params[px::IZ]).abs() < 1e-9 && (ix - e.params[px::IX]).abs() < 1e-9);
+    // The inertias' variance: the coupling's Jacobian (central differences) carrying the
+    // estimated `(m, b, hs)` covariance, plus the load shape's (`LoadShape::own_inertia_var`:
+    // load 2's 500 kg load, std 0.15 and 0.04 m^2 of the radii of gyration squared).
+    let cov = f.param_cov();
+    let p3 = [e.params[px::MASS], e.params[px::B], e.params[px::HS]];
+    let inertias = |q: [f64; 3]| {
+        dekf_core::vehicle::estimated_inertias(
+            &Inertial::unladen(),
+            &Default::default(),
+            q[0],
+            q[1],
+            q[2],
+        )
+    };
+    let mut jac = [[0.0; 3]; 2];
+    for c in 0..3 {
+        let h = 1e-6 * p3[c].abs();
+        let (mut up, mut dn) = (p3, p3);
+        up[c] += h;
+        dn[c] -= h;
+        let (a, b) = (inertias(up), inertias(dn));
+        jac[0][c] = (a.0 - b.0) / (2.0 * h);
+        jac[1][c] = (a.1 - b.1) / (2.0 * h);
+    }
+    let idx = [px::MASS, px::B, px::HS];
+    let ml = e.params[px::MASS] - Inertial::<f64>::unladen().mass;
+    for (row, (k, shape_std)) in [(px::IZ, 0.15), (px::IX, 0.04)].into_iter().enumerate() {
+        let mut var = (ml * shape_std).powi(2);
+        for a in 0..3 {
+            for b in 0..3 {
+                var += jac[row][a] * cov[(idx[a], idx[b])] * jac[row][b];
+            }
+        }
+        let got = cov[(k, k)];
+        assert!((got - var).abs() < 1e-5 * var, "{k}: variance {got} against {var}");
+        assert!((ml * shape_std).powi(2) > 0.05 * var, "the shape's share must matter here");
+    }
 }
 
 #[test]
@@ -775,6 +933,7 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
         excitation: Excitation::default(),
         input_var: noise.input_var(ratio),
         accel_bias: false,
+        slip_ax_params: true,
         drive: None,
         drive_noise: None,
     };
@@ -857,6 +1016,7 @@ fn coupled_parameter_jacobians_match_finite_differences() {
         excitation: Excitation::default(),
         input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
         accel_bias: true,
+        slip_ax_params: true,
         drive: None,
         // The gains as parameters (opt-in), so that their columns are not zero.
         drive_noise: Some(DriveTorque {
@@ -894,9 +1054,9 @@ fn coupled_parameter_jacobians_match_finite_differences() {
         } else {
             // The torques' `ax` grows with both gains.
             assert!(obs.h_p[(yx::AX, 3)] > 0.1 && obs.h_p[(yx::AX, 4)] < -0.1, "{}", obs.h_p);
-            // With the gains off (the default) nothing depends on them.
+            // With the gains off nothing depends on them.
             let mut off = vm.clone();
-            off.drive_noise = Some(DriveTorque::default());
+            off.drive_noise = Some(DriveTorque { gain: None, ..DriveTorque::default() });
             let o = off.observation(&xa, &u, &p).unwrap();
             assert!(o.h_p.fixed_columns::<2>(3).iter().all(|v| *v == 0.0), "{}", o.h_p);
         }
@@ -987,6 +1147,7 @@ fn the_drift_transition_is_the_euler_step_to_first_order() {
         excitation: Excitation::default(),
         input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
         accel_bias: true,
+        slip_ax_params: true,
         drive: None,
         drive_noise: None,
     };
@@ -1109,7 +1270,11 @@ fn wheel_torques_are_used_only_when_usable() {
     assert_eq!(run(&s, Some([f64::NAN, 0.0, 700.0, 700.0])), plain);
     let mut off = s.clone();
     off.drive_torque = None;
-    assert_eq!(run(&off, Some(torque)), plain);
+    let (mut e_off, rep_off) = run(&off, Some(torque));
+    // Without torques the gains are not modelled: reported as exactly 1 with no uncertainty.
+    assert_eq!(e_off.torque_gain_std, SVector::<f64, 2>::zeros());
+    e_off.torque_gain_std = plain.0.torque_gain_std;
+    assert_eq!((e_off, rep_off), plain);
     let d = s.drive_torque.as_mut().unwrap();
     d.min_accel = 0.0;
     let mut slow = s.clone();
@@ -1120,4 +1285,57 @@ fn wheel_torques_are_used_only_when_usable() {
     let (e, rep) = run(&s, Some(torque));
     assert!(rep.innovation[yx::AX] < -0.05, "ax innovation {}", rep.innovation[yx::AX]);
     assert!(e.params[px::MASS] > plain.0.params[px::MASS] + 100.0, "{:?}", e.params);
+}
+
+/// `VehicleSettings::slip_ax_params`: the vehicle model withholds the `ax` channel from the
+/// parameter filter exactly when the slip forces give it and the setting is off; with the
+/// torques in use the channel always informs the parameters, and the other channels always
+/// do. On the smoke data (no torques) the setting changes the parameters, not the way the
+/// state filter fuses the first step.
+#[test]
+fn the_slip_forces_ax_informs_the_parameters_only_when_asked() {
+    use dekf_core::filter::{DriveTorque, Excitation, Independent, SensorNoise, VehicleModel};
+    use dekf_core::vehicle::Integrator;
+    let model = FourDof::<f64>::thesis_van();
+    let vm = |slip_ax_params: bool, drive: Option<[f64; 4]>| VehicleModel {
+        model: model.clone(),
+        integrator: Integrator::Euler,
+        map: Independent,
+        excitation: Excitation::default(),
+        input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
+        accel_bias: true,
+        slip_ax_params,
+        drive,
+        drive_noise: Some(DriveTorque::default()),
+    };
+    let p = Inertial::<f64>::unladen().to_array();
+    let pf = SVector::<f64, 7>::from_fn(|i, _| p.get(i).copied().unwrap_or(1.0));
+    let x = SVector::<f64, NXA>::from_fn(|i, _| if i == sx::VX { 20.0 } else { 0.0 });
+    let w = 20.0 / 0.35;
+    let u = SVector::from([0.01, w, w, w * 1.002, w * 1.002]);
+    for (slip, drive, ax) in [
+        (true, None, true),
+        (false, None, false),
+        (false, Some([0.0, 0.0, 300.0, 300.0]), true),
+        (true, Some([0.0, 0.0, 300.0, 300.0]), true),
+    ] {
+        let obs = vm(slip, drive).observation(&x, &u, &pf).unwrap();
+        let mut want = [true; 4];
+        want[yx::AX] = ax;
+        assert_eq!(obs.informs_params, want, "slip_ax_params {slip}, torques {drive:?}");
+    }
+    let truth = Load::<f64>::load1().apply(&Inertial::unladen());
+    let data = common::dlc_4dof(&truth, 80.0 / 3.6, 0.045, 3);
+    let run = |slip_ax_params: bool, steps: usize| {
+        let s = VehicleSettings { slip_ax_params, ..VehicleSettings::thesis_van() };
+        let mut f = VehicleEstimator::new(FourDof::thesis_van(), &s, data[0].x[sx::VX]).unwrap();
+        for d in data.iter().take(steps) {
+            f.step(d.dt, &SVector::from(d.u), &SVector::from(d.z)).unwrap();
+        }
+        f.estimate()
+    };
+    // The first step updates no parameter (the smoke data start straight): identical.
+    assert_eq!(run(true, 1), run(false, 1));
+    let (with, without) = (run(true, 2000), run(false, 2000));
+    assert_ne!(with.params, without.params, "the setting must change the parameter update");
 }

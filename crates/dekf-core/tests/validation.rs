@@ -201,7 +201,7 @@ fn route_two_sigma_bounds_hold_in_90_percent_of_runs() {
     check_coverage("route", route());
 }
 
-/// The torque sensor's gains (`TorqueGain`, opt-in) on the straight acceleration and braking
+/// The torque sensor's gains (`TorqueGain`, on by default) on the straight acceleration and braking
 /// run with load 2, whose torques carry the simulated sensor's gain errors: estimated or
 /// only considered, the mass keeps the gains' uncertainty (its standard deviation stays near
 /// the drive gain's 3 % instead of shrinking to what the white torque noise allows, and the
@@ -221,8 +221,8 @@ fn the_torque_gains_carry_their_uncertainty_into_the_mass() {
     let model = FourDof::<f64>::thesis_van();
     let truth = run.truth_params.mass;
     let base = VehicleSettings::<f64>::thesis_van();
-    assert_eq!(base.drive_torque.unwrap().gain, None, "off by default");
     let prior = dekf_core::filter::TorqueGain::<f64>::default();
+    assert_eq!(base.drive_torque.unwrap().gain, Some(prior), "on by default");
     let with_gain = |f: &dyn Fn(&mut dekf_core::filter::TorqueGain<f64>)| {
         let mut s = base.clone();
         let mut g = prior;

@@ -363,6 +363,10 @@ pub struct PySettings {
     /// `consider_params`).
     #[pyo3(get, set)]
     pub consider_params: bool,
+    /// Whether the `ax` channel informs the parameters also when the tyres' slip forces give
+    /// it (no usable torques; the core's `slip_ax_params`).
+    #[pyo3(get, set)]
+    pub slip_ax_params: bool,
     /// Whether the torque sensor's gains are parameters of the filter (the core's
     /// `DriveTorque::gain`; off by default).
     #[pyo3(get, set)]
@@ -419,7 +423,7 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 35] = [
+const SETTINGS_KEYS: [&str; 36] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
@@ -439,6 +443,7 @@ const SETTINGS_KEYS: [&str; 35] = [
     "accel_bias_walk",
     "drive_torque",
     "consider_params",
+    "slip_ax_params",
     "torque_gain",
     "torque_gain_std",
     "torque_gain_estimate",
@@ -522,6 +527,7 @@ impl PySettings {
             accel_bias_walk: s.accel_bias.unwrap_or_default().walk,
             drive_torque: s.drive_torque.is_some(),
             consider_params: s.consider_params,
+            slip_ax_params: s.slip_ax_params,
             torque_gain: s.drive_torque.is_some_and(|d| d.gain.is_some()),
             torque_gain_std: {
                 let g = s.drive_torque.and_then(|d| d.gain).unwrap_or_default();
@@ -622,6 +628,7 @@ impl PySettings {
             None
         };
         s.consider_params = self.consider_params;
+        s.slip_ax_params = self.slip_ax_params;
         s.accel_bias = (self.accel_bias_std > 0.0).then_some(dekf_core::filter::AccelBias {
             std0: self.accel_bias_std,
             walk: self.accel_bias_walk,
@@ -665,6 +672,7 @@ impl PySettings {
             "accel_bias_walk" => self.accel_bias_walk.into_pyobject(py)?.into_any(),
             "drive_torque" => self.drive_torque.into_pyobject(py)?.to_owned().into_any(),
             "consider_params" => self.consider_params.into_pyobject(py)?.to_owned().into_any(),
+            "slip_ax_params" => self.slip_ax_params.into_pyobject(py)?.to_owned().into_any(),
             "torque_gain" => self.torque_gain.into_pyobject(py)?.to_owned().into_any(),
             "torque_gain_std" => self.torque_gain_std.into_pyobject(py)?.into_any(),
             "torque_gain_estimate" => {

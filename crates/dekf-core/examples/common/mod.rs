@@ -1,7 +1,12 @@
-//! The diagnostic knobs shared by the `validate` and `model_vs_truth` examples (environment
+//! The diagnostic knobs shared by the `validate`, `model_vs_truth` and `long_log` examples (environment
 //! variables, for experiments; unset in CI). docs/diagnosis.md was measured with them.
 
+// Each example uses its own subset of the knobs.
+#![allow(dead_code)]
+
+use dekf_core::filter::VehicleSettings;
 use dekf_core::sim::SimConfig;
+use dekf_core::vehicle::FourDof;
 
 /// The value of environment variable `name` as a number, if it is set and parses.
 pub fn env_f64(name: &str) -> Option<f64> {
@@ -47,4 +52,133 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
         cfg.sensors.drive_torque_gain = 0.0;
         cfg.sensors.brake_torque_gain = 0.0;
     }
+}
+
+/// The estimator's model with the environment's knobs.
+pub fn estimator_model() -> FourDof<f64> {
+    let mut model = FourDof::<f64>::thesis_van();
+    if let Some(v) = env_f64("FRS") {
+        model.vehicle.front_roll_share = v;
+    }
+    if let Some(m) =
+        std::env::var("SLIP").ok().and_then(|s| dekf_core::tire::SlipMode::from_name(&s))
+    {
+        model.vehicle.slip_mode = m;
+    }
+    if env_set("RELAXMODEL") {
+        model.vehicle.lateral_relaxation = true;
+    }
+    if env_set("NORELAX") {
+        model.vehicle.lateral_relaxation = false;
+    }
+    if let Some(k) = env_f64("DRAG") {
+        model.vehicle.drag_area *= k;
+    }
+    if let Some(k) = env_f64("FROLL") {
+        model.vehicle.rolling_resistance *= k;
+    }
+    if env_set("THESISFORM") {
+        model.vehicle.form = dekf_core::vehicle::ModelForm::Thesis;
+    }
+    model
+}
+
+/// The estimator's settings (the thesis van's defaults) with the environment's knobs (listed in
+/// the `validate` example's docs).
+pub fn estimator_settings() -> VehicleSettings<f64> {
+    let mut settings = VehicleSettings::<f64>::thesis_van();
+    if let Some(v) = env_f64("AXMIN") {
+        settings.excitation.ax_min = v;
+    }
+    if let Some(v) = env_f64("RAX") {
+        settings.noise.ax = v;
+    }
+    if let Some(v) = env_f64("RAY") {
+        settings.noise.ay = v;
+    }
+    if let Some(v) = env_f64("MINSPEED") {
+        settings.excitation.min_speed = v;
+    }
+    if let Some(v) = env_f64("AYMIN") {
+        settings.excitation.ay_min = v;
+    }
+    if let Some(v) = env_f64("QSS") {
+        for q in settings.qs.iter_mut() {
+            *q *= v;
+        }
+    }
+    if let Some(v) = env_f64("PRS") {
+        settings.param_r_scale = v;
+    }
+    if let Some(f) = env_f64("WALKMIN") {
+        settings.param_walk_min = settings.param_walk0.map(|w| w * f);
+    }
+    if env_set("ONESTEP") {
+        settings.param_jacobian = dekf_core::filter::ParamJacobian::OneStep;
+    }
+    if env_set("ABIAS") {
+        settings.accel_bias = Some(dekf_core::filter::AccelBias::default());
+    }
+    if env_set("NOABIAS") {
+        settings.accel_bias = None;
+    }
+    if let Some(b) = settings.accel_bias.as_mut() {
+        if let Some(v) = env_f64("ABIAS_STD0") {
+            b.std0 = v;
+        }
+        if let Some(v) = env_f64("ABIAS_WALK") {
+            b.walk = v;
+        }
+    }
+    if env_set("NOSLIPAX") {
+        settings.slip_ax_params = false;
+    }
+    if env_set("SLIPAX") {
+        settings.slip_ax_params = true;
+    }
+    if env_set("NOCONSIDER") {
+        settings.consider_params = false;
+    }
+    if env_set("NOTORQUE") {
+        settings.drive_torque = None;
+    }
+    if let Some(d) = settings.drive_torque.as_mut() {
+        if let Some(v) = env_f64("TORQUE_REL") {
+            d.rel_std = v;
+        }
+        if let Some(v) = env_f64("TORQUE_MINSPEED") {
+            d.min_speed = v;
+        }
+        if let Some(v) = env_f64("TORQUE_MINACC") {
+            d.min_accel = v;
+        }
+        if env_set("TORQUE_NOBRAKE") {
+            d.braking = false;
+        }
+        if env_set("GAIN") {
+            d.gain = Some(dekf_core::filter::TorqueGain::default());
+        }
+        if env_set("NOGAIN") {
+            d.gain = None;
+        }
+        if let Some(g) = d.gain.as_mut() {
+            if env_set("GAIN_CONSIDER") {
+                g.estimate = false;
+            }
+            if let Some(v) = env_f64("GAIN_STD_SCALE") {
+                g.drive_std *= v;
+                g.brake_std *= v;
+            }
+        }
+    }
+    if env_set("SHARED") {
+        settings.linearization = dekf_core::filter::StepLinearization::Shared;
+    }
+    if env_set("SEPARATE") {
+        settings.linearization = dekf_core::filter::StepLinearization::Separate;
+    }
+    if env_set("INDEP") {
+        settings.coupling = dekf_core::filter::Coupling::Independent;
+    }
+    settings
 }

@@ -79,12 +79,18 @@ pub struct Observation<T: Float, const NX: usize, const NY: usize, const NP: usi
     /// the noise of measured inputs mapped through `dh/du` (the diagonal of `Hu Su Hu^T`).
     /// Zero if none.
     pub r_input: SVector<T, NY>,
+    /// Which channels may update the parameters (the state filter fuses every channel it
+    /// gates in). A channel whose parameter information is known to be dominated by model
+    /// error is withheld from the parameter filter this way; its `h_p` still enters the
+    /// recurrent sensitivity, since the state update it makes does depend on the parameters.
+    pub informs_params: [bool; NY],
 }
 
 impl<T: Float, const NX: usize, const NY: usize, const NP: usize> Observation<T, NX, NY, NP> {
-    /// An observation without additional measurement noise.
+    /// An observation without additional measurement noise, every channel informing the
+    /// parameters.
     pub fn new(y: SVector<T, NY>, h_x: SMatrix<T, NY, NX>, h_p: SMatrix<T, NY, NP>) -> Self {
-        Self { y, h_x, h_p, r_input: SVector::zeros() }
+        Self { y, h_x, h_p, r_input: SVector::zeros(), informs_params: [true; NY] }
     }
 }
 
@@ -692,7 +698,15 @@ where
         let mut p_new = p_pred;
         let mut Pp_new = Pp_pred;
         let mut updated = [false; NP];
-        let any_used = decisions.contains(&Decision::Used);
+        // The channels the parameter filter fuses: those the state filter used that may
+        // inform the parameters (`Observation::informs_params`).
+        let mut param_decisions = decisions;
+        for (d, informs) in param_decisions.iter_mut().zip(obs.informs_params) {
+            if !informs {
+                *d = Decision::Missing;
+            }
+        }
+        let any_used = param_decisions.contains(&Decision::Used);
         if param_active && any_used {
             let excited = self.model.excitation(&self.x, &x_pred, &obs.y, dt);
             if excited.iter().any(|b| *b) {
@@ -710,7 +724,7 @@ where
                     }
                 };
                 let mut Hp_m = Hp;
-                mask(&mut Hp_m, &mut Sp, &rp, &decisions);
+                mask(&mut Hp_m, &mut Sp, &rp, &param_decisions);
                 let (mut Kp, _) =
                     gain(&Pp_pred, &Hp_m, &Sp, &e, "parameter innovation covariance")?;
                 for j in 0..NP {

@@ -3,6 +3,7 @@
 
 pub mod dual;
 pub mod ekf;
+pub mod joint;
 pub mod vehicle;
 
 use crate::error::Error;
@@ -29,7 +30,9 @@ pub use dual::{
     ParamInnovation, ParamJacobian, StepLinearization, StepReport, Transition,
 };
 pub use ekf::{Correction, CorrectionOptions, CovarianceUpdate, Decision, Ekf, EkfModel};
+pub use joint::{JointEkf, JointReport};
 pub use vehicle::{
     AccelBias, Coupled, Coupling, DriveTorque, Estimate, Excitation, FixedParams, Independent,
-    SensorNoise, TorqueGain, VehicleEstimator, VehicleModel, VehicleReport, VehicleSettings,
+    JointVehicle, SensorNoise, TorqueGain, VehicleEstimator, VehicleModel, VehicleReport,
+    VehicleSettings,
 };

@@ -17,6 +17,7 @@ use super::dual::{
     ParamJacobian, StepLinearization, StepReport, Transition,
 };
 use super::ekf::{CovarianceUpdate, EkfModel};
+use super::joint::{JointEkf, JointReport};
 use crate::dual::Dual;
 use crate::error::Error;
 use crate::real::{Float, Real};
@@ -368,6 +369,8 @@ pub struct VehicleModel<T: Float, C> {
     /// `y_ay += b_ay`); without, they are decoupled from everything and stay at their initial
     /// value, and the filter is the vehicle-state filter.
     pub accel_bias: bool,
+    /// Whether the slip forces' `ax` informs the parameters ([`VehicleSettings::slip_ax_params`]).
+    pub slip_ax_params: bool,
 }
 
 impl<T: Float, C> VehicleModel<T, C> {
@@ -488,7 +491,9 @@ impl<T: Float, C> VehicleModel<T, C> {
             h_x[(yx::AX, BIAS_AX)] = T::ONE;
             h_x[(yx::AY, BIAS_AY)] = T::ONE;
         }
-        Ok(Observation { y, h_x, h_p, r_input })
+        let mut informs_params = [true; NY];
+        informs_params[yx::AX] = self.slip_ax_params || self.torque().is_some();
+        Ok(Observation { y, h_x, h_p, r_input, informs_params })
     }
 
     /// Checks the state side of an evaluation (the discrete step or the drift: value `x`,
@@ -511,6 +516,54 @@ impl<T: Float, C> VehicleModel<T, C> {
         let q_input = self.input_process_noise(f_u);
         check(&q_input, "model input Jacobian")?;
         Ok(q_input)
+    }
+}
+
+/// The coupled vehicle as a joint (augmented-state) EKF over `[x, m, b, hs, g_drive,
+/// g_brake]` ([`JointEkf`]): the reference for the dual filter's approximations, built by
+/// [`VehicleEstimator::joint`].
+pub type JointVehicle<T> =
+    JointEkf<T, VehicleModel<T, Coupled<T>>, NXA, NU, NY, NP_COUPLED, { NXA + NP_COUPLED }>;
+
+impl<T: Float> JointVehicle<T> {
+    /// One step with the measured wheel torques, used as [`VehicleEstimator::step_driven`]
+    /// uses them.
+    pub fn step_driven(
+        &mut self,
+        dt: T,
+        u: &SVector<T, NU>,
+        z: &SVector<T, NY>,
+        torque: Option<&[T; NW]>,
+    ) -> Result<JointReport<T, NY, NP_COUPLED>, Error> {
+        let drive = usable_drive(
+            torque,
+            self.model().drive_noise.as_ref(),
+            self.state()[sx::VX],
+            z[yx::AX],
+        );
+        self.model_mut().drive = drive;
+        let r = self.step(dt, u, z);
+        self.model_mut().drive = None;
+        r
+    }
+
+    /// Restarts the state at speed `vx` [m/s], keeping the accelerometer biases' values and
+    /// the parameters (as [`VehicleEstimator::reset_state`]).
+    pub fn reset_vehicle_state(&mut self, vx: T) -> Result<(), Error> {
+        let old = self.state();
+        let mut x = SVector::<T, NXA>::zeros();
+        x[sx::VX] = vx;
+        x[BIAS_AX] = old[BIAS_AX];
+        x[BIAS_AY] = old[BIAS_AY];
+        self.reset_state(x)
+    }
+
+    /// The five model parameters `[m, b, hs, iz, ix]` of the estimate (the coupling's
+    /// inertias) and the torque gains.
+    pub fn params5(&self) -> ([T; NP], [T; NG]) {
+        let p = self.params();
+        let (five, _) = self.model().map.to_model(p);
+        (five, [p[gain_drive(NP_COUPLED)], p[gain_brake(NP_COUPLED)]])
     }
 }
 
@@ -849,13 +902,13 @@ pub struct DriveTorque<T> {
     /// comes from its pressure times a gain that varies with pad friction, a less certain
     /// figure than the engine's or motor's torque.
     pub braking: bool,
-    /// The torque sensor's gains as parameters ([`TorqueGain`]); `None` (the default): not
+    /// The torque sensor's gains as parameters ([`TorqueGain`], on by default); `None`: not
     /// modelled, the gains stay at 1 and the torque error is the white `std` and `rel_std`
-    /// only. Off by default because of what the long logs show: on single 3-6 minute runs
-    /// the gains make the mass's 2-sigma bound honest (route coverage 25 % -> 75-95 %, 20
-    /// seeds), but over repeated passes of a route the mass drifts with them (load 1, 17
-    /// passes: +7.6 % against -0.7 % without; load 2: -1.2 % -> +2.9 %; unladen -3.7 % -> -10
-    /// %), not yet understood (docs/diagnosis.md section 11).
+    /// only, which a constant gain error of the sensor is not (the mass's 2-sigma bound then
+    /// held the truth on 25 % of the simulated routes, 20 seeds). With the gains free, the
+    /// torques weigh `g / m`, and the mass comes from the lateral and roll channels: the slip
+    /// forces' `ax` must then not inform the parameters ([`VehicleSettings::slip_ax_params`]),
+    /// or long logs drift (docs/diagnosis.md sections 11-12).
     pub gain: Option<TorqueGain<T>>,
 }
 
@@ -867,7 +920,7 @@ impl<T: Float> Default for DriveTorque<T> {
             min_speed: T::of(2.0),
             min_accel: T::of(0.5),
             braking: true,
-            gain: None,
+            gain: Some(TorqueGain::default()),
         }
     }
 }
@@ -1030,6 +1083,15 @@ pub struct VehicleSettings<T: Float> {
     pub drive_torque: Option<DriveTorque<T>>,
     /// The state filter considers the parameters' uncertainty ([`DualSettings::consider_params`]).
     pub consider_params: bool,
+    /// Whether the `ax` channel informs the parameters when the tyres' slip forces give it
+    /// (no wheel torques this step). The slip forces see the mass only through the part of
+    /// the longitudinal slip stiffness not proportional to the load (`1 - e_x` = -0.16 to
+    /// +0.16 for the thesis tyre, docs/diagnosis.md section 8), so their mass information is
+    /// mostly model error; `false` (the default) leaves that channel to the state filter
+    /// ([`crate::filter::Observation::informs_params`]). With the torque gains free it is
+    /// what made long logs drift: the route with load 1 driven 17 times ended at +7.9 % mass
+    /// with it and -1.1 % without (docs/diagnosis.md section 12).
+    pub slip_ax_params: bool,
 }
 
 impl<T: Float> VehicleSettings<T> {
@@ -1077,6 +1139,7 @@ impl<T: Float> VehicleSettings<T> {
             accel_bias: Some(AccelBias::default()),
             drive_torque: Some(DriveTorque::default()),
             consider_params: true,
+            slip_ax_params: false,
         }
     }
 
@@ -1262,6 +1325,7 @@ impl<T: Float> VehicleEstimator<T> {
                     accel_bias,
                     drive: None,
                     drive_noise,
+                    slip_ax_params: settings.slip_ax_params,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS], relaxes);
                 let i = &settings.initial;
@@ -1278,6 +1342,7 @@ impl<T: Float> VehicleEstimator<T> {
                     accel_bias,
                     drive: None,
                     drive_noise,
+                    slip_ax_params: settings.slip_ax_params,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS, px::IZ, px::IX], relaxes);
                 let a = settings.initial.to_array();
@@ -1319,6 +1384,19 @@ impl<T: Float> VehicleEstimator<T> {
             VehicleEstimator::Independent(f) => {
                 step_with_drive(f, drive, dt, u, z).map(|r| widen(&r))
             }
+        }
+    }
+
+    /// The joint (augmented-state) EKF at this filter's current estimate, with the same
+    /// model and settings ([`JointEkf::from_dual`]). Only the coupled parameterisation.
+    pub fn joint(&self) -> Result<JointVehicle<T>, Error> {
+        match self {
+            VehicleEstimator::Coupled(f) => JointEkf::from_dual(f),
+            VehicleEstimator::Independent(_) => Err(Error::InvalidParameter {
+                name: "coupling",
+                value: f64::NAN,
+                rule: "the joint EKF is built for the coupled parameterisation",
+            }),
         }
     }
 
@@ -1402,7 +1480,8 @@ impl<T: Float> VehicleEstimator<T> {
     }
 
     /// The covariance of the five parameters `[m, b, hs, iz, ix]` `(NP x NP)` (coupled:
-    /// propagated through the coupling's Jacobian).
+    /// propagated through the coupling's Jacobian, plus the variance of the load's own
+    /// inertias from its unknown shape, [`LoadShape::own_inertia_var`]).
     pub fn param_cov(&self) -> SMatrix<T, NP, NP> {
         self.params_and_cov().1
     }
@@ -1419,8 +1498,15 @@ impl<T: Float> VehicleEstimator<T> {
     fn params_and_cov(&self) -> (SVector<T, NP>, SMatrix<T, NP, NP>) {
         match self {
             VehicleEstimator::Coupled(f) => {
-                let (p5, j) = f.model().map.to_model(f.params());
-                (SVector::from(p5), j * f.param_cov() * j.transpose())
+                let map = &f.model().map;
+                let (p5, j) = map.to_model(f.params());
+                let mut cov = j * f.param_cov() * j.transpose();
+                // The load's unknown shape (`LoadShape::own_inertia_var`), independent of the
+                // estimated `(m, b, hs)`.
+                let (vz, vx) = map.shape.own_inertia_var(p5[px::MASS], map.empty.mass);
+                cov[(px::IZ, px::IZ)] += vz;
+                cov[(px::IX, px::IX)] += vx;
+                (SVector::from(p5), cov)
             }
             VehicleEstimator::Independent(f) => (
                 f.params().fixed_rows::<NP>(0).into_owned(),

@@ -32,11 +32,39 @@ pub struct LoadShape<T> {
     pub k_roll_sq: T,
     /// Floor of the load mass in the coupling's denominator [kg]. Default 100.
     pub min_load_mass: T,
+    /// Standard deviation of `k_yaw_sq` [m^2]: the shape of a load is not known, and its own
+    /// inertia `m_l k_z^2` is uncertain by `m_l` times this ([`LoadShape::own_inertia_var`]).
+    /// Default 0.15: a uniform box of length `L` and width `W` has `k_z^2 = (L^2 + W^2) / 12`,
+    /// 0.17 for a 1.2 x 0.8 m pallet, 0.69 for a 2.4 x 1.6 m block; 0.41 +- 2 x 0.15 spans
+    /// 0.11-0.71.
+    pub k_yaw_sq_std: T,
+    /// Standard deviation of `k_roll_sq` [m^2]. Default 0.04: the Table 5-1 loads' 0.083 and
+    /// 0.160 lie within 0.12 +- 0.04, and 0.12 +- 2 x 0.04 spans boxes of square cross
+    /// section 0.7-1.5 m (`k_x^2 = (W^2 + H^2) / 12`).
+    pub k_roll_sq_std: T,
 }
 
 impl<T: Float> Default for LoadShape<T> {
     fn default() -> Self {
-        Self { k_yaw_sq: T::of(0.41), k_roll_sq: T::of(0.12), min_load_mass: T::of(100.0) }
+        Self {
+            k_yaw_sq: T::of(0.41),
+            k_roll_sq: T::of(0.12),
+            min_load_mass: T::of(100.0),
+            k_yaw_sq_std: T::of(0.15),
+            k_roll_sq_std: T::of(0.04),
+        }
+    }
+}
+
+impl<T: Float> LoadShape<T> {
+    /// Variances of the load's own inertias `(iz_l, ix_l)` [(kg m^2)^2] for the load mass
+    /// `m - m_e` of a vehicle of mass `m` (`m_e`: the empty vehicle's): `(m_l s_z)^2`,
+    /// `(m_l s_x)^2` with the radii's standard deviations above. Independent of the errors
+    /// of `(m, b, hs)`, so they add to the coupling's propagated covariance.
+    pub fn own_inertia_var(&self, m: T, m_e: T) -> (T, T) {
+        let ml = (m - m_e).max(T::ZERO);
+        let (sz, sx) = (ml * self.k_yaw_sq_std, ml * self.k_roll_sq_std);
+        (sz * sz, sx * sx)
     }
 }
 
