@@ -836,12 +836,31 @@ fn coupled_inertias_carry_propagated_uncertainty() {
         e.params[px::HS],
     );
     assert!((iz - e.params[px::IZ]).abs() < 1e-9 && (ix - e.params[px::IX]).abs() < 1e-9);
-    // The inertias' variance: the coupling's Jacobian (central differences) carrying the
-    // estimated `(m, b, hs)` covariance, plus the load shape's (`LoadShape::own_inertia_var`:
-    // load 2's 500 kg load, std 0.15 and 0.04 m^2 of the radii of gyration squared).
+    // The inertias' variance against a Monte-Carlo propagation of the estimated `[m, b, hs]`
+    // covariance through the coupling (200k Gaussian samples), plus the load shape's variance
+    // (load 2's 500 kg, std 0.15 and 0.04 m^2 of the radii of gyration squared).
     let cov = f.param_cov();
-    let p3 = [e.params[px::MASS], e.params[px::B], e.params[px::HS]];
-    let inertias = |q: [f64; 3]| {
+    check_inertia_cov(&e.params, &cov, 0.25);
+    // At the empty van the coupling's Jacobian in `b`, `hs` is zero (the inertias are
+    // quadratic in the CoG offsets): a first-order propagation would call `iz`, `ix` exact.
+    let s = VehicleSettings::<f64>::thesis_van();
+    let f0 = VehicleEstimator::new(FourDof::thesis_van(), &s, 20.0).unwrap();
+    let e0 = f0.estimate();
+    assert!(e0.params_std[px::IZ] > 0.1 * e0.params[px::IZ], "{:?}", e0.params_std);
+    assert!(e0.params_std[px::IX] > 0.05 * e0.params[px::IX], "{:?}", e0.params_std);
+}
+
+/// The `iz`, `ix` rows of `cov` (the estimator's five-parameter covariance) against a
+/// Monte-Carlo propagation of its `[m, b, hs]` block through the coupling (200k Gaussian
+/// samples), plus the load shape's variance: variances within `rel`, cross covariances with
+/// `m`, `b`, `hs` within `rel` of the larger scale, and each variance no further from Monte
+/// Carlo than the first-order propagation through the coupling's Jacobian (central
+/// differences), give or take 1 %.
+fn check_inertia_cov(p: &SVector<f64, 5>, cov: &SMatrix<f64, 5, 5>, rel: f64) {
+    let c3 = cov.fixed_view::<3, 3>(0, 0).into_owned();
+    let l = c3.cholesky().unwrap().l();
+    let mean = SVector::<f64, 3>::from([p[px::MASS], p[px::B], p[px::HS]]);
+    let inertias = |q: &SVector<f64, 3>| {
         dekf_core::vehicle::estimated_inertias(
             &Inertial::unladen(),
             &Default::default(),
@@ -850,28 +869,78 @@ fn coupled_inertias_carry_propagated_uncertainty() {
             q[2],
         )
     };
-    let mut jac = [[0.0; 3]; 2];
+    let mut rng = Rng(17);
+    let n = 200_000;
+    let mut samples = Vec::with_capacity(n);
+    for _ in 0..n {
+        let z = SVector::<f64, 3>::from([rng.normal(), rng.normal(), rng.normal()]);
+        let q = mean + l * z;
+        let (iz, ix) = inertias(&q);
+        samples.push([q[0], q[1], q[2], iz, ix]);
+    }
+    let avg: [f64; 5] =
+        core::array::from_fn(|i| samples.iter().map(|s| s[i]).sum::<f64>() / n as f64);
+    let mc = |a: usize, b: usize| {
+        samples.iter().map(|s| (s[a] - avg[a]) * (s[b] - avg[b])).sum::<f64>() / n as f64
+    };
+    // First order: J C J^T with the coupling's Jacobian.
+    let mut jac = SMatrix::<f64, 2, 3>::zeros();
     for c in 0..3 {
-        let h = 1e-6 * p3[c].abs();
-        let (mut up, mut dn) = (p3, p3);
+        let h = 1e-6 * mean[c].abs();
+        let (mut up, mut dn) = (mean, mean);
         up[c] += h;
         dn[c] -= h;
-        let (a, b) = (inertias(up), inertias(dn));
-        jac[0][c] = (a.0 - b.0) / (2.0 * h);
-        jac[1][c] = (a.1 - b.1) / (2.0 * h);
+        let (a, b) = (inertias(&up), inertias(&dn));
+        jac[(0, c)] = (a.0 - b.0) / (2.0 * h);
+        jac[(1, c)] = (a.1 - b.1) / (2.0 * h);
     }
-    let idx = [px::MASS, px::B, px::HS];
-    let ml = e.params[px::MASS] - Inertial::<f64>::unladen().mass;
+    let lin = jac * c3 * jac.transpose();
+    let ml = (p[px::MASS] - Inertial::<f64>::unladen().mass).max(0.0);
     for (row, (k, shape_std)) in [(px::IZ, 0.15), (px::IX, 0.04)].into_iter().enumerate() {
-        let mut var = (ml * shape_std).powi(2);
-        for a in 0..3 {
-            for b in 0..3 {
-                var += jac[row][a] * cov[(idx[a], idx[b])] * jac[row][b];
-            }
-        }
+        let shape = (ml * shape_std).powi(2);
+        let var = mc(k, k) + shape;
         let got = cov[(k, k)];
-        assert!((got - var).abs() < 1e-5 * var, "{k}: variance {got} against {var}");
-        assert!((ml * shape_std).powi(2) > 0.05 * var, "the shape's share must matter here");
+        assert!((got - var).abs() <= rel * var, "{k}: variance {got} against Monte Carlo {var}");
+        let first = lin[(row, row)] + shape;
+        assert!(
+            (got - var).abs() <= (first - var).abs() + 0.01 * var,
+            "{k}: {got}, first order {first}, MC {var}"
+        );
+        for j in 0..3 {
+            let scale = (cov[(k, k)] * cov[(j, j)]).sqrt();
+            let (g, m) = (cov[(k, j)], mc(k, j));
+            assert!((g - m).abs() <= rel * scale, "cov({k}, {j}) {g} against Monte Carlo {m}");
+        }
+    }
+}
+
+/// The coupled inertias' covariance against Monte Carlo at operating points where the
+/// coupling curves: an 800 kg load uncertain by 150 kg, and load 1 (tolerance 25 %: the
+/// sigma points match the Gaussian's moments of the quadratic in the CoG offsets, not the
+/// heavier tail of the `1 / (m - m_e)` weight when the load mass is uncertain by tens of %).
+#[test]
+fn coupled_inertia_covariance_matches_monte_carlo_where_the_coupling_curves() {
+    use dekf_core::filter::vehicle::ParamMap;
+    use dekf_core::filter::Coupled;
+    use dekf_core::vehicle::LoadShape;
+    let map = Coupled { empty: Inertial::unladen(), shape: LoadShape::default() };
+    for (m, b, hs, sd) in
+        [(3000.0, 1.35, 0.5, [150.0, 0.08, 0.05]), (3700.0, 1.4, 0.65, [150.0, 0.05, 0.04])]
+    {
+        let p = SVector::<f64, 5>::from([m, b, hs, 1.0, 1.0]);
+        let mut c = SMatrix::<f64, 5, 5>::zeros();
+        for i in 0..3 {
+            c[(i, i)] = sd[i] * sd[i];
+        }
+        c[(0, 2)] = -0.3 * sd[0] * sd[2];
+        c[(2, 0)] = c[(0, 2)];
+        c[(3, 3)] = 0.03f64.powi(2);
+        c[(4, 4)] = 0.05f64.powi(2);
+        let cov = map.cov5(&p, &c);
+        let (p5, _) = map.to_model(&p);
+        check_inertia_cov(&SVector::from(p5), &cov, 0.25);
+        // `[m, b, hs]` keep the filter's covariance exactly.
+        assert_eq!(cov.fixed_view::<3, 3>(0, 0), c.fixed_view::<3, 3>(0, 0));
     }
 }
 
@@ -1018,7 +1087,7 @@ fn coupled_parameter_jacobians_match_finite_differences() {
         accel_bias: true,
         slip_ax_params: true,
         drive: None,
-        // The gains as parameters (opt-in), so that their columns are not zero.
+        // The gains as parameters (the default), so that their columns are not zero.
         drive_noise: Some(DriveTorque {
             gain: Some(TorqueGain::default()),
             ..DriveTorque::default()

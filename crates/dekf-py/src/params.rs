@@ -368,7 +368,7 @@ pub struct PySettings {
     #[pyo3(get, set)]
     pub slip_ax_params: bool,
     /// Whether the torque sensor's gains are parameters of the filter (the core's
-    /// `DriveTorque::gain`; off by default).
+    /// `DriveTorque::gain`; on by default).
     #[pyo3(get, set)]
     pub torque_gain: bool,
     /// Prior standard deviations of the torque sensor's gains `[drive, brake]` [-] (the

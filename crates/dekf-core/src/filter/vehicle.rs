@@ -230,6 +230,64 @@ impl<T: Float> Coupled<T> {
     }
 }
 
+impl<T: Float> Coupled<T> {
+    /// The covariance of the five parameters `[m, b, hs, iz, ix]` of the filter's `p` with
+    /// covariance `c`: the coupling's inertias by the unscented transform of `[m, b, hs]`
+    /// (Julier & Uhlmann 2004, the symmetric set with `n + kappa = 3`, which matches a
+    /// Gaussian's fourth moment along each axis), plus the load shape's own variance
+    /// ([`LoadShape::own_inertia_var`]). The coupling is quadratic in the CoG offsets
+    /// (`iz = iz_e + w (b_e - b)^2 + ...`), so at the empty vehicle its Jacobian is zero and a
+    /// first-order propagation would report `iz`, `ix` as exactly known; the sigma points see
+    /// the curvature. Falls back to the first-order propagation if the `[m, b, hs]` block is
+    /// not positive definite.
+    pub fn cov5(
+        &self,
+        p: &SVector<T, NP_COUPLED>,
+        c: &SMatrix<T, NP_COUPLED, NP_COUPLED>,
+    ) -> SMatrix<T, NP, NP> {
+        let (p5, j) = self.to_model(p);
+        let mut cov = j * c * j.transpose();
+        let c3 = c.fixed_view::<NM_COUPLED, NM_COUPLED>(0, 0).into_owned();
+        if let Some(chol) = c3.cholesky() {
+            let l = chol.l() * Real::sqrt(T::of(3.0));
+            let mean = SVector::<T, NM_COUPLED>::from([p[0], p[1], p[2]]);
+            let w = T::ONE / T::of(6.0);
+            let mut pts = [[T::ZERO; NP]; 2 * NM_COUPLED];
+            for (k, pt) in pts.iter_mut().enumerate() {
+                let sign = if k % 2 == 0 { T::ONE } else { -T::ONE };
+                let q = mean + l.column(k / 2) * sign;
+                let (iz, ix) = estimated_inertias(&self.empty, &self.shape, q[0], q[1], q[2]);
+                *pt = [q[0], q[1], q[2], iz, ix];
+            }
+            let mut avg = [T::ZERO; NP];
+            for pt in &pts {
+                for i in 0..NP {
+                    avg[i] += pt[i] * w;
+                }
+            }
+            let mut ut = SMatrix::<T, NP, NP>::zeros();
+            for pt in &pts {
+                for a in 0..NP {
+                    for b in 0..NP {
+                        ut[(a, b)] += (pt[a] - avg[a]) * (pt[b] - avg[b]) * w;
+                    }
+                }
+            }
+            // `[m, b, hs]` map to themselves: their block stays the filter's exactly.
+            for a in px::IZ..=px::IX {
+                for b in 0..NP {
+                    cov[(a, b)] = ut[(a, b)];
+                    cov[(b, a)] = ut[(b, a)];
+                }
+            }
+        }
+        let (vz, vx) = self.shape.own_inertia_var(p5[px::MASS], self.empty.mass);
+        cov[(px::IZ, px::IZ)] += vz;
+        cov[(px::IX, px::IX)] += vx;
+        cov
+    }
+}
+
 impl<T: Float> ParamMap<T, NP_COUPLED> for Coupled<T> {
     fn to_model(&self, p: &SVector<T, NP_COUPLED>) -> ([T; NP], SMatrix<T, NP, NP_COUPLED>) {
         let (out, j3) = self.model_of_three(p[0], p[1], p[2]);
@@ -1479,9 +1537,9 @@ impl<T: Float> VehicleEstimator<T> {
         }
     }
 
-    /// The covariance of the five parameters `[m, b, hs, iz, ix]` `(NP x NP)` (coupled:
-    /// propagated through the coupling's Jacobian, plus the variance of the load's own
-    /// inertias from its unknown shape, [`LoadShape::own_inertia_var`]).
+    /// The covariance of the five parameters `[m, b, hs, iz, ix]` `(NP x NP)` (coupled: the
+    /// inertias' by the unscented transform of the coupling, plus the variance of the load's
+    /// own inertias from its unknown shape; [`Coupled::cov5`]).
     pub fn param_cov(&self) -> SMatrix<T, NP, NP> {
         self.params_and_cov().1
     }
@@ -1499,14 +1557,8 @@ impl<T: Float> VehicleEstimator<T> {
         match self {
             VehicleEstimator::Coupled(f) => {
                 let map = &f.model().map;
-                let (p5, j) = map.to_model(f.params());
-                let mut cov = j * f.param_cov() * j.transpose();
-                // The load's unknown shape (`LoadShape::own_inertia_var`), independent of the
-                // estimated `(m, b, hs)`.
-                let (vz, vx) = map.shape.own_inertia_var(p5[px::MASS], map.empty.mass);
-                cov[(px::IZ, px::IZ)] += vz;
-                cov[(px::IX, px::IX)] += vx;
-                (SVector::from(p5), cov)
+                let (p5, _) = map.to_model(f.params());
+                (SVector::from(p5), map.cov5(f.params(), f.param_cov()))
             }
             VehicleEstimator::Independent(f) => (
                 f.params().fixed_rows::<NP>(0).into_owned(),
