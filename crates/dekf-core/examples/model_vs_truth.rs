@@ -8,8 +8,8 @@
 //! through a lag of sigma / vx: a steering-only stand-in for tyre relaxation). Truth knobs:
 //! those of `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`,
 //! `NOBIAS`). Output: `TRACE`, `TRACE2`, `TRACE3`, `AXERR` (samples with an ax error
-//! over 0.3), `WIN=t0:t1` (every 0.5 s in a window), `VXMIN=v` (statistics over the
-//! samples at or above `v` m/s only). docs/diagnosis.md was measured with
+//! over 0.3), `WIN=t0:t1` (every 0.5 s in a window), `VXMIN=v` / `VXMAX=v` (statistics over the
+//! samples at or above / below `v` m/s only). docs/diagnosis.md was measured with
 //! these.
 use dekf_core::sim::{simulate, LoadCase, Maneuver, SimConfig};
 use dekf_core::vehicle::FourDof;
@@ -82,7 +82,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 (out.fz[0], t.fz[0]),
             ];
             // VXMIN=v: only samples at or above that speed (the parameter gate's 5 m/s, say).
-            if env_f64("VXMIN").is_some_and(|v| t.vx.abs() < v) {
+            if env_f64("VXMIN").is_some_and(|v| t.vx.abs() < v)
+                || env_f64("VXMAX").is_some_and(|v| t.vx.abs() >= v)
+            {
                 prev = Some(*r);
                 continue;
             }

@@ -150,8 +150,10 @@ fn double_lane_change_b_hs_iz_ix_within_targets() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 10 seeds, worst mass error 3.30 % unladen (seed 6, the \
-            one run over 3 %), 1.92 % load 1, 2.96 % load 2; 20 seeds: 3.3 / 2.2 / 3.0 %"]
+#[ignore = "target not met (issue 4): 10 seeds, worst mass error 3.07 % unladen (seed 6), \
+            2.26 % load 1, 3.37 % load 2 (seeds 7 and 10 over 3 %); 20 seeds: 3.1 / 2.5 / 3.4 %; \
+            the slips' ax, withheld from the parameters since session 8, had given 3.3 / 2.2 / \
+            3.0 % (docs/diagnosis.md section 12)"]
 fn double_lane_change_mass_within_3_percent() {
     check_params("DLC", dlc(), &[0], DLC_LIMITS);
 }
@@ -166,7 +168,7 @@ fn double_lane_change_update_never_worsens_a_state_loaded() {
 
 #[test]
 #[ignore = "ill-posed unladen (without update = the true parameters); measured: roll RMS \
-            0.00051 with vs 0.00038 without, sideslip 0.00032 vs 0.00026, the others within 1 %"]
+            0.00051 with vs 0.00038 without, sideslip 0.00033 vs 0.00026, the others within 1 %"]
 fn double_lane_change_update_never_worsens_a_state_unladen() {
     check_update_not_worse("DLC", dlc(), &["unladen"]);
 }
@@ -177,10 +179,10 @@ fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, b -2.9 to -3.3 % with load 1 (limit 2 %); mass \
-            within 1.8 %, hs 1.6 %, iz 1.5 %, ix 4.8 % here, but 20 seeds reach mass 7.7 %, \
-            ix 16 %: the simulated torque gain errors (with exact gains the mass is within \
-            0.4 %, docs/diagnosis.md section 11)"]
+#[ignore = "target not met (issue 4): 3 seeds, b -3.1 to -3.3 % and ix +5.6 to +6.1 % with \
+            load 1 (limits 2 and 5 %), mass -2.35 % unladen seed 2 (limit 2 %); 20 seeds reach \
+            mass 6.1 / 3.3 / 5.1 %: the lateral model bias, which the mass follows now that \
+            the torque gains are estimated (docs/diagnosis.md section 12)"]
 fn route_parameters_within_targets() {
     check_params("route", route(), &[0, 1, 2, 3, 4], ROUTE_LIMITS);
 }
@@ -193,10 +195,9 @@ fn route_update_never_worsens_a_state() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, mass 67 % (every load), b, iz, ix 0 % with load \
-            1, b 33 % and iz 67 % with load 2: the default filter takes the torque gain error \
-            as white noise. With the opt-in gains (TorqueGain) only b with load 1 fails (0 %), \
-            but long logs drift with them (docs/diagnosis.md section 11)"]
+#[ignore = "target not met (issue 4): 3 seeds, b with load 1 0 % (the lateral model bias, \
+            -3.1 to -3.3 %); every other parameter and load 100 %. 20 seeds: mass 85 / 100 / \
+            100 %, b 100 / 0 / 85 % (docs/validation.md)"]
 fn route_two_sigma_bounds_hold_in_90_percent_of_runs() {
     check_coverage("route", route());
 }
