@@ -77,7 +77,10 @@ def plot_params(plt, results: dict, maneuver: str, title: str, path: pathlib.Pat
             ax = axes[i]
             m, s = est["params"][:, i], est["params_std"][:, i]
             ax.plot(t, m, color=colors[load], label=f"{load} estimate")
-            ax.fill_between(t, m - 2 * s, m + 2 * s, color=colors[load], alpha=0.15)
+            # Every parameter is positive: the band is clipped at 0 (at the empty-van prior
+            # the inertias' 2-sigma band, a Gaussian summary of a skewed spread, reaches below).
+            ax.fill_between(t, np.maximum(m - 2 * s, 0.0), m + 2 * s, color=colors[load],
+                            alpha=0.15)
             ax.axhline(sim["truth_params"][name], color=colors[load], ls="--", lw=1)
             ax.set_ylabel(f"{name} [{PARAM_UNITS[i]}]")
     axes[0].legend(loc="best", fontsize=8)
