@@ -920,7 +920,6 @@ fn check_inertia_cov(p: &SVector<f64, 5>, cov: &SMatrix<f64, 5, 5>, rel: f64) {
 /// heavier tail of the `1 / (m - m_e)` weight when the load mass is uncertain by tens of %).
 #[test]
 fn coupled_inertia_covariance_matches_monte_carlo_where_the_coupling_curves() {
-    use dekf_core::filter::vehicle::ParamMap;
     use dekf_core::filter::Coupled;
     use dekf_core::vehicle::LoadShape;
     let map = Coupled { empty: Inertial::unladen(), shape: LoadShape::default() };
@@ -936,8 +935,7 @@ fn coupled_inertia_covariance_matches_monte_carlo_where_the_coupling_curves() {
         c[(2, 0)] = c[(0, 2)];
         c[(3, 3)] = 0.03f64.powi(2);
         c[(4, 4)] = 0.05f64.powi(2);
-        let cov = map.cov5(&p, &c);
-        let (p5, _) = map.to_model(&p);
+        let (p5, cov) = map.params5_and_cov(&p, &c);
         check_inertia_cov(&SVector::from(p5), &cov, 0.25);
         // `[m, b, hs]` keep the filter's covariance exactly.
         assert_eq!(cov.fixed_view::<3, 3>(0, 0), c.fixed_view::<3, 3>(0, 0));
@@ -988,7 +986,7 @@ fn a_persistent_disagreement_is_fused_after_the_consecutive_limit() {
 /// difference / speed), by about the square of the speed ratio.
 #[test]
 fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
-    use dekf_core::filter::{Excitation, Independent, SensorNoise, VehicleModel};
+    use dekf_core::filter::{Independent, SensorNoise, VehicleModel};
     use dekf_core::vehicle::Integrator;
     let noise = SensorNoise::<f64>::default();
     let mut model = FourDof::<f64>::thesis_van();
@@ -996,15 +994,9 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
     model.vehicle.lateral_relaxation = true;
     let ratio = model.vehicle.steering_ratio;
     let vm = VehicleModel {
-        model: model.clone(),
-        integrator: Integrator::Euler,
-        map: Independent,
-        excitation: Excitation::default(),
         input_var: noise.input_var(ratio),
         accel_bias: false,
-        slip_ax_params: true,
-        drive: None,
-        drive_noise: None,
+        ..vehicle_model(&model, Independent)
     };
     let p = Inertial::<f64>::unladen().to_array();
     // The filter's parameters: the five, then the torque gains (unused here).
@@ -1071,27 +1063,18 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
 #[test]
 fn coupled_parameter_jacobians_match_finite_differences() {
     use dekf_core::filter::vehicle::ParamMap;
-    use dekf_core::filter::{
-        Coupled, DriveTorque, Excitation, SensorNoise, TorqueGain, VehicleModel,
-    };
+    use dekf_core::filter::{Coupled, DriveTorque, TorqueGain, VehicleModel};
     use dekf_core::vehicle::{Integrator, LoadShape};
     let mut model = FourDof::<f64>::thesis_van();
     model.vehicle.lateral_relaxation = true;
     let map = Coupled { empty: Inertial::unladen(), shape: LoadShape::default() };
     let mut vm = VehicleModel {
-        model: model.clone(),
-        integrator: Integrator::Euler,
-        map,
-        excitation: Excitation::default(),
-        input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
-        accel_bias: true,
-        slip_ax_params: true,
-        drive: None,
         // The gains as parameters (the default), so that their columns are not zero.
         drive_noise: Some(DriveTorque {
             gain: Some(TorqueGain::default()),
             ..DriveTorque::default()
         }),
+        ..vehicle_model(&model, map)
     };
     let p = SVector::<f64, 5>::from([3200.0, 1.5, 0.8, 1.04, 0.93]);
     let dt = 0.01;
@@ -1205,21 +1188,10 @@ fn negative_parameter_standard_deviations_are_refused() {
 /// predicted state, and the Jacobians equal the exact ones at the point.
 #[test]
 fn the_drift_transition_is_the_euler_step_to_first_order() {
-    use dekf_core::filter::{Excitation, Independent, SensorNoise, VehicleModel};
-    use dekf_core::vehicle::Integrator;
+    use dekf_core::filter::Independent;
     let mut model = FourDof::<f64>::thesis_van();
     model.vehicle.lateral_relaxation = true;
-    let vm = VehicleModel {
-        model: model.clone(),
-        integrator: Integrator::Euler,
-        map: Independent,
-        excitation: Excitation::default(),
-        input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
-        accel_bias: true,
-        slip_ax_params: true,
-        drive: None,
-        drive_noise: None,
-    };
+    let vm = vehicle_model(&model, Independent);
     let p5 = Load::<f64>::load1().apply(&Inertial::unladen()).to_array();
     // The five, then the torque gains.
     let p0 = SVector::<f64, 7>::from_fn(|i, _| p5.get(i).copied().unwrap_or(1.0));
@@ -1363,19 +1335,13 @@ fn wheel_torques_are_used_only_when_usable() {
 /// state filter fuses the first step.
 #[test]
 fn the_slip_forces_ax_informs_the_parameters_only_when_asked() {
-    use dekf_core::filter::{DriveTorque, Excitation, Independent, SensorNoise, VehicleModel};
-    use dekf_core::vehicle::Integrator;
+    use dekf_core::filter::{DriveTorque, Independent, VehicleModel};
     let model = FourDof::<f64>::thesis_van();
     let vm = |slip_ax_params: bool, drive: Option<[f64; 4]>| VehicleModel {
-        model: model.clone(),
-        integrator: Integrator::Euler,
-        map: Independent,
-        excitation: Excitation::default(),
-        input_var: SensorNoise::<f64>::default().input_var(model.vehicle.steering_ratio),
-        accel_bias: true,
         slip_ax_params,
         drive,
         drive_noise: Some(DriveTorque::default()),
+        ..vehicle_model(&model, Independent)
     };
     let p = Inertial::<f64>::unladen().to_array();
     let pf = SVector::<f64, 7>::from_fn(|i, _| p.get(i).copied().unwrap_or(1.0));
@@ -1407,4 +1373,22 @@ fn the_slip_forces_ax_informs_the_parameters_only_when_asked() {
     assert_eq!(run(true, 1), run(false, 1));
     let (with, without) = (run(true, 2000), run(false, 2000));
     assert_ne!(with.params, without.params, "the setting must change the parameter update");
+}
+
+/// The vehicle as a dual model with parameter map `map`, as the estimator builds it from the
+/// thesis van's settings: Euler, the default excitation gate and input noise, the bias
+/// states in the measurement, no torques. Tests change what they exercise.
+fn vehicle_model<C>(model: &FourDof<f64>, map: C) -> dekf_core::filter::VehicleModel<f64, C> {
+    dekf_core::filter::VehicleModel {
+        model: model.clone(),
+        integrator: dekf_core::vehicle::Integrator::Euler,
+        map,
+        excitation: dekf_core::filter::Excitation::default(),
+        input_var: dekf_core::filter::SensorNoise::<f64>::default()
+            .input_var(model.vehicle.steering_ratio),
+        accel_bias: true,
+        slip_ax_params: true,
+        drive: None,
+        drive_noise: None,
+    }
 }

@@ -217,6 +217,57 @@ pub trait DualModel<T: Float, const NX: usize, const NU: usize, const NY: usize,
     }
 }
 
+/// The checks of one step's data, shared by the dual and the joint filter: `dt` finite and
+/// positive, every input finite, and no measurement infinite (NaN means missing).
+pub(crate) fn check_step_inputs<T: Float, const NU: usize, const NY: usize>(
+    dt: T,
+    u: &SVector<T, NU>,
+    z: &SVector<T, NY>,
+) -> Result<(), Error> {
+    if !(dt.is_finite() && dt > T::ZERO) {
+        return Err(Error::InvalidTimeStep { dt: dt.as_f64() });
+    }
+    if !all_finite(u) {
+        return Err(Error::NonFinite { what: "input u" });
+    }
+    if z.iter().any(|v| !v.is_finite() && !Float::is_nan(*v)) {
+        return Err(Error::NonFinite { what: "measurement z (infinite)" });
+    }
+    Ok(())
+}
+
+/// The gate's consecutive-rejection limit ([`DualSettings::gate_max_consecutive`]), shared by
+/// the dual and the joint filter: a channel rejected `max` times in a row (`rejected_run`,
+/// updated here) is fused anyway, with its innovation `z - y` put into `e`. Returns which
+/// channels were forced this step. `max = 0`: no limit.
+pub(crate) fn force_after_rejections<T: Float, const NY: usize>(
+    decisions: &mut [Decision; NY],
+    e: &mut SVector<T, NY>,
+    z: &SVector<T, NY>,
+    y: &SVector<T, NY>,
+    rejected_run: &mut [u32; NY],
+    max: u32,
+) -> [bool; NY] {
+    let mut forced = [false; NY];
+    for i in 0..NY {
+        match decisions[i] {
+            Decision::Rejected => {
+                if max > 0 && rejected_run[i] >= max {
+                    decisions[i] = Decision::Used;
+                    e[i] = z[i] - y[i];
+                    forced[i] = true;
+                    rejected_run[i] = 0;
+                } else {
+                    rejected_run[i] = rejected_run[i].saturating_add(1);
+                }
+            }
+            Decision::Used => rejected_run[i] = 0,
+            Decision::Missing => {}
+        }
+    }
+    forced
+}
+
 /// Which derivative of the predicted state with respect to the parameters the parameter
 /// filter uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -577,15 +628,7 @@ where
         u: &SVector<T, NU>,
         z: &SVector<T, NY>,
     ) -> Result<StepReport<T, NY, NP>, Error> {
-        if !(dt.is_finite() && dt > T::ZERO) {
-            return Err(Error::InvalidTimeStep { dt: dt.as_f64() });
-        }
-        if !all_finite(u) {
-            return Err(Error::NonFinite { what: "input u" });
-        }
-        if z.iter().any(|v| !v.is_finite() && !Float::is_nan(*v)) {
-            return Err(Error::NonFinite { what: "measurement z (infinite)" });
-        }
+        check_step_inputs(dt, u, z)?;
         let s = &self.settings;
         let param_active = self.freeze == Freeze::Active;
 
@@ -659,23 +702,14 @@ where
             }
         });
         let mut rejected_run = self.rejected_run;
-        let mut forced = [false; NY];
-        for i in 0..NY {
-            match decisions[i] {
-                Decision::Rejected => {
-                    if s.gate_max_consecutive > 0 && rejected_run[i] >= s.gate_max_consecutive {
-                        decisions[i] = Decision::Used;
-                        e[i] = z[i] - obs.y[i];
-                        forced[i] = true;
-                        rejected_run[i] = 0;
-                    } else {
-                        rejected_run[i] = rejected_run[i].saturating_add(1);
-                    }
-                }
-                Decision::Used => rejected_run[i] = 0,
-                Decision::Missing => {}
-            }
-        }
+        let forced = force_after_rejections(
+            &mut decisions,
+            &mut e,
+            z,
+            &obs.y,
+            &mut rejected_run,
+            s.gate_max_consecutive,
+        );
         mask(&mut Hs, &mut S, &r_state, &decisions);
         let (Ks, nis) = gain(&Ps_pred, &Hs, &S, &e, "state innovation covariance S")?;
         let x_new = x_pred + Ks * e;

@@ -22,9 +22,10 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::dual::{DualEkf, DualModel, DualSettings};
+use super::dual::{check_step_inputs, force_after_rejections, DualEkf, DualModel, DualSettings};
 use super::ekf::{
-    all_finite, corrected_cov, gain, gate, mask, symmetrize, CovarianceUpdate, Decision,
+    all_finite, corrected_cov, gain, gate, innovation_cov, mask, symmetrize, CovarianceUpdate,
+    Decision,
 };
 use crate::error::Error;
 use crate::real::Float;
@@ -95,8 +96,8 @@ where
         })
     }
 
-    /// One step of length `dt` with input `u` and measurement `z` (NaN: missing). On error
-    /// nothing changes.
+    /// One step of length `dt` with input `u` and measurement `z` (NaN: missing; the same
+    /// checks of the data as the dual filter's). On error nothing changes.
     #[allow(non_snake_case)]
     pub fn step(
         &mut self,
@@ -104,12 +105,7 @@ where
         u: &SVector<T, NU>,
         z: &SVector<T, NY>,
     ) -> Result<JointReport<T, NY, NP>, Error> {
-        if !(dt.is_finite() && dt > T::ZERO) {
-            return Err(Error::InvalidTimeStep { dt: dt.as_f64() });
-        }
-        if !all_finite(u) {
-            return Err(Error::NonFinite { what: "input u" });
-        }
+        check_step_inputs(dt, u, z)?;
         let s = &self.settings;
         // Prediction of [x, p] (eq. 3.37-3.38 on the augmented state).
         let u_hold = self.u_prev.as_ref().unwrap_or(u);
@@ -142,27 +138,17 @@ where
         let mut H = SMatrix::<T, NY, NA>::zeros();
         H.fixed_view_mut::<NY, NX>(0, 0).copy_from(&obs.h_x);
         H.fixed_view_mut::<NY, NP>(0, NX).copy_from(&obs.h_p);
-        let mut S = H * P * H.transpose();
-        for i in 0..NY {
-            S[(i, i)] += r[i];
-        }
+        let mut S = innovation_cov(&H, &P, &r);
         let (mut e, _, mut decisions) = gate(z, &obs.y, &S.diagonal(), s.gate);
         let mut rejected_run = self.rejected_run;
-        for i in 0..NY {
-            match decisions[i] {
-                Decision::Rejected => {
-                    if s.gate_max_consecutive > 0 && rejected_run[i] >= s.gate_max_consecutive {
-                        decisions[i] = Decision::Used;
-                        e[i] = z[i] - obs.y[i];
-                        rejected_run[i] = 0;
-                    } else {
-                        rejected_run[i] = rejected_run[i].saturating_add(1);
-                    }
-                }
-                Decision::Used => rejected_run[i] = 0,
-                Decision::Missing => {}
-            }
-        }
+        force_after_rejections(
+            &mut decisions,
+            &mut e,
+            z,
+            &obs.y,
+            &mut rejected_run,
+            s.gate_max_consecutive,
+        );
         mask(&mut H, &mut S, &r, &decisions);
         let (mut K, _) = gain(&P, &H, &S, &e, "joint innovation covariance")?;
         let excited = self.model.excitation(&self.x, &x_pred, &obs.y, dt);

@@ -231,8 +231,8 @@ impl<T: Float> Coupled<T> {
 }
 
 impl<T: Float> Coupled<T> {
-    /// The covariance of the five parameters `[m, b, hs, iz, ix]` of the filter's `p` with
-    /// covariance `c`: the coupling's inertias by the unscented transform of `[m, b, hs]`
+    /// The five parameters `[m, b, hs, iz, ix]` of the filter's `p` and their covariance for
+    /// the filter's covariance `c`: the coupling's inertias by the unscented transform of `[m, b, hs]`
     /// (Julier & Uhlmann 2004, the symmetric set with `n + kappa = 3`, which matches a
     /// Gaussian's fourth moment along each axis), plus the load shape's own variance
     /// ([`LoadShape::own_inertia_var`]). The coupling is quadratic in the CoG offsets
@@ -240,11 +240,11 @@ impl<T: Float> Coupled<T> {
     /// first-order propagation would report `iz`, `ix` as exactly known; the sigma points see
     /// the curvature. Falls back to the first-order propagation if the `[m, b, hs]` block is
     /// not positive definite.
-    pub fn cov5(
+    pub fn params5_and_cov(
         &self,
         p: &SVector<T, NP_COUPLED>,
         c: &SMatrix<T, NP_COUPLED, NP_COUPLED>,
-    ) -> SMatrix<T, NP, NP> {
+    ) -> ([T; NP], SMatrix<T, NP, NP>) {
         let (p5, j) = self.to_model(p);
         let mut cov = j * c * j.transpose();
         let c3 = c.fixed_view::<NM_COUPLED, NM_COUPLED>(0, 0).into_owned();
@@ -284,7 +284,7 @@ impl<T: Float> Coupled<T> {
         let (vz, vx) = self.shape.own_inertia_var(p5[px::MASS], self.empty.mass);
         cov[(px::IZ, px::IZ)] += vz;
         cov[(px::IX, px::IX)] += vx;
-        cov
+        (p5, cov)
     }
 }
 
@@ -608,12 +608,7 @@ impl<T: Float> JointVehicle<T> {
     /// Restarts the state at speed `vx` [m/s], keeping the accelerometer biases' values and
     /// the parameters (as [`VehicleEstimator::reset_state`]).
     pub fn reset_vehicle_state(&mut self, vx: T) -> Result<(), Error> {
-        let old = self.state();
-        let mut x = SVector::<T, NXA>::zeros();
-        x[sx::VX] = vx;
-        x[BIAS_AX] = old[BIAS_AX];
-        x[BIAS_AY] = old[BIAS_AY];
-        self.reset_state(x)
+        self.reset_state(restart_state(vx, self.state()))
     }
 
     /// The five model parameters `[m, b, hs, iz, ix]` of the estimate (the coupling's
@@ -674,6 +669,16 @@ fn check<T: Float, const R: usize, const C: usize>(
 /// The vehicle part of the filter state.
 fn vehicle_state<T: Float>(x: &SVector<T, NXA>) -> [T; NX] {
     core::array::from_fn(|i| x[i])
+}
+
+/// The filter state a restart begins from: moving straight at `vx` [m/s], the accelerometer
+/// biases of `old` kept (they do not change over a gap in the data).
+fn restart_state<T: Float>(vx: T, old: &SVector<T, NXA>) -> SVector<T, NXA> {
+    let mut x = SVector::<T, NXA>::zeros();
+    x[sx::VX] = vx;
+    x[BIAS_AX] = old[BIAS_AX];
+    x[BIAS_AY] = old[BIAS_AY];
+    x
 }
 
 /// A vehicle-state vector `(NX)` and a bias block (`NB`) as one filter vector.
@@ -1539,7 +1544,7 @@ impl<T: Float> VehicleEstimator<T> {
 
     /// The covariance of the five parameters `[m, b, hs, iz, ix]` `(NP x NP)` (coupled: the
     /// inertias' by the unscented transform of the coupling, plus the variance of the load's
-    /// own inertias from its unknown shape; [`Coupled::cov5`]).
+    /// own inertias from its unknown shape; [`Coupled::params5_and_cov`]).
     pub fn param_cov(&self) -> SMatrix<T, NP, NP> {
         self.params_and_cov().1
     }
@@ -1556,9 +1561,8 @@ impl<T: Float> VehicleEstimator<T> {
     fn params_and_cov(&self) -> (SVector<T, NP>, SMatrix<T, NP, NP>) {
         match self {
             VehicleEstimator::Coupled(f) => {
-                let map = &f.model().map;
-                let (p5, _) = map.to_model(f.params());
-                (SVector::from(p5), map.cov5(f.params(), f.param_cov()))
+                let (p5, cov) = f.model().map.params5_and_cov(f.params(), f.param_cov());
+                (SVector::from(p5), cov)
             }
             VehicleEstimator::Independent(f) => (
                 f.params().fixed_rows::<NP>(0).into_owned(),
@@ -1594,11 +1598,7 @@ impl<T: Float> VehicleEstimator<T> {
     /// Restarts the state at speed `vx` keeping the parameters and the bias estimates (e.g.
     /// after a gap in the data); the covariance restarts from its initial value.
     pub fn reset_state(&mut self, vx: T) -> Result<(), Error> {
-        let (old, _) = self.filter_state();
-        let mut x = SVector::<T, NXA>::zeros();
-        x[sx::VX] = vx;
-        x[BIAS_AX] = old[BIAS_AX];
-        x[BIAS_AY] = old[BIAS_AY];
+        let x = restart_state(vx, self.filter_state().0);
         match self {
             VehicleEstimator::Coupled(f) => f.reset_state(x),
             VehicleEstimator::Independent(f) => f.reset_state(x),
