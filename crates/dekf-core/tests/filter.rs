@@ -263,6 +263,18 @@ fn the_joint_ekf_on_a_linear_system_equals_the_augmented_kalman_filter() {
     }
     assert!((joint.params()[0] - p_true).abs() < 0.05, "p {}", joint.params()[0]);
     assert_eq!(joint.steps(), 2000);
+    // Every channel withheld from the parameters (`Observation::informs_params`): the
+    // parameter keeps its prior value and variance while the state is still corrected.
+    let withheld = Linear { informs_params: [false, false], ..m.clone() };
+    let dual = DualEkf::new(withheld, s.clone(), SVector::zeros(), SVector::from([0.0])).unwrap();
+    let mut joint = JointEkf::<f64, _, 3, 1, 2, 1, 4>::from_dual(&dual).unwrap();
+    let z = SVector::from([1.0, -0.5]);
+    for _ in 0..100 {
+        joint.step(dt, &SVector::from([0.0]), &z).unwrap();
+    }
+    assert_eq!(joint.params()[0], 0.0);
+    assert_eq!(joint.param_cov()[(0, 0)], s.pp0[0]);
+    assert!(joint.state()[0] > 0.5, "the state must follow z: {}", joint.state());
 }
 
 /// `Observation::informs_params`: a channel withheld from the parameter filter still

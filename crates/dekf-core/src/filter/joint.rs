@@ -11,9 +11,11 @@
 //! Shared with the dual filter, so that a difference between the two is the filters', not
 //! their settings': the model and its Jacobians, the settings' `qs`, `r`, the parameters'
 //! random walk `qp` (decaying by `lambda` to `qp_min`), bounds and variance floors, the
-//! per-channel gate with `gate_max_consecutive`, and the excitation gate (a parameter that
-//! is not excited keeps its value: its rows of the gain are zero, the Joseph form keeps the
-//! covariance exact for that gain). Not shared: the consider term and `param_r_scale` (the
+//! per-channel gate with `gate_max_consecutive`, the excitation gate (a parameter that is
+//! not excited keeps its value: its rows of the gain are zero, the Joseph form keeps the
+//! covariance exact for that gain) and the channels withheld from the parameters
+//! (`Observation::informs_params`: their columns of the parameters' gain rows are zero).
+//! Not shared: the consider term and `param_r_scale` (the
 //! joint filter carries the parameters' uncertainty in its covariance), the convergence
 //! freeze, and the shared linearisation (the joint filter linearises twice per step).
 //!
@@ -155,6 +157,13 @@ where
         for (j, ex) in excited.iter().enumerate() {
             if !ex {
                 K.row_mut(NX + j).fill(T::ZERO);
+            }
+        }
+        // A channel withheld from the parameters (`Observation::informs_params`) moves the
+        // state only: its column of the parameters' gain rows is zero.
+        for (i, informs) in obs.informs_params.iter().enumerate() {
+            if !informs {
+                K.fixed_view_mut::<NP, 1>(NX, i).fill(T::ZERO);
             }
         }
         let dxa = K * e;
