@@ -16,7 +16,7 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 
 fn run(cli: &cli::Cli) -> anyhow::Result<()> {
     match &cli.command {
-        cli::Command::Replay(a) => commands::replay::run(a, cli.quiet).map(|_| ()),
+        cli::Command::Replay(a) => commands::replay::run_command(a, cli.quiet).map(|_| ()),
         cli::Command::Simulate(a) => commands::simulate::run(a, cli.quiet),
         cli::Command::Config => {
             let mut out = std::io::stdout().lock();

@@ -697,3 +697,72 @@ fn every_output_compression_reads_back_with_the_same_messages() {
     let o = run(dekf().arg("replay").arg(&log).args(["--compression", "gzip"]));
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+/// The output channels' floats: compact by default (8 significant digits, relative error
+/// <= 5e-8), the f64 round-trip form with `--full-precision`; the same messages either way, the
+/// choice recorded in the `dekf.config` metadata, and the copied input channels byte for byte.
+#[test]
+fn compact_floats_by_default_and_full_precision_on_request() {
+    let d = tmpdir("precision");
+    let log = d.join("log.mcap");
+    JsonLog::default().write(&log, 300);
+    let mut outputs = Vec::new();
+    for extra in [&[][..], &["--full-precision"][..]] {
+        let out = d.join(format!("out{}.mcap", extra.len()));
+        let o = run(dekf().arg("replay").arg(&log).arg("-q").args(extra).arg("-o").arg(&out));
+        assert!(o.status.success(), "{}", stderr(&o));
+        outputs.push(std::fs::read(&out).unwrap());
+    }
+    let meta = |data: &[u8]| -> String {
+        let summary = mcap::Summary::read(data).unwrap().unwrap();
+        let idx = summary.metadata_indexes.iter().find(|m| m.name == "dekf.config").unwrap();
+        let m = mcap::read::metadata(data, idx).unwrap();
+        m.metadata["float_precision"].clone()
+    };
+    assert!(meta(&outputs[0]).starts_with("compact: "), "{}", meta(&outputs[0]));
+    assert!(meta(&outputs[1]).starts_with("full: "), "{}", meta(&outputs[1]));
+    let messages = |data: &[u8]| -> Vec<(String, u64, Vec<u8>)> {
+        mcap::MessageStream::new(data)
+            .unwrap()
+            .map(|m| {
+                let m = m.unwrap();
+                (m.channel.topic.clone(), m.log_time, m.data.into_owned())
+            })
+            .collect()
+    };
+    let (compact, full) = (messages(&outputs[0]), messages(&outputs[1]));
+    assert_eq!(compact.len(), full.len());
+    fn close(c: &serde_json::Value, f: &serde_json::Value, n: &mut usize) {
+        match (c, f) {
+            (serde_json::Value::Object(a), serde_json::Value::Object(b)) => {
+                assert_eq!(a.len(), b.len());
+                for (k, v) in b {
+                    close(&a[k], v, n);
+                }
+            }
+            (serde_json::Value::Array(a), serde_json::Value::Array(b)) => {
+                assert_eq!(a.len(), b.len());
+                a.iter().zip(b).for_each(|(x, y)| close(x, y, n));
+            }
+            (serde_json::Value::Number(a), serde_json::Value::Number(b)) if b.is_f64() => {
+                let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+                assert!((a - b).abs() <= 5.0001e-8 * b.abs(), "{a:e} for {b:e}");
+                *n += 1;
+            }
+            _ => assert_eq!(c, f),
+        }
+    }
+    let (mut floats, mut shorter) = (0, 0);
+    for ((tc, lc, dc), (tf, lf, df)) in compact.iter().zip(&full) {
+        assert_eq!((tc, lc), (tf, lf));
+        if tc.starts_with("/dekf/") {
+            let c: serde_json::Value = serde_json::from_slice(dc).unwrap();
+            let f: serde_json::Value = serde_json::from_slice(df).unwrap();
+            close(&c, &f, &mut floats);
+            shorter += usize::from(dc.len() < df.len());
+        } else {
+            assert_eq!(dc, df, "{tc}: copied input changed");
+        }
+    }
+    assert!(floats > 10_000 && shorter > 100, "{floats} floats, {shorter} shorter messages");
+}

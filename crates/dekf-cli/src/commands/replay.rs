@@ -14,9 +14,9 @@
 //! - A filter step that fails numerically leaves the filter unchanged (counted, warned).
 
 use crate::boundary;
-use crate::cli::ReplayArgs;
+use crate::cli::{ReplayArgs, ReplayCommand};
 use crate::config::{self, Config};
-use crate::log::json::{self as schema, Stamp};
+use crate::log::json::{self as schema, Precision, Stamp};
 use crate::log::read::{Event, InputHold, InputReader, Payload, ThreadedReader, Topics};
 use crate::log::write::{AtomicFile, McapOut, ThreadedMcapOut};
 use anyhow::{Context, Result};
@@ -165,12 +165,12 @@ enum OutMsg {
 }
 
 impl schema::EncodeJson for OutMsg {
-    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+    fn encode_json(&self, out: &mut Vec<u8>, p: Precision) -> serde_json::Result<()> {
         match self {
-            OutMsg::State(m) => m.encode_json(out),
-            OutMsg::Params(m) => m.encode_json(out),
-            OutMsg::Innovation(m) => m.encode_json(out),
-            OutMsg::Status(m) => m.encode_json(out),
+            OutMsg::State(m) => m.encode_json(out, p),
+            OutMsg::Params(m) => m.encode_json(out, p),
+            OutMsg::Innovation(m) => m.encode_json(out, p),
+            OutMsg::Status(m) => m.encode_json(out, p),
         }
     }
 }
@@ -199,8 +199,20 @@ fn decision_str(d: Decision) -> &'static str {
     }
 }
 
-/// Runs the replay. Prints the summary unless `quiet`.
+/// Runs the replay, the output's floats in the compact form ([`Precision::Compact`]). Prints
+/// the summary unless `quiet`.
 pub fn run(args: &ReplayArgs, quiet: bool) -> Result<Summary> {
+    run_with(args, Precision::Compact, quiet)
+}
+
+/// Runs the replay as the command line asks (`--full-precision`).
+pub fn run_command(cmd: &ReplayCommand, quiet: bool) -> Result<Summary> {
+    let precision = if cmd.full_precision { Precision::Full } else { Precision::Compact };
+    run_with(&cmd.args, precision, quiet)
+}
+
+/// Runs the replay, the output channels' floats written as `precision` says.
+pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<Summary> {
     let started = Instant::now();
     let cfg = config::load(args.vehicle.as_deref(), args.tire.as_deref())?;
     let topics = Topics::new(
@@ -216,6 +228,7 @@ pub fn run(args: &ReplayArgs, quiet: bool) -> Result<Summary> {
     }
     let reader = InputReader::open(&args.log, topics.clone(), args.time_source)?;
     let mut out = McapOut::create_with(&out_path, args.compression)?;
+    out.set_precision(precision);
     let ch = OutChannels {
         state: out.json_channel(
             "/dekf/state",
@@ -242,7 +255,9 @@ pub fn run(args: &ReplayArgs, quiet: bool) -> Result<Summary> {
             BTreeMap::new(),
         )?,
     };
-    out.metadata("dekf.config", config_metadata(&cfg, args))?;
+    let mut meta = config_metadata(&cfg, args);
+    meta.insert("float_precision".into(), precision.describe().into());
+    out.metadata("dekf.config", meta)?;
     // From here on the output is encoded and written on its own thread, and the input read and
     // decoded on another: this thread runs the filter.
     let mut out = ThreadedMcapOut::spawn(out)?;

@@ -291,31 +291,218 @@ pub struct StatusMsg {
     pub state_resets: u64,
 }
 
+/// How the output encoders write floats.
+///
+/// - [`Precision::Compact`] (the default of `dekf replay`): a finite float whose magnitude is in
+///   f32's normal range (`1.1754944e-38 ..= 3.4028235e38`) is written rounded to 8 significant
+///   decimal digits, trailing zeros dropped (`0.1`, `2200.0`, `-0.0012345678`,
+///   `1.2345679e-7`): relative error at most 5e-8 (half a unit in the 8th digit), the same order
+///   as f32's rounding and far below the uncertainty of any estimate the replay writes. About
+///   half the characters of the f64 form per float; measured on the one-hour simulated log
+///   (`benches`): output 397.7 MB -> 289.8 MB, and 11.6 % fewer instructions for a whole replay
+///   (callgrind, 120 s log: the writer thread's zstd has less to compress). Zero is `0.0` /
+///   `-0.0`; a float outside that range keeps the f64 form below; non-finite is `null`.
+///   (The shortest decimal that round-trips through f32, zmij's f32 form, was measured and not
+///   taken: that decimal and the f32 are each up to half an f32 ulp away, so its error reaches
+///   2^-23 = 1.2e-7, and 4.6 % of random values exceed 6e-8.)
+/// - [`Precision::Full`] (`dekf replay --full-precision`): every finite float in zmij's shortest
+///   f64 round-trip form, exactly as serde_json writes it (parses back to the same f64).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Precision {
+    /// 8 significant digits in f32's normal range (relative error <= 5e-8), f64 form outside.
+    #[default]
+    Compact,
+    /// The f64 shortest round-trip form (serde_json's bytes).
+    Full,
+}
+
+impl Precision {
+    /// The largest relative error of a written finite float.
+    pub fn max_rel_error(self) -> f64 {
+        match self {
+            Precision::Compact => COMPACT_MAX_REL_ERROR,
+            Precision::Full => 0.0,
+        }
+    }
+
+    /// A one-line description for the output's metadata.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Precision::Compact => {
+                "compact: floats in f32's normal range rounded to 8 significant digits \
+                 (relative error <= 5e-8), others in the shortest f64 round-trip form"
+            }
+            Precision::Full => "full: every float in the shortest f64 round-trip form",
+        }
+    }
+}
+
+/// The bound of [`Precision::Compact`]: half a unit in the 8th significant digit, plus the
+/// scaling's own rounding (a few f64 ulps).
+pub const COMPACT_MAX_REL_ERROR: f64 = 5e-8 + 1e-15;
+
 /// Encodes a message as compact JSON, appending to `out`.
 ///
-/// The output messages of `dekf replay` implement this by hand: the bytes are exactly those of
-/// `serde_json::to_writer` for the same struct (fields in declaration order, floats in zmij's
-/// shortest round-trip form as serde_json prints them, non-finite floats as `null`, integers by
-/// itoa), without serde's per-field dispatch and key escaping. The tests below hold every
-/// message type to `serde_json`'s bytes, so a field added to a struct and not here fails them.
+/// The output messages of `dekf replay` implement this by hand. With [`Precision::Full`] the
+/// bytes are exactly those of `serde_json::to_writer` for the same struct (fields in declaration
+/// order, floats in zmij's shortest round-trip form as serde_json prints them, non-finite floats
+/// as `null`, integers by itoa), without serde's per-field dispatch and key escaping. The tests
+/// below hold every message type to `serde_json`'s bytes, so a field added to a struct and not
+/// here fails them. With [`Precision::Compact`] the same text except the floats (see
+/// [`Precision`]).
 pub trait EncodeJson {
-    /// Appends the JSON text of `self` to `out`.
-    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()>;
+    /// Appends the JSON text of `self` to `out`, its floats written as `precision` says.
+    fn encode_json(&self, out: &mut Vec<u8>, precision: Precision) -> serde_json::Result<()>;
 }
 
 impl EncodeJson for Value {
-    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+    /// Through serde_json: the floats are always in the full form.
+    fn encode_json(&self, out: &mut Vec<u8>, _precision: Precision) -> serde_json::Result<()> {
         serde_json::to_writer(out, self)
     }
 }
 
 /// A float as serde_json writes it: `null` when not finite.
-fn put_f64(out: &mut Vec<u8>, v: f64) {
+fn put_f64_full(out: &mut Vec<u8>, v: f64) {
     if v.is_finite() {
         out.extend_from_slice(zmij::Buffer::new().format_finite(v).as_bytes());
     } else {
         out.extend_from_slice(b"null");
     }
+}
+
+/// A float in `precision`'s form. The full form's zmij call is inlined into the caller, as in
+/// serde_json; the compact form is one call.
+#[inline(always)]
+fn put_f64(out: &mut Vec<u8>, v: f64, precision: Precision) {
+    match precision {
+        Precision::Full => put_f64_full(out, v),
+        Precision::Compact => put_f64_compact(out, v),
+    }
+}
+
+/// `10^k` for `k` in `POW10_MIN..=POW10_MAX`, each the f64 nearest to it: the scales of
+/// [`put_f64_compact`], whose `7 - e` spans this range for f32's normal magnitudes.
+const POW10_MIN: i32 = -32;
+const POW10_MAX: i32 = 46;
+#[rustfmt::skip]
+static POW10: [f64; (POW10_MAX - POW10_MIN + 1) as usize] = [
+    1e-32, 1e-31, 1e-30, 1e-29, 1e-28, 1e-27, 1e-26, 1e-25, 1e-24, 1e-23, 1e-22, 1e-21, 1e-20,
+    1e-19, 1e-18, 1e-17, 1e-16, 1e-15, 1e-14, 1e-13, 1e-12, 1e-11, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6,
+    1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
+    1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22, 1e23, 1e24, 1e25, 1e26,
+    1e27, 1e28, 1e29, 1e30, 1e31, 1e32, 1e33, 1e34, 1e35, 1e36, 1e37, 1e38, 1e39, 1e40, 1e41,
+    1e42, 1e43, 1e44, 1e45, 1e46,
+];
+
+/// `a * 10^k`, `k` in the table's range.
+#[inline]
+fn scaled(a: f64, k: i32) -> f64 {
+    a * POW10[(k - POW10_MIN) as usize]
+}
+
+/// The two-digit strings `00` to `99`.
+static PAIRS: &[u8; 200] = b"\
+    0001020304050607080910111213141516171819\
+    2021222324252627282930313233343536373839\
+    4041424344454647484950515253545556575859\
+    6061626364656667686970717273747576777879\
+    8081828384858687888990919293949596979899";
+
+/// [`Precision::Compact`]'s form of `v`: with `|v|` in f32's normal range, rounded to 8
+/// significant digits, trailing zeros dropped, as a plain decimal for decimal exponents -3 to 7
+/// (`0.0012345678`, `2200.0`, `12345678.0`), `d.ddde[-]x` otherwise (`1.2345678e-4`, `1e8`,
+/// `3.4028235e38`; below 1e-3 it is the shorter form): a JSON number either way. Zero is `0.0`
+/// or `-0.0`, other values the full form.
+#[inline(never)]
+// The casts: `m + 0.5` is in [1e7, 1e8] (clamped as well), the exponent's magnitude below 100.
+#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+fn put_f64_compact(out: &mut Vec<u8>, v: f64) {
+    let a = v.abs();
+    if a == 0.0 {
+        // zmij's bytes, without its call (zeros are common in the covariances); one fixed-size
+        // copy, then cut (a copy of either length is a memcpy call).
+        let start = out.len();
+        let neg = v.is_sign_negative();
+        out.extend_from_slice(if neg { b"-0.0" } else { b"0.00" });
+        out.truncate(start + 3 + usize::from(neg));
+        return;
+    }
+    if !(f64::from(f32::MIN_POSITIVE)..=f64::from(f32::MAX)).contains(&a) {
+        return put_f64_full(out, v);
+    }
+    // The decimal exponent of the leading digit: floor(e2 log10 2) is it or one less.
+    let e2 = ((a.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+    let mut e = (e2 * 1233) >> 12;
+    let mut m = scaled(a, 7 - e);
+    if m >= 99_999_999.5 {
+        e += 1;
+        m = scaled(a, 7 - e);
+    }
+    // In [1e7, 1e8): 8 digits (the clamp takes a scale's last-bit error at a power of ten).
+    // (`m + 0.5` truncated: f64::round is a libm call without SSE4.1.)
+    let d = ((m + 0.5) as u32).clamp(10_000_000, 99_999_999);
+    // The text is built with fixed-size copies only (variable-length ones are memcpy calls,
+    // which cost more than the formatting): in a 32-byte buffer, appended whole, then cut.
+    let mut buf = [b'0'; 32];
+    let (hi, lo) = ((d / 10_000) as usize, (d % 10_000) as usize);
+    let mut digits = [0u8; 8];
+    for (i, p) in [hi / 100, hi % 100, lo / 100, lo % 100].into_iter().enumerate() {
+        digits[2 * i..2 * i + 2].copy_from_slice(&PAIRS[2 * p..2 * p + 2]);
+    }
+    // Significant digits: 8 less the trailing zeros (the leading digit is not 0).
+    let n = 8 - ((u64::from_le_bytes(digits) ^ 0x3030_3030_3030_3030).leading_zeros() / 8) as usize;
+    let mut len = 0;
+    if v < 0.0 {
+        buf[0] = b'-';
+        len = 1;
+    }
+    if (-3..0).contains(&e) {
+        // 0.[00]ddddd
+        buf[len + 1] = b'.';
+        len += 1 + (-e) as usize;
+        buf[len..len + 8].copy_from_slice(&digits);
+        len += n;
+    } else if (0..8).contains(&e) {
+        let int = (e + 1) as usize;
+        if n <= int {
+            // ddd[000].0: the digits past n are zeros.
+            buf[len..len + 8].copy_from_slice(&digits);
+            len += int;
+            buf[len..len + 2].copy_from_slice(b".0");
+            len += 2;
+        } else {
+            // dd.ddd
+            buf[len..len + 8].copy_from_slice(&digits);
+            // The fraction digits one place to the right, for the point.
+            for i in int..8 {
+                buf[len + i + 1] = digits[i];
+            }
+            buf[len + int] = b'.';
+            len += n + 1;
+        }
+    } else {
+        // d[.ddd]e[-]x
+        buf[len + 1..len + 9].copy_from_slice(&digits);
+        buf[len] = digits[0];
+        buf[len + 1] = b'.';
+        len += if n > 1 { n + 1 } else { 1 };
+        buf[len] = b'e';
+        len += 1;
+        buf[len] = b'-';
+        len += usize::from(e < 0);
+        let x = e.unsigned_abs() as usize;
+        if x >= 10 {
+            buf[len..len + 2].copy_from_slice(&PAIRS[2 * x..2 * x + 2]);
+            len += 2;
+        } else {
+            buf[len] = b'0' + x as u8;
+            len += 1;
+        }
+    }
+    let start = out.len();
+    out.extend_from_slice(&buf);
+    out.truncate(start + len);
 }
 
 /// A member name as [`Obj`] takes it: `"name":`.
@@ -330,12 +517,13 @@ macro_rules! key {
 struct Obj<'a> {
     out: &'a mut Vec<u8>,
     first: bool,
+    precision: Precision,
 }
 
 impl<'a> Obj<'a> {
-    fn new(out: &'a mut Vec<u8>) -> Self {
+    fn new(out: &'a mut Vec<u8>, precision: Precision) -> Self {
         out.push(b'{');
-        Self { out, first: true }
+        Self { out, first: true, precision }
     }
 
     /// Starts a member: `k` is the quoted key with its colon, as [`key!`] writes it (one copy
@@ -350,17 +538,19 @@ impl<'a> Obj<'a> {
     }
 
     fn f64(&mut self, k: &str, v: f64) {
-        put_f64(self.key(k), v);
+        let p = self.precision;
+        put_f64(self.key(k), v, p);
     }
 
     fn f64s(&mut self, k: &str, v: &[f64]) {
+        let p = self.precision;
         let out = self.key(k);
         out.push(b'[');
         for (i, x) in v.iter().enumerate() {
             if i > 0 {
                 out.push(b',');
             }
-            put_f64(out, *x);
+            put_f64(out, *x, p);
         }
         out.push(b']');
     }
@@ -417,8 +607,8 @@ impl<'a> Obj<'a> {
 }
 
 impl EncodeJson for StateMsg {
-    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
-        let mut o = Obj::new(out);
+    fn encode_json(&self, out: &mut Vec<u8>, precision: Precision) -> serde_json::Result<()> {
+        let mut o = Obj::new(out, precision);
         o.stamp(key!("timestamp"), self.timestamp);
         for (k, v) in [
             (key!("vx"), self.vx),
@@ -460,8 +650,8 @@ impl EncodeJson for StateMsg {
 }
 
 impl EncodeJson for ParamsMsg {
-    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
-        let mut o = Obj::new(out);
+    fn encode_json(&self, out: &mut Vec<u8>, precision: Precision) -> serde_json::Result<()> {
+        let mut o = Obj::new(out, precision);
         o.stamp(key!("timestamp"), self.timestamp);
         for (k, v) in [
             (key!("mass"), self.mass),
@@ -489,8 +679,8 @@ impl EncodeJson for ParamsMsg {
 }
 
 impl EncodeJson for InnovationMsg {
-    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
-        let mut o = Obj::new(out);
+    fn encode_json(&self, out: &mut Vec<u8>, precision: Precision) -> serde_json::Result<()> {
+        let mut o = Obj::new(out, precision);
         o.stamp(key!("timestamp"), self.timestamp);
         o.f64s(key!("residual"), &self.residual);
         o.f64s(key!("residual_std"), &self.residual_std);
@@ -504,8 +694,8 @@ impl EncodeJson for InnovationMsg {
 }
 
 impl EncodeJson for StatusMsg {
-    fn encode_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
-        let mut o = Obj::new(out);
+    fn encode_json(&self, out: &mut Vec<u8>, precision: Precision) -> serde_json::Result<()> {
+        let mut o = Obj::new(out, precision);
         o.stamp(key!("timestamp"), self.timestamp);
         o.u64(key!("step"), self.step);
         o.str(key!("param_filter"), self.param_filter)?;
@@ -770,8 +960,9 @@ mod tests {
     }
 
     fn same_as_serde<T: EncodeJson + Serialize>(m: &T) {
+        compact_matches_serde(m);
         let mut ours = b"prefix".to_vec();
-        m.encode_json(&mut ours).unwrap();
+        m.encode_json(&mut ours, Precision::Full).unwrap();
         let theirs = serde_json::to_vec(m).unwrap();
         assert_eq!(
             String::from_utf8_lossy(&ours[6..]),
@@ -780,6 +971,140 @@ mod tests {
         );
     }
 
+    /// The compact form of `m`: valid JSON with serde_json's structure, every number within
+    /// [`COMPACT_MAX_REL_ERROR`] of serde_json's (the same text outside f32's normal range),
+    /// `null` where serde_json writes `null`.
+    fn compact_matches_serde<T: EncodeJson + Serialize>(m: &T) {
+        let mut ours = b"prefix".to_vec();
+        m.encode_json(&mut ours, Precision::Compact).unwrap();
+        let text = std::str::from_utf8(&ours[6..]).unwrap();
+        let got: Value = serde_json::from_str(text).unwrap_or_else(|e| panic!("{e}: {text}"));
+        let want = serde_json::to_value(m).unwrap();
+        fn same(got: &Value, want: &Value, path: &str) {
+            match (got, want) {
+                (Value::Object(g), Value::Object(w)) => {
+                    assert_eq!(
+                        g.keys().collect::<Vec<_>>(),
+                        w.keys().collect::<Vec<_>>(),
+                        "{path}"
+                    );
+                    for (k, v) in w {
+                        same(&g[k], v, &format!("{path}.{k}"));
+                    }
+                }
+                (Value::Array(g), Value::Array(w)) => {
+                    assert_eq!(g.len(), w.len(), "{path}");
+                    for (i, (a, b)) in g.iter().zip(w).enumerate() {
+                        same(a, b, &format!("{path}[{i}]"));
+                    }
+                }
+                (Value::Number(g), Value::Number(w)) if w.is_f64() => {
+                    let (g, w) = (g.as_f64().unwrap(), w.as_f64().unwrap());
+                    assert!(
+                        (g - w).abs() <= COMPACT_MAX_REL_ERROR * w.abs(),
+                        "{path}: {g:e} for {w:e}"
+                    );
+                }
+                _ => assert_eq!(got, want, "{path}"),
+            }
+        }
+        same(&got, &want, "");
+    }
+
+    fn compact(v: f64) -> String {
+        let mut out = Vec::new();
+        put_f64(&mut out, v, Precision::Compact);
+        String::from_utf8(out).unwrap()
+    }
+
+    fn full(v: f64) -> String {
+        let mut out = Vec::new();
+        put_f64(&mut out, v, Precision::Full);
+        String::from_utf8(out).unwrap()
+    }
+
+    #[test]
+    fn compact_floats_parse_back_within_the_bound() {
+        // Hand-picked forms.
+        for (v, want) in [
+            (0.1, "0.1"),
+            (-0.0, "-0.0"),
+            (0.0, "0.0"),
+            (3.0, "3.0"),
+            (2200.0, "2200.0"),
+            (-9.81, "-9.81"),
+            (2.0 / 3.0, "0.66666667"),
+            (0.1 + 0.2, "0.3"),
+            (1234.5678901234567, "1234.5679"),
+            (12345678.9, "12345679.0"),
+            (99999999.0, "99999999.0"),
+            (99999999.7, "1e8"),
+            (123456789.0, "1.2345679e8"),
+            (1e21, "1e21"),
+            (0.000123, "1.23e-4"),
+            (0.00012345678, "1.2345678e-4"),
+            (-0.0012345678, "-0.0012345678"),
+            (0.001, "0.001"),
+            (0.0001, "1e-4"),
+            (1.5e-5, "1.5e-5"),
+            (1e7, "10000000.0"),
+            (1.5e-6, "1.5e-6"),
+            (-1.5e-7, "-1.5e-7"),
+            (9.999999951, "10.0"),
+            (f64::from(f32::MAX), "3.4028235e38"),
+            (f64::from(f32::MIN_POSITIVE), "1.1754944e-38"),
+        ] {
+            assert_eq!(compact(v), want, "{v:e}");
+        }
+        // Outside f32's normal range: the f64 form; not finite: null.
+        for v in [1e-300, 5e-324, 1e-39, -1e39, f64::MAX, f64::MIN_POSITIVE, 3.5e38] {
+            assert_eq!(compact(v), full(v), "{v:e}");
+        }
+        for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(compact(v), "null");
+        }
+        // Every decimal exponent of f32's range, random mantissas, both signs; and the
+        // neighbours of the powers of ten, where the digit count changes.
+        let mut k = 7u64;
+        let mut values = Vec::new();
+        for _ in 0..400_000 {
+            k = k.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let m = 1.0 + (k >> 11) as f64 / (1u64 << 53) as f64;
+            let e = ((k >> 3) % 256) as i32 - 126;
+            let s = if k & 4 == 0 { 1.0 } else { -1.0 };
+            values.push(s * m * 2f64.powi(e));
+        }
+        for e in -37..=38 {
+            let p: f64 = format!("1e{e}").parse().unwrap();
+            for x in [p, p * (1.0 + 4e-8), p * (1.0 - 4e-8), p * (1.0 - 6e-8), p * (1.0 + 6e-8)] {
+                values.extend([
+                    x,
+                    f64::from_bits(x.to_bits() + 1),
+                    f64::from_bits(x.to_bits() - 1),
+                ]);
+            }
+        }
+        let mut total = (0, 0);
+        for v in values {
+            let text = compact(v);
+            let back: f64 = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}"));
+            if (f64::from(f32::MIN_POSITIVE)..=f64::from(f32::MAX)).contains(&v.abs()) {
+                assert!((back - v).abs() <= COMPACT_MAX_REL_ERROR * v.abs(), "{v:e}: {text}");
+                // At most 8 significant digits.
+                let mantissa = text.split('e').next().unwrap();
+                let sig = mantissa.trim_start_matches(['-', '0', '.']).replace('.', "");
+                assert!(sig.trim_end_matches('0').len() <= 8, "{v:e}: {text}");
+                total.0 += text.len();
+                total.1 += full(v).len();
+            } else {
+                assert_eq!(text, full(v), "{v:e}");
+            }
+        }
+        // About half the bytes of the f64 form.
+        assert!(total.0 * 10 < total.1 * 6, "{total:?}");
+    }
+
+    /// Full precision: serde_json's bytes; compact: the same JSON within the bound.
     #[test]
     fn output_encoders_write_serde_json_bytes() {
         let decisions = ["used", "missing", "rejected"];

@@ -2,7 +2,7 @@
 //! into place only by [`Pending::commit`]. Dropped without commit (any error), the temporary
 //! file is removed, so no partial output is ever left behind.
 
-use super::json::EncodeJson;
+use super::json::{EncodeJson, Precision};
 use crate::cli::CompressionArg;
 use anyhow::{anyhow, Context, Result};
 use mcap::records::{MessageHeader, Metadata};
@@ -95,6 +95,8 @@ pub struct McapOut {
     seq: HashMap<u16, u32>,
     /// The JSON encoding buffer, reused from message to message.
     json: Vec<u8>,
+    /// How [`Self::write_encoded`] writes floats.
+    precision: Precision,
 }
 
 impl std::fmt::Debug for McapOut {
@@ -133,7 +135,20 @@ impl McapOut {
             .chunk_size(Some(CHUNK_SIZE))
             .create(BufWriter::new(f))
             .map_err(|e| anyhow!("{}: cannot start MCAP output: {e}", dest.display()))?;
-        Ok(Self { pending, writer, copied: HashMap::new(), seq: HashMap::new(), json: Vec::new() })
+        Ok(Self {
+            pending,
+            writer,
+            copied: HashMap::new(),
+            seq: HashMap::new(),
+            json: Vec::new(),
+            precision: Precision::default(),
+        })
+    }
+
+    /// Sets how [`Self::write_encoded`] writes floats (default [`Precision::Compact`]);
+    /// [`Self::write_json`] (serde) always writes the full form.
+    pub fn set_precision(&mut self, precision: Precision) {
+        self.precision = precision;
     }
 
     fn err(&self, e: mcap::McapError) -> anyhow::Error {
@@ -198,16 +213,17 @@ impl McapOut {
         })
     }
 
-    /// Writes `value`'s [`EncodeJson`] text to a channel, through the same reused buffer as
-    /// [`Self::write_json`].
+    /// Writes `value`'s [`EncodeJson`] text (floats as [`Self::set_precision`] says) to a
+    /// channel, through the same reused buffer as [`Self::write_json`].
     pub fn write_encoded<T: EncodeJson>(
         &mut self,
         channel: u16,
         time_ns: u64,
         value: &T,
     ) -> Result<()> {
+        let precision = self.precision;
         self.write_buffered(channel, time_ns, |data| {
-            value.encode_json(data).map_err(anyhow::Error::from)
+            value.encode_json(data, precision).map_err(anyhow::Error::from)
         })
     }
 
