@@ -59,6 +59,7 @@ class VehicleParams:
     front_roll_share: float
     wheel_inertia: float
     rolling_resistance: float
+    steering_lag: float
     mass: float
     b: float
     hs: float
@@ -79,6 +80,7 @@ class VehicleParams:
         front_roll_share: Optional[float] = None,
         wheel_inertia: Optional[float] = None,
         rolling_resistance: Optional[float] = None,
+        steering_lag: Optional[float] = None,
         mass: Optional[float] = None,
         b: Optional[float] = None,
         hs: Optional[float] = None,
@@ -118,6 +120,8 @@ class Settings:
     drive_torque: bool
     consider_params: bool
     slip_ax_params: bool
+    roll_share: bool
+    roll_share_std: float
     torque_gain: bool
     torque_gain_std: list[float]
     torque_gain_estimate: bool
@@ -205,7 +209,10 @@ class DualEkf:
     step), ``params_updated (n,5)`` bool, ``ok (n,)`` bool, ``sideslip (n,)``,
     ``accel_bias (n,2)`` and ``accel_bias_std (n,2)`` (the accelerometer's ``ax``, ``ay``
     biases, 0 when not estimated: ``Settings.accel_bias_std = 0``), ``torque_gain (n,2)``
-    and ``torque_gain_std (n,2)`` (the torque sensor's drive and brake gains); with
+    and ``torque_gain_std (n,2)`` (the torque sensor's drive and brake gains),
+    ``roll_share (n,)`` and ``roll_share_std (n,)`` (the front axle's share of the roll
+    stiffness, estimated from ``VehicleParams.front_roll_share`` unless
+    ``Settings.roll_share = False``, then with std 0); with
     ``outputs=True`` also ``ax``, ``ay``, ``ay_sensor``, ``ax_sensor``, ``pitch``,
     ``ltr (n,)`` and ``fz (n,4)`` of the model at the estimate.
 

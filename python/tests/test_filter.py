@@ -20,6 +20,7 @@ KEYS = {
     "ok": ((), np.bool_), "sideslip": ((), np.float64),
     "accel_bias": ((2,), np.float64), "accel_bias_std": ((2,), np.float64),
     "torque_gain": ((2,), np.float64), "torque_gain_std": ((2,), np.float64),
+    "roll_share": ((), np.float64), "roll_share_std": ((), np.float64),
 }
 
 
@@ -229,8 +230,10 @@ def test_bench_function(dlc: dict) -> None:
 def test_settings_take_effect(dlc: dict) -> None:
     t, u, z = dlc["t"][:400], dlc["u"][:400], dlc["z"][:400]
     base = dekf.DualEkf(vx0=vx0_of(dlc)).run(t, u, z)
-    for kw in [dict(coupling="independent"), dict(integrator="rk4"), dict(slip="combined"),
-               dict(param_jacobian="one-step"), dict(ay_std=0.3), dict(gate=4.0)]:
+    assert dekf.Settings().slip == "combined" and dekf.Settings().roll_share
+    for kw in [dict(coupling="independent"), dict(integrator="rk4"), dict(slip="pure"),
+               dict(param_jacobian="one-step"), dict(ay_std=0.3), dict(gate=4.0),
+               dict(roll_share=False), dict(roll_share_std=0.1)]:
         r = dekf.DualEkf(settings=dekf.Settings(**kw), vx0=vx0_of(dlc)).run(t, u, z)
         assert r["ok"].all()
         assert not np.array_equal(r["state"], base["state"]), kw

@@ -32,7 +32,8 @@ def test_state_ekf_matches_filterpy(maneuver: str, relaxation: bool, dlc: dict) 
     settings = dekf.Settings(freeze=True, gate=float("inf"), relaxation=relaxation,
                              accel_bias_std=0.0, consider_params=False, linearization="separate")
     vx0 = vx0_of(sim)
-    f = dekf.DualEkf(settings=settings, vx0=vx0)
+    # The peer feeds the road-wheel angle to the model as measured (no steering lag).
+    f = dekf.DualEkf(vehicle=dekf.VehicleParams(steering_lag=0.0), settings=settings, vx0=vx0)
     out = f.run(t, u, z)
     assert out["ok"].all() and (out["used"][1:] == 4).all()
     # The input noise is on, so Q and R carry the input Jacobians' terms.

@@ -12,7 +12,7 @@ import dekf
 VEHICLE_KEYS = [
     "wheelbase", "track_front", "track_rear", "wheel_radius", "unsprung_mass",
     "roll_stiffness", "roll_damping", "steering_ratio", "pitch_stiffness", "front_roll_share",
-    "wheel_inertia", "rolling_resistance", "mass", "b", "hs", "iz", "ix",
+    "wheel_inertia", "rolling_resistance", "steering_lag", "mass", "b", "hs", "iz", "ix",
 ]
 
 
@@ -23,6 +23,7 @@ def test_vehicle_defaults_are_the_thesis_van() -> None:
     assert v.pitch_stiffness == 350000.0
     assert v.front_roll_share == 0.5
     assert (v.wheel_inertia, v.rolling_resistance) == (1.136, 0.010)
+    assert v.steering_lag == 0.02
     assert list(v.to_dict()) == VEHICLE_KEYS
     assert math.isinf(dekf.VehicleParams(pitch_stiffness=math.inf).pitch_stiffness)
     assert "wheelbase=2.7" in repr(v)
@@ -85,7 +86,7 @@ def test_vehicle_toml_errors(tmp_path: pathlib.Path) -> None:
 def test_settings_defaults_and_kwargs() -> None:
     s = dekf.Settings()
     assert s.coupling == "parallel-axis" and s.param_jacobian == "recurrent"
-    assert s.integrator == "euler" and s.slip == "pure" and s.freeze is False
+    assert s.integrator == "euler" and s.slip == "combined" and s.freeze is False
     # Numbers are the core's defaults (VehicleSettings::thesis_van), which the tuning may change.
     assert s.gate > 0 and s.initial is None and s.p_min is None
     assert all(v > 0 for v in (s.yaw_rate_std, s.ay_std, s.roll_rate_std, s.ax_std))
@@ -126,6 +127,8 @@ def test_settings_errors() -> None:
         dekf.VehicleParams(wheel_inertia=-1.0)
     with pytest.raises(dekf.InvalidParameterError, match="rolling_resistance"):
         dekf.VehicleParams(rolling_resistance=-0.1)
+    with pytest.raises(dekf.InvalidParameterError, match="steering_lag"):
+        dekf.VehicleParams(steering_lag=-0.01)
     s = dekf.Settings()
     s.param_innovation = "nope"
     with pytest.raises(ValueError, match="param_innovation"):

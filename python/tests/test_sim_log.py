@@ -247,3 +247,32 @@ def test_torque_gains_are_parameters_with_honest_uncertainty() -> None:
     np.testing.assert_allclose(out[False]["torque_gain_std"][-1], [0.03, 0.05], rtol=1e-12)
     with pytest.raises(ValueError, match="torque_gain_std"):
         dekf.DualEkf(settings=dekf.Settings(torque_gain=True, torque_gain_std=[0.0, 0.05]))
+
+
+def test_roll_stiffness_share_is_estimated_with_honest_uncertainty() -> None:
+    """The front axle's roll-stiffness share (``Settings.roll_share``, on by default) starts at
+    ``VehicleParams.front_roll_share`` (0.5) with ``Settings.roll_share_std`` (0.05); the
+    simulator's van has 0.55. On the double lane change with load 1 (large lateral load
+    transfer) the data move it toward the truth, its standard deviation shrinks, and the
+    truth lies inside its final 2-sigma bound. Off, it stays at the model's value with
+    standard deviation 0."""
+    sim = dekf.simulate("dlc", "load1", seed=2)
+    truth = sim["front_roll_share"]
+    assert truth == 0.55
+    s = dekf.Settings()
+    assert s.roll_share and s.roll_share_std == 0.05
+    assert dekf.VehicleParams().front_roll_share == 0.5
+    r = dekf.DualEkf(vx0=vx0_of(sim)).run(sim["t"], sim["u"], sim["z"],
+                                          torques=sim["wheel_torques"])
+    assert r["roll_share"].shape == (len(sim["t"]),)
+    assert r["roll_share"][0] == pytest.approx(0.5, abs=1e-3)
+    k, sd = r["roll_share"][-1], r["roll_share_std"][-1]
+    assert abs(k - truth) < abs(0.5 - truth) / 2, k
+    assert sd < 0.5 * 0.05 and abs(k - truth) <= 2.0 * sd, (k, sd)
+    s.roll_share = False
+    off = dekf.DualEkf(settings=s, vx0=vx0_of(sim)).run(sim["t"], sim["u"], sim["z"],
+                                                       torques=sim["wheel_torques"])
+    np.testing.assert_array_equal(off["roll_share"], 0.5)
+    np.testing.assert_array_equal(off["roll_share_std"], 0.0)
+    with pytest.raises(ValueError, match="roll_share_std"):
+        dekf.DualEkf(settings=dekf.Settings(roll_share_std=0.0))

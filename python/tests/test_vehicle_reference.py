@@ -62,7 +62,7 @@ def test_model_and_jacobians_match(model: ref.FourDof, point: int, relaxation: b
         x = x + [0.6 * u[0] - 0.01, 0.005]
         model = ref.FourDof(dekf.VehicleParams().to_dict(), model.tyre,
                             dekf.Tire.thesis().side, relaxation=True)
-    want = dekf.linearize(x, u, p, dt, relaxation=relaxation)
+    want = dekf.linearize(x, u, p, dt, slip="pure", relaxation=relaxation)
     got = model.linearize(x, u, p, dt)
     for key in KEYS:
         w, g = np.asarray(want[key]), got[key]
@@ -78,13 +78,13 @@ def test_front_roll_share_reaches_the_model() -> None:
     x, u, p = POINTS[1]
     veh = dekf.VehicleParams(front_roll_share=0.62)
     ref_model = ref.FourDof(veh.to_dict(), ref.PureTyre(str(TIR)), dekf.Tire.thesis().side)
-    want = dekf.linearize(x, u, p, 0.01, vehicle=veh, relaxation=False)
+    want = dekf.linearize(x, u, p, 0.01, vehicle=veh, slip="pure", relaxation=False)
     got = ref_model.linearize(x, u, p, 0.01)
     for key in ("f", "dfdx", "h", "H"):
         scale = float(np.max(np.abs(want[key])))
         np.testing.assert_allclose(got[key], want[key], rtol=1e-9, atol=1e-9 * scale, err_msg=key)
-    assert not np.allclose(want["f"], dekf.linearize(x, u, p, 0.01, relaxation=False)["f"],
-                           rtol=1e-6, atol=0)
+    default = dekf.linearize(x, u, p, 0.01, slip="pure", relaxation=False)
+    assert not np.allclose(want["f"], default["f"], rtol=1e-6, atol=0)
 
 
 def test_reference_detects_a_wrong_constant(model: ref.FourDof) -> None:
@@ -92,7 +92,7 @@ def test_reference_detects_a_wrong_constant(model: ref.FourDof) -> None:
     x, u, p = POINTS[1]
     wrong = ref.FourDof({**dekf.VehicleParams().to_dict(), "air_density": 1.2 * 1.02,
                          "roll_damping": 8000.0 * 1.02}, model.tyre, dekf.Tire.thesis().side)
-    want = dekf.linearize(x, u, p, 0.01, relaxation=False)
+    want = dekf.linearize(x, u, p, 0.01, slip="pure", relaxation=False)
     assert not np.allclose(wrong.linearize(x, u, p, 0.01)["f"], want["f"], rtol=1e-6, atol=0)
 
 
@@ -102,13 +102,15 @@ def test_filterpy_on_the_reference_model_matches_dekf(model: ref.FourDof, dlc: d
     # dekf's default model (tyre relaxation on); the peer has no accelerometer bias states.
     # The plain state EKF that filterpy runs: two linearisations per step, no consider term
     # (frozen parameters taken as exact).
+    # The reference tyre is pure slip, and the peer feeds the road-wheel angle to the model as
+    # measured (no steering lag).
     settings = dekf.Settings(freeze=True, gate=float("inf"), accel_bias_std=0.0,
-                             consider_params=False, linearization="separate")
+                             consider_params=False, linearization="separate", slip="pure")
     assert settings.relaxation
     model = ref.FourDof(dekf.VehicleParams().to_dict(), model.tyre, dekf.Tire.thesis().side,
                         relaxation=True)
     vx0 = vx0_of(dlc)
-    f = dekf.DualEkf(settings=settings, vx0=vx0)
+    f = dekf.DualEkf(vehicle=dekf.VehicleParams(steering_lag=0.0), settings=settings, vx0=vx0)
     out = f.run(t, u, z)
     assert out["ok"].all()
     # The peer of python/bench/speed.py: filterpy with every model value from the NumPy model.

@@ -8,7 +8,7 @@
 
 use anyhow::{bail, Context, Result};
 use dekf_core::filter::{
-    AccelBias, Coupling, DriveTorque, StepLinearization, TorqueGain, VehicleSettings,
+    AccelBias, Coupling, DriveTorque, RollShare, StepLinearization, TorqueGain, VehicleSettings,
 };
 use dekf_core::tire::{MagicFormula, SlipMode};
 use dekf_core::vehicle::{FourDof, Inertial, VehicleParams};
@@ -70,6 +70,11 @@ pub struct VehicleSection {
     /// 0.010): used with the wheel torques ([`VehicleParams::rolling_resistance`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rolling_resistance: Option<f64>,
+    /// Time constant of the steering system [s] (optional; default: the core's, 0.02; 0: no
+    /// lag): the road wheels follow the steering-wheel angle over the ratio through a
+    /// first-order lag ([`VehicleParams::steering_lag`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steering_lag: Option<f64>,
     /// The empty vehicle.
     pub empty: InertialSection,
 }
@@ -159,6 +164,13 @@ pub struct FilterSection {
     /// Whether the slip forces' `ax` informs the parameters
     /// ([`VehicleSettings::slip_ax_params`]; default: the core's).
     pub slip_ax_params: Option<bool>,
+    /// Whether the filter estimates the front axle's roll-stiffness share, starting from
+    /// `[vehicle] front_roll_share` ([`VehicleSettings::roll_share`]; default: the core's,
+    /// true).
+    pub roll_share: Option<bool>,
+    /// Prior standard deviation of the roll-stiffness share [-] (with `roll_share`; default:
+    /// the core's, 0.05).
+    pub roll_share_std: Option<f64>,
 }
 
 /// `[topics]`.
@@ -236,6 +248,7 @@ impl VehicleSection {
             front_roll_share: self.front_roll_share.unwrap_or(defaults.front_roll_share),
             wheel_inertia: self.wheel_inertia.unwrap_or(defaults.wheel_inertia),
             rolling_resistance: self.rolling_resistance.unwrap_or(defaults.rolling_resistance),
+            steering_lag: self.steering_lag.unwrap_or(defaults.steering_lag),
             ..defaults
         }
     }
@@ -261,6 +274,7 @@ impl ConfigFile {
                 front_roll_share: Some(v.front_roll_share),
                 wheel_inertia: Some(v.wheel_inertia),
                 rolling_resistance: Some(v.rolling_resistance),
+                steering_lag: Some(v.steering_lag),
                 empty: sect,
             },
             initial: Some(sect),
@@ -300,6 +314,9 @@ impl ConfigFile {
         }
         if let Some(f) = v.rolling_resistance {
             check_range("vehicle", "rolling_resistance", f, 0.0, 0.1, "")?;
+        }
+        if let Some(t) = v.steering_lag {
+            check_range("vehicle", "steering_lag", t, 0.0, 0.5, "s")?;
         }
         check_inertial("vehicle.empty", &v.empty, v.wheelbase)?;
         let initial = self.initial.unwrap_or(v.empty);
@@ -393,6 +410,24 @@ impl ConfigFile {
         if let Some(c) = f.slip_ax_params {
             settings.slip_ax_params = c;
         }
+        let share = RollShare::default();
+        // Checked even when off, so that a bad value is never silently kept.
+        let share_std = std_or("roll_share_std", f.roll_share_std, share.std0, 0.5)?;
+        settings.roll_share = f
+            .roll_share
+            .unwrap_or(settings.roll_share.is_some())
+            .then_some(RollShare { std0: share_std, ..share });
+        if let Some(r) = &settings.roll_share {
+            if !(vehicle.front_roll_share >= r.min && vehicle.front_roll_share <= r.max) {
+                bail!(
+                    "[vehicle] front_roll_share = {}: with [filter] roll_share = true it must lie \
+                     within the estimate's bounds [{}, {}]",
+                    vehicle.front_roll_share,
+                    r.min,
+                    r.max
+                );
+            }
+        }
         let torque = DriveTorque::default();
         settings.drive_torque = if f.drive_torque.unwrap_or(true) {
             Some(DriveTorque {
@@ -475,7 +510,7 @@ pub fn default_toml() -> String {
     format!(
         r#"# dekf vehicle configuration. SI units throughout. Defaults: the thesis van
 # (thesis Appendix B and Table 5-1). Every key of [vehicle] and [vehicle.empty] is required,
-# except pitch_stiffness and front_roll_share.
+# except pitch_stiffness, front_roll_share, wheel_inertia, rolling_resistance and steering_lag.
 
 [vehicle]
 wheelbase = {wb:?}          # m, front to rear axle
@@ -487,7 +522,8 @@ roll_stiffness = {k:?}   # N m/rad, total
 roll_damping = {c:?}      # N m s/rad, total
 steering_ratio = {sr:?}     # steering-wheel angle / road-wheel angle
 pitch_stiffness = {kt:?} # N m/rad, about the axle plane (optional; inf: no pitch)
-front_roll_share = {frs:?}   # front axle's share of roll stiffness and damping (optional)
+front_roll_share = {frs:?}   # front axle's share of roll stiffness and damping (optional; the filter's start when [filter] roll_share)
+steering_lag = {sl:?}      # s, time constant of the steering system: road wheels lag the steering wheel (optional; 0: none)
 wheel_inertia = {iw:?}     # kg m^2, spin inertia of one wheel (optional; used with the wheel torques)
 rolling_resistance = {fr:?}  # rolling-resistance coefficient at zero speed, doubling at 44.7 m/s (optional; used with the wheel torques)
 
@@ -507,7 +543,7 @@ ix = {ix:?}
 
 [tire]
 # tir = "path/to/tyre.tir" # optional, relative to this file; default: the built-in thesis tyre
-slip = "{slip}"              # "pure" (the thesis) or "combined"
+slip = "{slip}"          # "combined" (default) or "pure" (the thesis)
 relaxation = {relax}          # lateral tyre relaxation, length |K_ya(Fz)| / LATERAL_STIFFNESS of the .tir
 
 [filter]
@@ -531,6 +567,8 @@ torque_gain_std_drive = {tgd:?} # with torque_gain: prior std of the drive torqu
 torque_gain_std_brake = {tgb:?} # with torque_gain: prior std of the brake torques' gain
 torque_gain_estimate = {tge}  # with torque_gain: the parameter filter estimates the two gains (false: it only carries their uncertainty)
 consider_params = {cons}     # the state filter counts the parameters' uncertainty in its measurement noise (Schmidt consider filter)
+roll_share = {rsh}          # estimate the front axle's roll-stiffness share, from [vehicle] front_roll_share (docs/diagnosis.md section 13)
+roll_share_std = {rss:?}      # with roll_share: its prior standard deviation
 slip_ax_params = {sax}      # the ax channel informs the parameters also when the tyres' slip forces give it (no usable torques): they see the mass only through the slip stiffness' load sensitivity (docs/diagnosis.md section 12)
 
 [topics]                   # input topics (the --topic-* flags win)
@@ -550,6 +588,9 @@ truth = "/truth"
         sr = v.steering_ratio,
         kt = core.pitch_stiffness,
         frs = core.front_roll_share,
+        sl = core.steering_lag,
+        rsh = VehicleSettings::<f64>::thesis_van().roll_share.is_some(),
+        rss = RollShare::<f64>::default().std0,
         iw = core.wheel_inertia,
         fr = core.rolling_resistance,
         tqs = DriveTorque::<f64>::default().std,
@@ -601,6 +642,7 @@ mod tests {
                 front_roll_share: None,
                 wheel_inertia: None,
                 rolling_resistance: None,
+                steering_lag: None,
                 ..bare.vehicle
             },
             ..bare
@@ -625,6 +667,38 @@ mod tests {
                 e.contains("[vehicle] front_roll_share") && e.contains("between 0 and 1"),
                 "{e}"
             );
+        }
+    }
+
+    #[test]
+    fn roll_share_and_steering_lag_keys() {
+        let build = |text: &str| ConfigFile::parse(text, "v").unwrap().build(Path::new("."), None);
+        let core = VehicleSettings::<f64>::thesis_van().roll_share.unwrap();
+        let c = build(&default_toml()).unwrap();
+        assert_eq!(c.settings.roll_share, Some(core));
+        assert_eq!(c.model.vehicle.steering_lag, VehicleParams::<f64>::default().steering_lag);
+        let c = build(&with("roll_share = true", "roll_share = false")).unwrap();
+        assert_eq!(c.settings.roll_share, None);
+        let key = format!("roll_share_std = {:?}", core.std0);
+        let c = build(&with(&key, "roll_share_std = 0.1")).unwrap();
+        assert_eq!(c.settings.roll_share.unwrap().std0, 0.1);
+        for bad in ["roll_share_std = 0.0", "roll_share_std = 0.9", "roll_share_std = nan"] {
+            let e = build_err(&with(&key, bad));
+            assert!(e.contains("[filter] roll_share_std"), "{e}");
+        }
+        // The filter starts at the vehicle's share, which must lie within its bounds.
+        let e = build_err(&with("front_roll_share = 0.5", "front_roll_share = 0.95"));
+        assert!(e.contains("front_roll_share") && e.contains("roll_share"), "{e}");
+        let off = with("roll_share = true", "roll_share = false");
+        assert!(build(&off.replace("front_roll_share = 0.5", "front_roll_share = 0.95")).is_ok());
+        let lag = format!("steering_lag = {:?}", VehicleParams::<f64>::default().steering_lag);
+        assert_eq!(
+            build(&with(&lag, "steering_lag = 0.0")).unwrap().model.vehicle.steering_lag,
+            0.0
+        );
+        for bad in ["steering_lag = -0.01", "steering_lag = 2.0"] {
+            let e = build_err(&with(&lag, bad));
+            assert!(e.contains("[vehicle] steering_lag"), "{e}");
         }
     }
 

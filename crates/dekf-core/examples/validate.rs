@@ -4,7 +4,9 @@
 //! and without the parameter update, on the higher-fidelity truth simulator (`sim` feature):
 //! final parameter errors (mean and worst over the seeds), state RMS errors (layout of thesis
 //! Tables 6-1 / 6-2), the state filter's mean NEES, and the fraction of seeded runs whose
-//! parameter truth lies inside the final 2-sigma bound. The scoring is
+//! parameter truth lies inside the final 2-sigma bound; the torque gains' and the
+//! roll-stiffness share's errors (the share's absolute, against the simulator's 0.55) and
+//! bounds. The scoring is
 //! [`dekf_core::sim::validation::run_case`], shared with `tests/validation.rs` (the CI
 //! targets) and the Python package.
 //!
@@ -12,8 +14,8 @@
 //! [--maneuver dlc|constant-radius|route|accel-brake|sine]`
 //!
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
-//! `FRS` (front roll share), `RELAXMODEL` / `NORELAX` (lateral tyre relaxation on / off), `THESISFORM`, `DRAG` / `FROLL` (scale the drag area / rolling resistance); the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
-//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `NOCONSIDER` (the state filter takes the parameters as exact), `NOTORQUE` (wheel torques not used), `TORQUE_REL`, `TORQUE_MINSPEED`, `TORQUE_MINACC`, `GAIN` / `NOGAIN` (the torque gains as parameters, `TorqueGain`, on / off), `SLIPAX` / `NOSLIPAX` (the slips' `ax` informs the parameters or not, `slip_ax_params`), `GAIN_CONSIDER` (with `GAIN`: considered, not estimated), `GAIN_STD_SCALE` (with `GAIN`: scales their prior std; 1e-4: as good as known), `SHARED` / `SEPARATE` (one / two
+//! `FRS` (front roll share), `RELAXMODEL` / `NORELAX` (lateral tyre relaxation on / off), `THESISFORM`, `DRAG` / `FROLL` (scale the drag area / rolling resistance), `STEERLAG` (the steering lag [s]); the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
+//! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `NOCONSIDER` (the state filter takes the parameters as exact), `NOTORQUE` (wheel torques not used), `TORQUE_REL`, `TORQUE_MINSPEED`, `TORQUE_MINACC`, `GAIN` / `NOGAIN` (the torque gains as parameters, `TorqueGain`, on / off), `SLIPAX` / `NOSLIPAX` (the slips' `ax` informs the parameters or not, `slip_ax_params`), `NOSHARE` (the roll-stiffness share held at the model's, `roll_share = None`), `SHARE_STD` (its prior std), `GAIN_CONSIDER` (with `GAIN`: considered, not estimated), `GAIN_STD_SCALE` (with `GAIN`: scales their prior std; 1e-4: as good as known), `SHARED` / `SEPARATE` (one / two
 //! linearisations per step), `ONESTEP` (the thesis' one-step
 //! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator's knobs of
 //! `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`, `NOBIAS`, `NOTORQUEGAIN`);
@@ -46,6 +48,20 @@ fn tracer() -> impl FnMut(&SimRecord, &Estimate<f64>, &VehicleReport<f64>) {
     let mut k = 0u64;
     move |rec, e, rep| {
         k += 1;
+        if rec.truth.vx > 2.0 {
+            NLL.with(|c| {
+                let (mut sum, mut n) = c.get();
+                for i in 0..rep.innovation.len() {
+                    if rep.decisions[i] == dekf_core::filter::Decision::Used {
+                        sum += 0.5
+                            * (rep.nis_each[i]
+                                + (2.0 * std::f64::consts::PI * rep.innovation_var[i]).ln());
+                    }
+                }
+                n += 1.0;
+                c.set((sum, n));
+            });
+        }
         let t = &rec.truth;
         if trace && k % 200 == 0 {
             eprintln!(
@@ -72,13 +88,30 @@ fn tracer() -> impl FnMut(&SimRecord, &Estimate<f64>, &VehicleReport<f64>) {
     }
 }
 
+thread_local! {
+    /// `NLL`: the innovations' Gaussian negative log-likelihood summed over the used channels
+    /// (sum, steps) of the current run, above 2 m/s.
+    static NLL: std::cell::Cell<(f64, f64)> = const { std::cell::Cell::new((0.0, 0.0)) };
+}
+
 fn run_one(
     run: &SimRun,
     settings: &VehicleSettings<f64>,
     update: bool,
 ) -> Result<CaseResult, Box<dyn std::error::Error>> {
     let mut obs = tracer();
-    Ok(run_case(run, common::estimator_model(), settings, update, Some(&mut obs))?)
+    NLL.with(|c| c.set((0.0, 0.0)));
+    let r = run_case(run, common::estimator_model(), settings, update, Some(&mut obs))?;
+    if update && env_set("NLL") {
+        let (sum, n) = NLL.with(std::cell::Cell::get);
+        eprintln!(
+            "NLL {:.5} over {n} steps; b {:+.2} % mass {:+.2} %",
+            sum / n.max(1.0),
+            r.param_err_pct[1],
+            r.param_err_pct[0]
+        );
+    }
+    Ok(r)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -101,10 +134,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for man in &list {
         println!("## {man}\n");
         println!(
-            "| load | update | m % | b % | hs % | iz % | ix % | {} | NEES | in 2 sigma | g_drive % | g_brake % | gains in 2 sigma |",
+            "| load | update | m % | b % | hs % | iz % | ix % | {} | NEES | in 2 sigma | g_drive % | g_brake % | gains in 2 sigma | k_f error | k_f in 2 sigma |",
             RMS_NAMES.join(" | ")
         );
-        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        println!(
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        );
         for (lname, load) in LOADS {
             for update in [false, true] {
                 let mut err_sum = [0.0; NP];
@@ -115,13 +150,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let mut gain_sum = [0.0; 2];
                 let mut gain_max = [0.0f64; 2];
                 let mut gain_inside = [0u32; 2];
+                let (mut share_sum, mut share_max, mut share_inside) = (0.0, 0.0f64, 0u32);
                 for seed in 1..=seeds {
                     let run = sim(man, load, seed)?;
                     let r = run_one(&run, &settings, update)?;
                     if update && env_set("PERSEED") {
                         eprintln!(
-                            "SEED {man} {lname} {seed}: {:+.2?} std {:.2?} gains {:+.2?}",
-                            r.param_err_pct, r.param_std_pct, r.gain_err_pct
+                            "SEED {man} {lname} {seed}: {:+.2?} std {:.2?} gains {:+.2?} share {:+.3}{}",
+                            r.param_err_pct,
+                            r.param_std_pct,
+                            r.gain_err_pct,
+                            r.roll_share_err,
+                            if r.roll_share_inside_2sigma { "" } else { " (outside 2 sigma)" }
                         );
                     }
                     for i in 0..NP {
@@ -137,6 +177,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     for i in 0..6 {
                         rms[i] += r.rms[i] / seeds as f64;
                     }
+                    share_sum += r.roll_share_err;
+                    share_max = share_max.max(r.roll_share_err.abs());
+                    share_inside += u32::from(r.roll_share_inside_2sigma);
                     nees += r.nees / seeds as f64;
                 }
                 let pe: Vec<String> = (0..NP)
@@ -168,8 +211,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 } else {
                     ("- | -".into(), "-".into())
                 };
+                let (ke, kc) = if update && settings.roll_share.is_some() {
+                    (
+                        format!("{:+.3} (max {:.3})", share_sum / seeds as f64, share_max),
+                        format!("{:.0}%", 100.0 * f64::from(share_inside) / seeds as f64),
+                    )
+                } else {
+                    ("-".into(), "-".into())
+                };
                 println!(
-                    "| {lname} | {} | {} | {} | {nees:.1} | {} | {ge} | {gc} |",
+                    "| {lname} | {} | {} | {} | {nees:.1} | {} | {ge} | {gc} | {ke} | {kc} |",
                     if update { "with" } else { "without" },
                     pe.join(" | "),
                     rm.join(" | "),

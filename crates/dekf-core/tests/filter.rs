@@ -938,15 +938,17 @@ fn coupled_inertia_covariance_matches_monte_carlo_where_the_coupling_curves() {
     for (m, b, hs, sd) in
         [(3000.0, 1.35, 0.5, [150.0, 0.08, 0.05]), (3700.0, 1.4, 0.65, [150.0, 0.05, 0.04])]
     {
-        let p = SVector::<f64, 5>::from([m, b, hs, 1.0, 1.0]);
-        let mut c = SMatrix::<f64, 5, 5>::zeros();
+        // `[m, b, hs, k_f, g_drive, g_brake]`.
+        let p = SVector::<f64, 6>::from([m, b, hs, 0.5, 1.0, 1.0]);
+        let mut c = SMatrix::<f64, 6, 6>::zeros();
         for i in 0..3 {
             c[(i, i)] = sd[i] * sd[i];
         }
         c[(0, 2)] = -0.3 * sd[0] * sd[2];
         c[(2, 0)] = c[(0, 2)];
-        c[(3, 3)] = 0.03f64.powi(2);
-        c[(4, 4)] = 0.05f64.powi(2);
+        c[(3, 3)] = 0.05f64.powi(2);
+        c[(4, 4)] = 0.03f64.powi(2);
+        c[(5, 5)] = 0.05f64.powi(2);
         let (p5, cov) = map.params5_and_cov(&p, &c);
         check_inertia_cov(&SVector::from(p5), &cov, 0.25);
         // `[m, b, hs]` keep the filter's covariance exactly.
@@ -1011,8 +1013,13 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
         ..vehicle_model(&model, Independent)
     };
     let p = Inertial::<f64>::unladen().to_array();
-    // The filter's parameters: the five, then the torque gains (unused here).
-    let pf = SVector::<f64, 7>::from_fn(|i, _| p.get(i).copied().unwrap_or(1.0));
+    // The filter's parameters: the five, the roll-stiffness share (the model's), then the
+    // torque gains (unused here).
+    let share = model.vehicle.front_roll_share;
+    let pf = SVector::<f64, 8>::from_fn(|i, _| match i {
+        5 => share,
+        _ => p.get(i).copied().unwrap_or(1.0),
+    });
     let dt = 0.01;
     let mut r_ax = Vec::new();
     for vx in [5.0, 20.0] {
@@ -1067,11 +1074,12 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
 }
 
 /// The coupled parameterisation's parameter Jacobians (the model evaluated with its parameters
-/// seeded by the coupling's Jacobian, `FourDof::linearize_mapped`) match central finite
-/// differences of the transition and the observation in `[m, b, hs, g_drive, g_brake]`, with
-/// and without wheel torques (two wheels driving, two braking, so that both gains act), and
-/// without torques equal the five-parameter Jacobians times the coupling's Jacobian to
-/// rounding.
+/// seeded by the coupling's Jacobian and the roll-stiffness share seeded as a direction of its
+/// own, `FourDof::linearize_mapped_share`) match central finite differences of the transition
+/// and the observation in `[m, b, hs, k_f, g_drive, g_brake]`, with and without wheel torques
+/// (two wheels driving, two braking, so that both gains act), and without torques equal the
+/// five-parameter Jacobians times the coupling's Jacobian to rounding (the share's column
+/// apart). With the share not estimated its columns are zero.
 #[test]
 fn coupled_parameter_jacobians_match_finite_differences() {
     use dekf_core::filter::vehicle::ParamMap;
@@ -1088,7 +1096,10 @@ fn coupled_parameter_jacobians_match_finite_differences() {
         }),
         ..vehicle_model(&model, map)
     };
-    let p = SVector::<f64, 5>::from([3200.0, 1.5, 0.8, 1.04, 0.93]);
+    let p = SVector::<f64, 6>::from([3200.0, 1.5, 0.8, 0.57, 1.04, 0.93]);
+    // The five-parameter reference model at the filter's share.
+    let mut model_k = model.clone();
+    model_k.vehicle.front_roll_share = p[3];
     let dt = 0.01;
     let cases = [
         (8.0, 0.05_f64, None),
@@ -1106,30 +1117,45 @@ fn coupled_parameter_jacobians_match_finite_differences() {
         // Against the five-parameter Jacobians mapped by the coupling's Jacobian.
         let (p5, j) = map.to_model(&p);
         let ua: [f64; NU] = u.into();
-        let s5 = model.step_linearized(&x, &ua, &p5, dt, Integrator::Euler);
-        let (gp, tr_p) = (s5.f_p * j, tr.f_p.fixed_rows::<NX>(0).into_owned());
+        let s5 = model_k.step_linearized(&x, &ua, &p5, dt, Integrator::Euler);
+        let mut tr_p = tr.f_p.fixed_rows::<NX>(0).into_owned();
+        let mut gp = s5.f_p * j;
+        // The share's column is not the coupling's (compared with differences below).
+        assert!(tr_p.column(3).abs().max() > 0.0, "the share moves the transition: {tr_p}");
+        tr_p.column_mut(3).fill(0.0);
+        gp.column_mut(3).fill(0.0);
         assert!((tr_p - gp).abs().max() <= 1e-12 * gp.abs().max(), "{tr_p} vs {gp}");
         if torque.is_none() {
-            let (lin5, _) = model.linearize(&x, &ua, &p5);
-            let hp = lin5.dhdp * j;
-            assert!((obs.h_p - hp).abs().max() <= 1e-12 * hp.abs().max(), "{} vs {hp}", obs.h_p);
+            let (lin5, _) = model_k.linearize(&x, &ua, &p5);
+            let mut hp = lin5.dhdp * j;
+            let mut obs_hp = obs.h_p;
+            obs_hp.column_mut(3).fill(0.0);
+            hp.column_mut(3).fill(0.0);
+            assert!((obs_hp - hp).abs().max() <= 1e-12 * hp.abs().max(), "{obs_hp} vs {hp}");
             // Without torques the gains are invisible.
-            assert!(obs.h_p.fixed_columns::<2>(3).iter().all(|v| *v == 0.0));
+            assert!(obs.h_p.fixed_columns::<2>(4).iter().all(|v| *v == 0.0));
         } else {
             // The torques' `ax` grows with both gains.
-            assert!(obs.h_p[(yx::AX, 3)] > 0.1 && obs.h_p[(yx::AX, 4)] < -0.1, "{}", obs.h_p);
+            assert!(obs.h_p[(yx::AX, 4)] > 0.1 && obs.h_p[(yx::AX, 5)] < -0.1, "{}", obs.h_p);
             // With the gains off nothing depends on them.
             let mut off = vm.clone();
             off.drive_noise = Some(DriveTorque { gain: None, ..DriveTorque::default() });
             let o = off.observation(&xa, &u, &p).unwrap();
-            assert!(o.h_p.fixed_columns::<2>(3).iter().all(|v| *v == 0.0), "{}", o.h_p);
+            assert!(o.h_p.fixed_columns::<2>(4).iter().all(|v| *v == 0.0), "{}", o.h_p);
         }
         assert!(tr.f_p.fixed_rows::<2>(NX).iter().all(|v| *v == 0.0));
         // The transition does not see the gains.
-        assert!(tr.f_p.fixed_columns::<2>(3).iter().all(|v| *v == 0.0));
+        assert!(tr.f_p.fixed_columns::<2>(4).iter().all(|v| *v == 0.0));
+        // With the share not estimated its columns are zero.
+        let fixed = VehicleModel { roll_share: false, ..vm.clone() };
+        let (o, t) =
+            (fixed.observation(&xa, &u, &p).unwrap(), fixed.transition(&xa, &u, &p, dt).unwrap());
+        assert!(o.h_p.column(3).iter().chain(t.f_p.column(3).iter()).all(|v| *v == 0.0));
         // Against central finite differences.
-        for c in 0..5 {
-            let h = 1e-6 * p[c].abs();
+        for c in 0..6 {
+            // The share moves the states by little: a larger step keeps the difference above
+            // the rounding of `vx` (its curvature is small).
+            let h = if c == 3 { 1e-4 } else { 1e-6 * p[c].abs() };
             let (mut up, mut dn) = (p, p);
             up[c] += h;
             dn[c] -= h;
@@ -1205,8 +1231,11 @@ fn the_drift_transition_is_the_euler_step_to_first_order() {
     model.vehicle.lateral_relaxation = true;
     let vm = vehicle_model(&model, Independent);
     let p5 = Load::<f64>::load1().apply(&Inertial::unladen()).to_array();
-    // The five, then the torque gains.
-    let p0 = SVector::<f64, 7>::from_fn(|i, _| p5.get(i).copied().unwrap_or(1.0));
+    // The five, the roll-stiffness share, then the torque gains.
+    let p0 = SVector::<f64, 8>::from_fn(|i, _| match i {
+        5 => 0.52,
+        _ => p5.get(i).copied().unwrap_or(1.0),
+    });
     let x0 = SVector::from([20.0, 0.3, 0.25, 0.03, 0.05, -0.01, 0.004, 0.02, -0.01]);
     let w = 20.0 / 0.35;
     let u = SVector::from([0.04, w * 1.01, w * 0.99, w * 1.02, w * 0.995]);
@@ -1226,7 +1255,7 @@ fn the_drift_transition_is_the_euler_step_to_first_order() {
     assert!((at.q_input - exact.q_input).abs().max() <= 1e-12 * qs);
     // Away from it: second-order error in the state and parameter offsets.
     let dx = SVector::from([0.2, 0.05, 0.02, 0.004, 0.02, 0.003, -0.002, 0.01, 0.01]);
-    let dp = SVector::from([150.0, 0.03, 0.04, 60.0, 40.0, 0.0, 0.0]);
+    let dp = SVector::from([150.0, 0.03, 0.04, 60.0, 40.0, 0.02, 0.0, 0.0]);
     let err = |k: f64| {
         let (x, p) = (x0 + dx * k, p0 + dp * k);
         let a = drift.euler(&x, &p, dt).x;
@@ -1356,7 +1385,11 @@ fn the_slip_forces_ax_informs_the_parameters_only_when_asked() {
         ..vehicle_model(&model, Independent)
     };
     let p = Inertial::<f64>::unladen().to_array();
-    let pf = SVector::<f64, 7>::from_fn(|i, _| p.get(i).copied().unwrap_or(1.0));
+    // The five, the roll-stiffness share, the gains.
+    let pf = SVector::<f64, 8>::from_fn(|i, _| match i {
+        5 => 0.5,
+        _ => p.get(i).copied().unwrap_or(1.0),
+    });
     let x = SVector::<f64, NXA>::from_fn(|i, _| if i == sx::VX { 20.0 } else { 0.0 });
     let w = 20.0 / 0.35;
     let u = SVector::from([0.01, w, w, w * 1.002, w * 1.002]);
@@ -1402,5 +1435,53 @@ fn vehicle_model<C>(model: &FourDof<f64>, map: C) -> dekf_core::filter::VehicleM
         slip_ax_params: true,
         drive: None,
         drive_noise: None,
+        roll_share: true,
+        steer_lagged: None,
     }
+}
+
+/// The steering lag (`VehicleParams::steering_lag`): the first step takes the measured angle,
+/// a step in the measured angle is followed as `1 - exp(-t / tau)` exactly (the discretisation
+/// for an input held over each step), a failed step leaves the lag's state as it was, and a
+/// reset or a restart settles it at the next measured angle. With no lag the model sees the
+/// measured angle.
+#[test]
+fn the_steering_lag_follows_a_step_exactly_and_only_on_successful_steps() {
+    let model = FourDof::<f64>::thesis_van();
+    let tau = model.vehicle.steering_lag;
+    assert!(tau > 0.0);
+    let s = VehicleSettings::<f64>::thesis_van();
+    let mut f = VehicleEstimator::new(model.clone(), &s, 20.0).unwrap();
+    let w = 20.0 / model.vehicle.wheel_radius;
+    let z = SVector::from([0.0, 0.0, 0.0, 0.0]);
+    let (dt, d0, d1) = (0.01, 0.002, 0.012);
+    assert_eq!(f.steer_lagged(), None);
+    f.step(dt, &SVector::from([d0, w, w, w, w]), &z).unwrap();
+    assert_eq!(f.steer_lagged(), Some(d0));
+    let u1 = SVector::from([d1, w, w, w, w]);
+    for k in 1..=5 {
+        f.step(dt, &u1, &z).unwrap();
+        let want = d1 + (d0 - d1) * (-f64::from(k) * dt / tau).exp();
+        let got = f.steer_lagged().unwrap();
+        assert!((got - want).abs() <= 1e-15, "step {k}: {got} vs {want}");
+    }
+    let before = f.steer_lagged();
+    assert!(f.step(f64::NAN, &u1, &z).is_err());
+    assert_eq!(f.steer_lagged(), before, "a failed step does not move the lag");
+    // The outputs are the model's at the last step's lagged angle, whatever `u`'s angle.
+    let other = SVector::from([-0.03, w, w, w, w]);
+    assert_eq!(f.outputs(&u1, None, f64::NAN), f.outputs(&other, None, f64::NAN));
+    let mut restarted = f.clone();
+    restarted.reset_state(20.0).unwrap();
+    assert_eq!(restarted.steer_lagged(), None);
+    assert_ne!(restarted.outputs(&u1, None, 0.0).ay, restarted.outputs(&other, None, 0.0).ay);
+    f.reset();
+    assert_eq!(f.steer_lagged(), None);
+    // No lag: the measured angle.
+    let mut m0 = model;
+    m0.vehicle.steering_lag = 0.0;
+    let mut g = VehicleEstimator::new(m0, &s, 20.0).unwrap();
+    g.step(dt, &SVector::from([d0, w, w, w, w]), &z).unwrap();
+    g.step(dt, &u1, &z).unwrap();
+    assert_eq!(g.steer_lagged(), Some(d1));
 }

@@ -150,10 +150,12 @@ fn double_lane_change_b_hs_iz_ix_within_targets() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 10 seeds, worst mass error 3.07 % unladen (seed 6), \
-            2.26 % load 1, 3.37 % load 2 (seeds 7 and 10 over 3 %); 20 seeds: 3.1 / 2.5 / 3.4 %; \
-            the slips' ax, withheld from the parameters since session 8, had given 3.3 / 2.2 / \
-            3.0 % (docs/diagnosis.md section 12)"]
+#[ignore = "target not met (issue 4): 10 seeds, mass with load 1 -3.2 to -4.1 % (every \
+            seed), load 2 -3.1 / -3.3 % (seeds 7, 10), unladen worst 2.7 %; 20 seeds: mean \
+            (worst) -0.4 (2.7) / -3.8 (4.3) / -2.3 (3.3) %, every bound holding. Since session 9 \
+            the model has combined slip, the steering lag and the roll-stiffness share \
+            estimated; before, -0.1 (3.1) / -1.9 (2.5) / -2.3 (3.4) %, with the share's error \
+            hidden in b. Load 1's rest is the input timing (docs/diagnosis.md section 13)"]
 fn double_lane_change_mass_within_3_percent() {
     check_params("DLC", dlc(), &[0], DLC_LIMITS);
 }
@@ -167,8 +169,8 @@ fn double_lane_change_update_never_worsens_a_state_loaded() {
 }
 
 #[test]
-#[ignore = "ill-posed unladen (without update = the true parameters); measured: roll RMS \
-            0.00051 with vs 0.00038 without, sideslip 0.00033 vs 0.00026, the others within 1 %"]
+#[ignore = "ill-posed unladen (without update = the true parameters); measured: roll rate \
+            RMS 0.00122 with vs 0.00121 without, the others better with the update"]
 fn double_lane_change_update_never_worsens_a_state_unladen() {
     check_update_not_worse("DLC", dlc(), &["unladen"]);
 }
@@ -179,25 +181,23 @@ fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, b -3.1 to -3.3 % and ix +5.6 to +6.1 % with \
-            load 1 (limits 2 and 5 %), mass -2.35 % unladen seed 2 (limit 2 %); 20 seeds reach \
-            mass 6.1 / 3.3 / 5.1 %: the lateral model bias, which the mass follows now that \
-            the torque gains are estimated (docs/diagnosis.md section 12)"]
+#[ignore = "target not met (issue 4): 3 seeds, mass -2.24 % unladen seed 2 (limit 2 %), \
+            every other parameter within its target (worst b 0.9 %, ix 4.1 %); 20 seeds reach \
+            mass 6.0 / 4.4 / 5.4 % (a per-seed mass-hs trade, docs/diagnosis.md section 13); \
+            before the share was estimated (session 9), b -3.1 to -3.3 % with load 1"]
 fn route_parameters_within_targets() {
     check_params("route", route(), &[0, 1, 2, 3, 4], ROUTE_LIMITS);
 }
 
 #[test]
-#[ignore = "target not met (issue 4): load 2 yaw rate RMS 0.00154 with vs 0.00147 without; \
+#[ignore = "target not met (issue 4): load 2 yaw rate RMS 0.00152 with vs 0.00145 without; \
             load 1 and every other state better with the update"]
 fn route_update_never_worsens_a_state() {
     check_update_not_worse("route", route(), &["load 1", "load 2"]);
 }
 
+/// Met since session 9 (the roll-stiffness share estimated: `b` with load 1 had 0 %).
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, b with load 1 0 % (the lateral model bias, \
-            -3.1 to -3.3 %); every other parameter and load 100 %. 20 seeds: mass 85 / 100 / \
-            100 %, b 100 / 0 / 85 % (docs/validation.md)"]
 fn route_two_sigma_bounds_hold_in_90_percent_of_runs() {
     check_coverage("route", route());
 }

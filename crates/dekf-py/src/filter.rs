@@ -106,6 +106,9 @@ struct Rows {
     /// Torque sensor gain estimates `(drive, brake)` and their standard deviations.
     torque_gain: Vec<f64>,
     torque_gain_std: Vec<f64>,
+    /// Front axle's roll-stiffness share estimates and their standard deviations.
+    roll_share: Vec<f64>,
+    roll_share_std: Vec<f64>,
     /// Model outputs at the estimate (`outputs=True`).
     derived: Option<Derived>,
 }
@@ -141,6 +144,8 @@ impl Rows {
             accel_bias_std: c(2),
             torque_gain: c(2),
             torque_gain_std: c(2),
+            roll_share: c(1),
+            roll_share_std: c(1),
             derived: outputs.then(|| Derived {
                 ax: c(1),
                 ay: c(1),
@@ -172,6 +177,8 @@ impl Rows {
         self.accel_bias_std.extend_from_slice(e.accel_bias_std.as_slice());
         self.torque_gain.extend_from_slice(e.torque_gain.as_slice());
         self.torque_gain_std.extend_from_slice(e.torque_gain_std.as_slice());
+        self.roll_share.push(e.roll_share);
+        self.roll_share_std.push(e.roll_share_std);
         match rep {
             Some(Ok(r)) => {
                 self.ok.push(true);
@@ -442,6 +449,8 @@ impl PyDualEkf {
         d.set_item("params_std", vec_of(py, &e.params_std))?;
         d.set_item("torque_gain", vec_of(py, &e.torque_gain))?;
         d.set_item("torque_gain_std", vec_of(py, &e.torque_gain_std))?;
+        d.set_item("roll_share", e.roll_share)?;
+        d.set_item("roll_share_std", e.roll_share_std)?;
         d.set_item("nis", r.nis)?;
         d.set_item("nis_each", vec_of(py, &r.nis_each))?;
         d.set_item("innovation", vec_of(py, &r.innovation))?;
@@ -506,6 +515,8 @@ impl PyDualEkf {
         d.set_item("accel_bias_std", out2(py, rows.accel_bias_std, 2)?)?;
         d.set_item("torque_gain", out2(py, rows.torque_gain, 2)?)?;
         d.set_item("torque_gain_std", out2(py, rows.torque_gain_std, 2)?)?;
+        d.set_item("roll_share", out1(py, rows.roll_share))?;
+        d.set_item("roll_share_std", out1(py, rows.roll_share_std))?;
         if let Some(o) = rows.derived {
             d.set_item("ax", out1(py, o.ax))?;
             d.set_item("ay", out1(py, o.ay))?;

@@ -54,6 +54,10 @@ pub struct PyVehicleParams {
     /// Rolling resistance coefficient at rest [-] (used with the wheel torques).
     #[pyo3(get, set)]
     pub rolling_resistance: f64,
+    /// Time constant of the steering system [s]: the road wheels follow the steering-wheel
+    /// angle over the ratio through a first-order lag (0: none).
+    #[pyo3(get, set)]
+    pub steering_lag: f64,
     /// Empty-vehicle mass [kg].
     #[pyo3(get, set)]
     pub mass: f64,
@@ -71,7 +75,7 @@ pub struct PyVehicleParams {
     pub ix: f64,
 }
 
-const VEHICLE_KEYS: [&str; 17] = [
+const VEHICLE_KEYS: [&str; 18] = [
     "wheelbase",
     "track_front",
     "track_rear",
@@ -84,6 +88,7 @@ const VEHICLE_KEYS: [&str; 17] = [
     "front_roll_share",
     "wheel_inertia",
     "rolling_resistance",
+    "steering_lag",
     "mass",
     "b",
     "hs",
@@ -108,6 +113,7 @@ impl PyVehicleParams {
             front_roll_share: core.front_roll_share,
             wheel_inertia: core.wheel_inertia,
             rolling_resistance: core.rolling_resistance,
+            steering_lag: core.steering_lag,
             mass: v.empty.mass,
             b: v.empty.b,
             hs: v.empty.hs,
@@ -130,6 +136,7 @@ impl PyVehicleParams {
             front_roll_share: Some(self.front_roll_share),
             wheel_inertia: Some(self.wheel_inertia),
             rolling_resistance: Some(self.rolling_resistance),
+            steering_lag: Some(self.steering_lag),
             empty: InertialSection {
                 mass: self.mass,
                 b: self.b,
@@ -169,7 +176,7 @@ impl PyVehicleParams {
         Ok(())
     }
 
-    fn values(&self) -> [f64; 17] {
+    fn values(&self) -> [f64; 18] {
         [
             self.wheelbase,
             self.track_front,
@@ -183,6 +190,7 @@ impl PyVehicleParams {
             self.front_roll_share,
             self.wheel_inertia,
             self.rolling_resistance,
+            self.steering_lag,
             self.mass,
             self.b,
             self.hs,
@@ -199,7 +207,7 @@ impl PyVehicleParams {
     #[pyo3(signature = (*, wheelbase=None, track_front=None, track_rear=None, wheel_radius=None,
         unsprung_mass=None, roll_stiffness=None, roll_damping=None, steering_ratio=None,
         pitch_stiffness=None, front_roll_share=None, wheel_inertia=None, rolling_resistance=None,
-        mass=None, b=None, hs=None, iz=None, ix=None))]
+        steering_lag=None, mass=None, b=None, hs=None, iz=None, ix=None))]
     fn new(
         wheelbase: Option<f64>,
         track_front: Option<f64>,
@@ -213,6 +221,7 @@ impl PyVehicleParams {
         front_roll_share: Option<f64>,
         wheel_inertia: Option<f64>,
         rolling_resistance: Option<f64>,
+        steering_lag: Option<f64>,
         mass: Option<f64>,
         b: Option<f64>,
         hs: Option<f64>,
@@ -233,6 +242,7 @@ impl PyVehicleParams {
             front_roll_share: front_roll_share.unwrap_or(d.front_roll_share),
             wheel_inertia: wheel_inertia.unwrap_or(d.wheel_inertia),
             rolling_resistance: rolling_resistance.unwrap_or(d.rolling_resistance),
+            steering_lag: steering_lag.unwrap_or(d.steering_lag),
             mass: mass.unwrap_or(d.mass),
             b: b.unwrap_or(d.b),
             hs: hs.unwrap_or(d.hs),
@@ -367,6 +377,13 @@ pub struct PySettings {
     /// it (no usable torques; the core's `slip_ax_params`).
     #[pyo3(get, set)]
     pub slip_ax_params: bool,
+    /// Whether the filter estimates the front axle's roll-stiffness share, starting from
+    /// `VehicleParams.front_roll_share` (the core's `roll_share`; on by default).
+    #[pyo3(get, set)]
+    pub roll_share: bool,
+    /// Prior standard deviation of the roll-stiffness share [-], > 0; used with `roll_share`.
+    #[pyo3(get, set)]
+    pub roll_share_std: f64,
     /// Whether the torque sensor's gains are parameters of the filter (the core's
     /// `DriveTorque::gain`; on by default).
     #[pyo3(get, set)]
@@ -423,7 +440,7 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 36] = [
+const SETTINGS_KEYS: [&str; 38] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
@@ -444,6 +461,8 @@ const SETTINGS_KEYS: [&str; 36] = [
     "drive_torque",
     "consider_params",
     "slip_ax_params",
+    "roll_share",
+    "roll_share_std",
     "torque_gain",
     "torque_gain_std",
     "torque_gain_estimate",
@@ -528,6 +547,8 @@ impl PySettings {
             drive_torque: s.drive_torque.is_some(),
             consider_params: s.consider_params,
             slip_ax_params: s.slip_ax_params,
+            roll_share: s.roll_share.is_some(),
+            roll_share_std: s.roll_share.unwrap_or_default().std0,
             torque_gain: s.drive_torque.is_some_and(|d| d.gain.is_some()),
             torque_gain_std: {
                 let g = s.drive_torque.and_then(|d| d.gain).unwrap_or_default();
@@ -629,6 +650,16 @@ impl PySettings {
         };
         s.consider_params = self.consider_params;
         s.slip_ax_params = self.slip_ax_params;
+        if !(self.roll_share_std.is_finite() && self.roll_share_std > 0.0) {
+            return Err(BindError::Value(format!(
+                "roll_share_std = {}: must be finite and > 0",
+                self.roll_share_std
+            )));
+        }
+        s.roll_share = self.roll_share.then_some(dekf_core::filter::RollShare {
+            std0: self.roll_share_std,
+            ..dekf_core::filter::RollShare::default()
+        });
         s.accel_bias = (self.accel_bias_std > 0.0).then_some(dekf_core::filter::AccelBias {
             std0: self.accel_bias_std,
             walk: self.accel_bias_walk,
@@ -673,6 +704,8 @@ impl PySettings {
             "drive_torque" => self.drive_torque.into_pyobject(py)?.to_owned().into_any(),
             "consider_params" => self.consider_params.into_pyobject(py)?.to_owned().into_any(),
             "slip_ax_params" => self.slip_ax_params.into_pyobject(py)?.to_owned().into_any(),
+            "roll_share" => self.roll_share.into_pyobject(py)?.to_owned().into_any(),
+            "roll_share_std" => self.roll_share_std.into_pyobject(py)?.into_any(),
             "torque_gain" => self.torque_gain.into_pyobject(py)?.to_owned().into_any(),
             "torque_gain_std" => self.torque_gain_std.into_pyobject(py)?.into_any(),
             "torque_gain_estimate" => {

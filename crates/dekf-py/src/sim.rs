@@ -149,6 +149,8 @@ pub fn simulate<'py>(
     d.set_item("imu_bias", out1(py, vec![b[3], b[1], b[2], b[0]]))?;
     // The torque sensor reads `(1 + e) T`: the relative errors `[drive, brake]`.
     d.set_item("torque_gain_error", out1(py, run.torque_gain_error.to_vec()))?;
+    // The plant's front share of the roll stiffness (the estimator starts from its own).
+    d.set_item("front_roll_share", run.config.vehicle.front_roll_share)?;
     d.set_item("steering_ratio", ratio)?;
     d.set_item("maneuver", maneuver)?;
     d.set_item("load", load)?;

@@ -21,7 +21,7 @@ pub fn env_set(name: &str) -> bool {
 /// The truth simulator's knobs:
 /// - `P_FRS`: the plant's front roll-stiffness share;
 /// - `RELAX=k`: the tyre relaxation lengths times `k` (`RELAX_LAT_ONLY`: the lateral one only);
-/// - `NOLAG`: no steering lag and a 1 ms load-transfer lag;
+/// - `NOLAG`: no steering lag and a 1 ms load-transfer lag (`NOSTEERLAG`: no steering lag);
 /// - `NOBIAS`: no IMU biases (`NOBIAS_ACC`: no accelerometer biases, `NOBIAS_GYRO`: no
 ///   gyroscope biases).
 pub fn apply_truth_knobs(cfg: &mut SimConfig) {
@@ -37,6 +37,9 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
         v.tire.coeffs.lateral_stiffness /= k;
         v.relaxation_fallback = v.relaxation_fallback.map(|l| l * k);
         v.min_relaxation_length = v.min_relaxation_length.min(0.05 * k);
+    }
+    if env_set("NOSTEERLAG") {
+        v.steering_lag = 0.0;
     }
     if env_set("NOLAG") {
         v.steering_lag = 0.0;
@@ -70,6 +73,9 @@ pub fn estimator_model() -> FourDof<f64> {
     }
     if env_set("NORELAX") {
         model.vehicle.lateral_relaxation = false;
+    }
+    if let Some(v) = env_f64("STEERLAG") {
+        model.vehicle.steering_lag = v;
     }
     if let Some(k) = env_f64("DRAG") {
         model.vehicle.drag_area *= k;
@@ -109,6 +115,14 @@ pub fn estimator_settings() -> VehicleSettings<f64> {
     }
     if let Some(v) = env_f64("PRS") {
         settings.param_r_scale = v;
+    }
+    if env_set("NOSHARE") {
+        settings.roll_share = None;
+    }
+    if let Some(r) = settings.roll_share.as_mut() {
+        if let Some(v) = env_f64("SHARE_STD") {
+            r.std0 = v;
+        }
     }
     if let Some(f) = env_f64("WALKMIN") {
         settings.param_walk_min = settings.param_walk0.map(|w| w * f);

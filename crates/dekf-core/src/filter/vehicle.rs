@@ -5,9 +5,10 @@
 //! - [`Coupled`]: `[m, b, hs]` are estimated (`NP = 3`) and `iz`, `ix` follow from them by the
 //!   parallel-axis coupling ([`crate::vehicle::coupling`]), with its exact Jacobian.
 //!
-//! Both append the torque sensor's two gains `[g_drive, g_brake]` ([`TorqueGain`]), so the
-//! filter's parameter vectors are `[m, b, hs, g_drive, g_brake]` and `[m, b, hs, iz, ix,
-//! g_drive, g_brake]`.
+//! Both append the front axle's share of the roll stiffness `k_f` ([`RollShare`]) and the
+//! torque sensor's two gains `[g_drive, g_brake]` ([`TorqueGain`]), so the filter's parameter
+//! vectors are `[m, b, hs, k_f, g_drive, g_brake]` and `[m, b, hs, iz, ix, k_f, g_drive,
+//! g_brake]`.
 //!
 //! [`VehicleEstimator`] wraps either behind one API that always reports five parameters
 //! (and the gains apart).
@@ -22,8 +23,10 @@ use crate::dual::Dual;
 use crate::error::Error;
 use crate::real::{Float, Real};
 use crate::vehicle::coupling::{estimated_inertias, LoadShape};
-use crate::vehicle::state::{px, sx, yx, NP, NU, NW, NX, NY};
-use crate::vehicle::{DiscreteStep, FourDof, Inertial, Integrator, Linearization, Outputs};
+use crate::vehicle::state::{px, sx, ux, yx, NP, NU, NW, NX, NY};
+use crate::vehicle::{
+    DiscreteStep, FourDof, Inertial, Integrator, Linearization, Outputs, RollShareSeed,
+};
 use nalgebra::{SMatrix, SVector};
 
 /// Speed, in units of [`crate::vehicle::VehicleParams::low_speed`], below which the vehicle
@@ -51,18 +54,31 @@ pub const NG: usize = 2;
 /// Model parameters `[m, b, hs]` estimated by the coupled parameterisation.
 pub const NM_COUPLED: usize = 3;
 
-/// Number of parameters of the coupled parameterisation `[m, b, hs, g_drive, g_brake]`.
-pub const NP_COUPLED: usize = NM_COUPLED + NG;
+/// Number of roll-stiffness share parameters (the front axle's share `k_f`, [`RollShare`]):
+/// the last parameter before the gains in either parameterisation.
+pub const NS: usize = 1;
 
-/// Number of parameters of the independent parameterisation `[m, b, hs, iz, ix, g_drive,
-/// g_brake]`.
-pub const NP_INDEPENDENT: usize = NP + NG;
+/// Number of parameters of the coupled parameterisation `[m, b, hs, k_f, g_drive, g_brake]`.
+pub const NP_COUPLED: usize = NM_COUPLED + NS + NG;
+
+/// Number of parameters of the independent parameterisation `[m, b, hs, iz, ix, k_f,
+/// g_drive, g_brake]`.
+pub const NP_INDEPENDENT: usize = NP + NS + NG;
 
 /// Derivative directions of the coupled parameterisation's model evaluations: the states,
-/// `[m, b, hs]` and the inputs ([`crate::vehicle::FourDof::linearize_mapped`]). The gains
-/// are not among them: only the torques see them, and their columns are chained in
+/// `[m, b, hs, k_f]` and the inputs ([`crate::vehicle::FourDof::linearize_mapped_share`]).
+/// The gains are not among them: only the torques see them, and their columns are chained in
 /// afterwards ([`widen_lin`]).
-pub const ND_COUPLED: usize = NX + NM_COUPLED + NU;
+pub const ND_COUPLED: usize = NX + NM_COUPLED + NS + NU;
+
+/// Derivative directions of the independent parameterisation's model evaluations: the
+/// states, `[m, b, hs, iz, ix, k_f]` and the inputs.
+pub const ND_INDEPENDENT: usize = NX + NP + NS + NU;
+
+/// Index of the roll-stiffness share in a parameter vector of `npf` parameters.
+pub const fn roll_share_index(npf: usize) -> usize {
+    npf - NG - NS
+}
 
 /// Index of the drive gain in a parameter vector of `npf` parameters.
 const fn gain_drive(npf: usize) -> usize {
@@ -75,18 +91,21 @@ const fn gain_brake(npf: usize) -> usize {
 }
 
 /// How the parameter filter's parameters map onto the model's five. The last [`NG`] of the
-/// `NPF` are the torque sensor's gains, which only the wheel torques see.
+/// `NPF` are the torque sensor's gains, which only the wheel torques see; the one before them
+/// ([`roll_share_index`]) is the front axle's roll-stiffness share, which the model takes
+/// apart from its five ([`FourDof::eval_with_share`]).
 pub trait ParamMap<T: Float, const NPF: usize>: Clone {
     /// The model parameters `[m, b, hs, iz, ix]` and their Jacobian `(5 x NPF)` (zero in the
-    /// gains' columns).
+    /// share's and the gains' columns).
     fn to_model(&self, p: &SVector<T, NPF>) -> ([T; NP], SMatrix<T, NP, NPF>);
 
-    /// [`FourDof::linearize_mapped`] at the filter's parameters `p` with the wheel torques
-    /// the model sees and their derivative with respect to `p` (`torque`,
+    /// [`FourDof::linearize_mapped_share`] at the filter's parameters `p` with the wheel
+    /// torques the model sees and their derivative with respect to `p` (`torque`,
     /// [`TorqueGain::apply`]), its parameter Jacobians with respect to `p` `(. x NPF)`: the
     /// model evaluated on `NX + (NPF - NG) + NU` directions, the model parameters seeded with
     /// the rows of the map's Jacobian ([`crate::vehicle::jacobian`], mapped parameter
-    /// directions), and the gains' columns chained in through the torques ([`widen_lin`]).
+    /// directions) and the share with its own, and the gains' columns chained in through the
+    /// torques ([`widen_lin`]).
     fn linearize(
         &self,
         model: &FourDof<T>,
@@ -96,9 +115,9 @@ pub trait ParamMap<T: Float, const NPF: usize>: Clone {
         torque: Option<(&[T; NW], &SMatrix<T, NW, NPF>)>,
     ) -> Linearization<T, NPF>;
 
-    /// [`FourDof::step_linearized`] at the filter's parameters `p`, `G` with respect to them
-    /// `(NX x NPF)`, as [`Self::linearize`]; the transition does not depend on the gains
-    /// (their columns are zero, and are not carried through the evaluation).
+    /// [`FourDof::step_linearized_mapped_share`] at the filter's parameters `p`, `G` with
+    /// respect to them `(NX x NPF)`, as [`Self::linearize`]; the transition does not depend on
+    /// the gains (their columns are zero, and are not carried through the evaluation).
     fn step_linearized(
         &self,
         model: &FourDof<T>,
@@ -113,6 +132,26 @@ pub trait ParamMap<T: Float, const NPF: usize>: Clone {
 /// All five parameters estimated independently.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Independent;
+
+/// The model evaluations' parameter directions of the independent parameterisation: the five
+/// model parameters and the share.
+const NMS_INDEPENDENT: usize = NP + NS;
+
+impl Independent {
+    /// The five model parameters of `p`, their seed `(5 x 6)` and the share's.
+    #[allow(clippy::type_complexity)]
+    fn seeds<T: Float>(
+        p: &SVector<T, NP_INDEPENDENT>,
+    ) -> ([T; NP], SMatrix<T, NP, NMS_INDEPENDENT>, RollShareSeed<T, NMS_INDEPENDENT>) {
+        let mut share = RollShareSeed::fixed(p[roll_share_index(NP_INDEPENDENT)]);
+        share.d[NP] = T::ONE;
+        (
+            core::array::from_fn(|i| p[i]),
+            SMatrix::from_fn(|i, j| if i == j { T::ONE } else { T::ZERO }),
+            share,
+        )
+    }
+}
 
 impl<T: Float> ParamMap<T, NP_INDEPENDENT> for Independent {
     fn to_model(
@@ -133,7 +172,15 @@ impl<T: Float> ParamMap<T, NP_INDEPENDENT> for Independent {
         p: &SVector<T, NP_INDEPENDENT>,
         torque: Option<(&[T; NW], &SMatrix<T, NW, NP_INDEPENDENT>)>,
     ) -> Linearization<T, NP_INDEPENDENT> {
-        let (lin, out) = model.linearize_driven(x, u, &self.to_model(p).0, torque.map(|t| t.0));
+        let (p5, dp, share) = Self::seeds(p);
+        let (lin, out) = model.linearize_mapped_share::<NMS_INDEPENDENT, ND_INDEPENDENT>(
+            x,
+            u,
+            &p5,
+            &dp,
+            &share,
+            torque.map(|t| t.0),
+        );
         widen_lin(lin, &out, torque.map(|t| t.1))
     }
 
@@ -146,12 +193,15 @@ impl<T: Float> ParamMap<T, NP_INDEPENDENT> for Independent {
         dt: T,
         integrator: Integrator,
     ) -> DiscreteStep<T, NP_INDEPENDENT> {
-        pad_gains(model.step_linearized(x, u, &self.to_model(p).0, dt, integrator))
+        let (p5, dp, share) = Self::seeds(p);
+        pad_gains(model.step_linearized_mapped_share::<NMS_INDEPENDENT, ND_INDEPENDENT>(
+            x, u, &p5, &dp, &share, dt, integrator,
+        ))
     }
 }
 
-/// A linearisation in the model parameters' `NM` directions widened to the filter's
-/// `NPF = NM + NG` parameters: the gains' columns of `df/dp` are zero (the transition does
+/// A linearisation in the model evaluation's `NM` parameter directions (the model
+/// parameters and the share) widened to the filter's `NPF = NM + NG` parameters: the gains' columns of `df/dp` are zero (the transition does
 /// not see the torques), and `dh/dp` gains the torques' dependence on the filter's
 /// parameters `dt` `(NW x NPF)` by the chain rule, `d y_ax / dp += sum_i (d ax_sensor / d T_i)
 /// (d T_i / dp)` ([`crate::vehicle::Outputs::ax_sensor_per_torque`]; the torques enter no
@@ -190,6 +240,14 @@ fn pad_cols<T: Float, const R: usize, const NM: usize, const NPF: usize>(
     m: &SMatrix<T, R, NM>,
 ) -> SMatrix<T, R, NPF> {
     const { assert!(NPF == NM + NG) };
+    pad_zero_cols(m)
+}
+
+/// A matrix of `NM` columns with `NPF - NM` zero columns appended.
+fn pad_zero_cols<T: Float, const R: usize, const NM: usize, const NPF: usize>(
+    m: &SMatrix<T, R, NM>,
+) -> SMatrix<T, R, NPF> {
+    const { assert!(NPF >= NM) };
     SMatrix::from_fn(|i, j| if j < NM { m[(i, j)] } else { T::ZERO })
 }
 
@@ -202,6 +260,10 @@ fn pad_gains<T: Float, const NM: usize, const NPF: usize>(
     DiscreteStep { x: s.x, f_x: s.f_x, f_p: pad_cols(&s.f_p), f_u: s.f_u }
 }
 
+/// The model evaluations' parameter directions of the coupled parameterisation: `[m, b, hs]`
+/// and the share.
+const NMS_COUPLED: usize = NM_COUPLED + NS;
+
 /// `[m, b, hs]` estimated; `iz`, `ix` from the parallel-axis coupling.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Coupled<T> {
@@ -212,6 +274,19 @@ pub struct Coupled<T> {
 }
 
 impl<T: Float> Coupled<T> {
+    /// The five model parameters of `p`, their seed `(5 x 4)` (the coupling's Jacobian in
+    /// `[m, b, hs]`, zero in the share's column) and the share's.
+    #[allow(clippy::type_complexity)]
+    fn seeds(
+        &self,
+        p: &SVector<T, NP_COUPLED>,
+    ) -> ([T; NP], SMatrix<T, NP, NMS_COUPLED>, RollShareSeed<T, NMS_COUPLED>) {
+        let (p5, j3) = self.model_of_three(p[0], p[1], p[2]);
+        let mut share = RollShareSeed::fixed(p[roll_share_index(NP_COUPLED)]);
+        share.d[NM_COUPLED] = T::ONE;
+        (p5, pad_zero_cols(&j3), share)
+    }
+
     /// The model parameters of `[m, b, hs]` and their Jacobian `(5 x 3)`.
     fn model_of_three(&self, m: T, b: T, hs: T) -> ([T; NP], SMatrix<T, NP, NM_COUPLED>) {
         let m = Dual::<T, NM_COUPLED>::variable(m, 0);
@@ -291,7 +366,7 @@ impl<T: Float> Coupled<T> {
 impl<T: Float> ParamMap<T, NP_COUPLED> for Coupled<T> {
     fn to_model(&self, p: &SVector<T, NP_COUPLED>) -> ([T; NP], SMatrix<T, NP, NP_COUPLED>) {
         let (out, j3) = self.model_of_three(p[0], p[1], p[2]);
-        (out, pad_cols(&j3))
+        (out, pad_zero_cols(&j3))
     }
 
     fn linearize(
@@ -302,9 +377,15 @@ impl<T: Float> ParamMap<T, NP_COUPLED> for Coupled<T> {
         p: &SVector<T, NP_COUPLED>,
         torque: Option<(&[T; NW], &SMatrix<T, NW, NP_COUPLED>)>,
     ) -> Linearization<T, NP_COUPLED> {
-        let (p5, j) = self.model_of_three(p[0], p[1], p[2]);
-        let (lin, out) =
-            model.linearize_mapped::<NM_COUPLED, ND_COUPLED>(x, u, &p5, &j, torque.map(|t| t.0));
+        let (p5, dp, share) = self.seeds(p);
+        let (lin, out) = model.linearize_mapped_share::<NMS_COUPLED, ND_COUPLED>(
+            x,
+            u,
+            &p5,
+            &dp,
+            &share,
+            torque.map(|t| t.0),
+        );
         widen_lin(lin, &out, torque.map(|t| t.1))
     }
 
@@ -317,10 +398,10 @@ impl<T: Float> ParamMap<T, NP_COUPLED> for Coupled<T> {
         dt: T,
         integrator: Integrator,
     ) -> DiscreteStep<T, NP_COUPLED> {
-        let (p5, j) = self.model_of_three(p[0], p[1], p[2]);
-        pad_gains(
-            model.step_linearized_mapped::<NM_COUPLED, ND_COUPLED>(x, u, &p5, &j, dt, integrator),
-        )
+        let (p5, dp, share) = self.seeds(p);
+        pad_gains(model.step_linearized_mapped_share::<NMS_COUPLED, ND_COUPLED>(
+            x, u, &p5, &dp, &share, dt, integrator,
+        ))
     }
 }
 
@@ -429,6 +510,29 @@ pub struct VehicleModel<T: Float, C> {
     pub accel_bias: bool,
     /// Whether the slip forces' `ax` informs the parameters ([`VehicleSettings::slip_ax_params`]).
     pub slip_ax_params: bool,
+    /// Whether the front axle's roll-stiffness share is estimated
+    /// ([`VehicleSettings::roll_share`]); otherwise its derivatives are zero, so nothing
+    /// learns it or considers its uncertainty, and it stays at its initial value.
+    pub roll_share: bool,
+    /// The road-wheel angle after the steering system's lag
+    /// ([`crate::vehicle::VehicleParams::steering_lag`]) at the last successful step [rad];
+    /// `None` before the first (the lag then starts settled at the measured angle).
+    pub steer_lagged: Option<T>,
+}
+
+impl<T: Float, C> VehicleModel<T, C> {
+    /// The road-wheel angle the model sees for the measured `steer` [rad] after a step of
+    /// `dt` [s]: the first-order lag with time constant `tau` =
+    /// [`crate::vehicle::VehicleParams::steering_lag`] discretised exactly for an input held
+    /// over the step, `d_k = d_{k-1} + (1 - exp(-dt / tau)) (steer - d_{k-1})`; the angle
+    /// itself with no lag or no previous step.
+    pub fn lagged_steer(&self, steer: T, dt: T) -> T {
+        let tau = self.model.vehicle.steering_lag;
+        match self.steer_lagged {
+            Some(prev) if tau > T::ZERO => prev + (T::ONE - Real::exp(-dt / tau)) * (steer - prev),
+            _ => steer,
+        }
+    }
 }
 
 impl<T: Float, C> VehicleModel<T, C> {
@@ -501,13 +605,18 @@ impl<T: Float, C> VehicleModel<T, C> {
         C: ParamMap<T, NPF>,
     {
         let t = self.gained_torque(p);
-        self.map.linearize(
+        let mut lin = self.map.linearize(
             &self.model,
             &vehicle_state(x),
             &arr(u),
             p,
             t.as_ref().map(|(t, d)| (t, d)),
-        )
+        );
+        if !self.roll_share {
+            lin.dfdp.column_mut(roll_share_index(NPF)).fill(T::ZERO);
+            lin.dhdp.column_mut(roll_share_index(NPF)).fill(T::ZERO);
+        }
+        lin
     }
 
     /// Whether this step's torques can inform the drive and the brake gain: they are used
@@ -577,7 +686,7 @@ impl<T: Float, C> VehicleModel<T, C> {
     }
 }
 
-/// The coupled vehicle as a joint (augmented-state) EKF over `[x, m, b, hs, g_drive,
+/// The coupled vehicle as a joint (augmented-state) EKF over `[x, m, b, hs, k_f, g_drive,
 /// g_brake]` ([`JointEkf`]): the reference for the dual filter's approximations, built by
 /// [`VehicleEstimator::joint`].
 pub type JointVehicle<T> =
@@ -599,16 +708,23 @@ impl<T: Float> JointVehicle<T> {
             self.state()[sx::VX],
             z[yx::AX],
         );
+        let mut u = *u;
+        u[ux::STEER] = self.model().lagged_steer(u[ux::STEER], dt);
         self.model_mut().drive = drive;
-        let r = self.step(dt, u, z);
+        let r = self.step(dt, &u, z);
         self.model_mut().drive = None;
+        if r.is_ok() {
+            self.model_mut().steer_lagged = Some(u[ux::STEER]);
+        }
         r
     }
 
     /// Restarts the state at speed `vx` [m/s], keeping the accelerometer biases' values and
     /// the parameters (as [`VehicleEstimator::reset_state`]).
     pub fn reset_vehicle_state(&mut self, vx: T) -> Result<(), Error> {
-        self.reset_state(restart_state(vx, self.state()))
+        self.reset_state(restart_state(vx, self.state()))?;
+        self.model_mut().steer_lagged = None;
+        Ok(())
     }
 
     /// The five model parameters `[m, b, hs, iz, ix]` of the estimate (the coupling's
@@ -641,7 +757,9 @@ fn usable_drive<T: Float>(
     }
 }
 
-/// One step of `f` with the wheel torques `drive` handed to its model for this step only.
+/// One step of `f` with the wheel torques `drive` handed to its model for this step only,
+/// and the measured steer angle through the steering lag ([`VehicleModel::lagged_steer`]; its
+/// state advances only when the step succeeds).
 fn step_with_drive<T: Float, C: ParamMap<T, NPF>, const NPF: usize>(
     f: &mut DualEkf<T, VehicleModel<T, C>, NXA, NU, NY, NPF>,
     drive: Option<[T; NW]>,
@@ -649,9 +767,14 @@ fn step_with_drive<T: Float, C: ParamMap<T, NPF>, const NPF: usize>(
     u: &SVector<T, NU>,
     z: &SVector<T, NY>,
 ) -> Result<StepReport<T, NY, NPF>, Error> {
+    let mut u = *u;
+    u[ux::STEER] = f.model().lagged_steer(u[ux::STEER], dt);
     f.model_mut().drive = drive;
-    let r = f.step(dt, u, z);
+    let r = f.step(dt, &u, z);
     f.model_mut().drive = None;
+    if r.is_ok() {
+        f.model_mut().steer_lagged = Some(u[ux::STEER]);
+    }
     r
 }
 
@@ -720,7 +843,7 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         p: &SVector<T, NPF>,
         dt: T,
     ) -> Result<Transition<T, NXA, NPF>, Error> {
-        let s = self.map.step_linearized(
+        let mut s = self.map.step_linearized(
             &self.model,
             &vehicle_state(x),
             &arr(u),
@@ -728,6 +851,9 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
             dt,
             self.integrator,
         );
+        if !self.roll_share {
+            s.f_p.column_mut(roll_share_index(NPF)).fill(T::ZERO);
+        }
         let q_input = self.state_side(
             (&s.x, &s.f_x, &s.f_p, &s.f_u),
             ["model transition", "model transition Jacobian"],
@@ -793,12 +919,17 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         dt: T,
     ) -> [bool; NPF] {
         // Both parameterisations list their model parameters in the order of `px`: the
-        // coupled `[m, b, hs]` take their own gates (`iz`, `ix` follow them); the gains come
-        // last.
+        // coupled `[m, b, hs]` take their own gates (`iz`, `ix` follow them); then the share,
+        // which cornering excites (the lateral load transfer), as `b`; the gains come last.
         let (a, b) = (SVector::from(vehicle_state(x_prev)), SVector::from(vehicle_state(x_pred)));
         let g5 = self.excitation.gate5(&a, &b, y_pred, dt);
         let gains = self.gains_excited(x_pred[sx::VX]);
-        core::array::from_fn(|i| if i < NPF - NG { g5[i] } else { gains[i - (NPF - NG)] })
+        let k = roll_share_index(NPF);
+        core::array::from_fn(|i| match i {
+            _ if i < k => g5[i],
+            _ if i == k => self.roll_share && g5[px::B],
+            _ => gains[i - k - NS],
+        })
     }
 }
 
@@ -1046,6 +1177,59 @@ impl<T: Float> Default for AccelBias<T> {
     }
 }
 
+/// Estimation of the front axle's share of the roll stiffness and damping `k_f`
+/// ([`crate::vehicle::VehicleParams::front_roll_share`], coupled form): a parameter of the
+/// parameter filter, between the model parameters and the torque gains, starting at the
+/// model's value with the standard deviation `std0`, without random walk (the anti-roll bars
+/// do not change with the load), bounded to `[min, max]` and updated when cornering (the gate
+/// of `b`).
+///
+/// The share splits the lateral load transfer between the axles and so, through the tyres'
+/// load sensitivity, sets the yaw balance, as `b` does: a wrong share held fixed biases `b`
+/// with the 2-sigma bound not holding it (the truth simulator's share is 0.55 against the
+/// default model's 0.5: route with load 1, `b` -3.4 %, coverage 0 % of 20 seeds; held at the
+/// truth, -0.3 %; docs/diagnosis.md section 12). The innovations see the share where the load
+/// transfer is large: on the route with load 1 the Gaussian log-likelihood of the innovations
+/// is highest at the truth's 0.55 (3 seeds, 0.45-0.65, `b` re-estimated at each; section 13),
+/// unladen it is nearly flat, and `b`'s uncertainty then honestly includes the share's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RollShare<T> {
+    /// Prior standard deviation [-]. Default 0.05 (a vehicle's roll-stiffness distribution
+    /// from its anti-roll bars and springs, known to a few percent; the filter's start, the
+    /// model's 0.5, is one standard deviation from the simulator's 0.55).
+    pub std0: T,
+    /// Lower bound [-]. Default 0.1 (physical bounds: a share near 0 or 1 leaves one axle
+    /// without roll stiffness).
+    pub min: T,
+    /// Upper bound [-]. Default 0.9.
+    pub max: T,
+}
+
+impl<T: Float> Default for RollShare<T> {
+    fn default() -> Self {
+        Self { std0: T::of(0.05), min: T::of(0.1), max: T::of(0.9) }
+    }
+}
+
+impl<T: Float> RollShare<T> {
+    /// Checks `std0 > 0`, `0 <= min < max <= 1` and that `value` (the model's share, where
+    /// the filter starts) lies within the bounds.
+    pub fn validate(&self, value: T) -> Result<(), Error> {
+        super::check_sign(&[self.std0], "roll_share.std0", true)?;
+        let bad = |name, v: T, rule| Err(Error::InvalidParameter { name, value: v.as_f64(), rule });
+        if !(self.min >= T::ZERO && self.min < self.max) {
+            return bad("roll_share.min", self.min, "in [0, max)");
+        }
+        if !(self.max <= T::ONE) {
+            return bad("roll_share.max", self.max, "in (min, 1]");
+        }
+        if !(value >= self.min && value <= self.max) {
+            return bad("front_roll_share", value, "within [roll_share.min, roll_share.max]");
+        }
+        Ok(())
+    }
+}
+
 /// Settings of the vehicle estimator, SI units, in the order of the log format's parameters.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VehicleSettings<T: Float> {
@@ -1155,6 +1339,9 @@ pub struct VehicleSettings<T: Float> {
     /// what made long logs drift: the route with load 1 driven 17 times ended at +7.9 % mass
     /// with it and -1.1 % without (docs/diagnosis.md section 12).
     pub slip_ax_params: bool,
+    /// Estimation of the front axle's roll-stiffness share ([`RollShare`]); `None`: held at
+    /// the model's [`crate::vehicle::VehicleParams::front_roll_share`]. Default on.
+    pub roll_share: Option<RollShare<T>>,
 }
 
 impl<T: Float> VehicleSettings<T> {
@@ -1203,6 +1390,7 @@ impl<T: Float> VehicleSettings<T> {
             drive_torque: Some(DriveTorque::default()),
             consider_params: true,
             slip_ax_params: false,
+            roll_share: Some(RollShare::default()),
         }
     }
 
@@ -1217,37 +1405,46 @@ impl<T: Float> VehicleSettings<T> {
         self.drive_torque.and_then(|d| d.gain).unwrap_or_default()
     }
 
-    /// The filter's settings for the model parameters `idx` (`NPF - NG` of them) and the
-    /// torque gains after them; `relaxes`: whether the model's relaxed slips move (otherwise
-    /// their process noise is zero).
+    /// The roll-stiffness share's settings (the default ones when it is not estimated: it
+    /// then never moves).
+    fn roll_share_settings(&self) -> RollShare<T> {
+        self.roll_share.unwrap_or_default()
+    }
+
+    /// The filter's settings for the model parameters `idx` (`NPF - NS - NG` of them), the
+    /// roll-stiffness share and the torque gains after them; `relaxes`: whether the model's
+    /// relaxed slips move (otherwise their process noise is zero).
     fn dual_settings<const NPF: usize>(
         &self,
         idx: &[usize],
         relaxes: bool,
     ) -> DualSettings<T, NXA, NY, NPF> {
-        debug_assert_eq!(idx.len() + NG, NPF);
+        debug_assert_eq!(idx.len() + NS + NG, NPF);
         let g = self.torque_gain();
-        let gain_var = [g.drive_std * g.drive_std, g.brake_std * g.brake_std];
-        // A model parameter's entry of `a`, squared or not, or the gain's `gain_value`.
-        let pick_or = |a: &[T; NP], sq: bool, gain_value: [T; NG]| {
+        let sh = self.roll_share_settings();
+        // The prior variances of the share and the gains.
+        let extra_var = [sh.std0 * sh.std0, g.drive_std * g.drive_std, g.brake_std * g.brake_std];
+        // A model parameter's entry of `a`, squared or not, or the share's and the gains'
+        // `extra`.
+        let pick_or = |a: &[T; NP], sq: bool, extra: [T; NS + NG]| {
             SVector::<T, NPF>::from_fn(|i, _| match idx.get(i) {
                 Some(&k) if sq => a[k] * a[k],
                 Some(&k) => a[k],
-                None => gain_value[i - idx.len()],
+                None => extra[i - idx.len()],
             })
         };
-        let pick = |a: &[T; NP], sq: bool| pick_or(a, sq, [T::ZERO; NG]);
+        let pick = |a: &[T; NP], sq: bool| pick_or(a, sq, [T::ZERO; NS + NG]);
         let big = SVector::<T, NPF>::from_fn(|i, _| match idx.get(i) {
             Some(&k) => {
                 let w = self.p_max[k] - self.p_min[k];
                 w * w
             }
             // Never less certain than the prior.
-            None => gain_var[i - idx.len()],
+            None => extra_var[i - idx.len()],
         });
         let half = T::of(0.5);
-        let gain_min = [T::ONE - half; NG];
-        let gain_max = [T::ONE + half; NG];
+        let extra_min = [sh.min, T::ONE - half, T::ONE - half];
+        let extra_max = [sh.max, T::ONE + half, T::ONE + half];
         DualSettings {
             // Without bias estimation the bias states are decoupled (no measurement sees
             // them, no noise moves them): any positive prior variance leaves them at zero.
@@ -1264,13 +1461,13 @@ impl<T: Float> VehicleSettings<T> {
                 (false, None) => T::ZERO,
             }),
             r: self.noise.r(),
-            pp0: pick_or(&self.param_std0, true, gain_var),
-            // The gains hold over a run: no random walk.
+            pp0: pick_or(&self.param_std0, true, extra_var),
+            // The share and the gains hold over a run: no random walk.
             qp0: pick(&self.param_walk0, true),
             lambda: self.lambda,
             qp_min: pick(&self.param_walk_min, true),
-            p_min: pick_or(&self.p_min, false, gain_min),
-            p_max: pick_or(&self.p_max, false, gain_max),
+            p_min: pick_or(&self.p_min, false, extra_min),
+            p_max: pick_or(&self.p_max, false, extra_max),
             var_min: pick(&self.param_std_min, true),
             var_max: big,
             gate: self.gate,
@@ -1281,9 +1478,9 @@ impl<T: Float> VehicleSettings<T> {
             consider_params: self.consider_params,
             param_r_scale: self.param_r_scale,
             convergence: self.freeze_rel_std.map(|rel| Convergence {
-                // The gains do not hold the freeze back (a relative standard deviation of 1
-                // always holds).
-                rel_std: pick_or(&rel, false, [T::ONE; NG]),
+                // The share and the gains do not hold the freeze back (a relative standard
+                // deviation of 1 always holds).
+                rel_std: pick_or(&rel, false, [T::ONE; NS + NG]),
                 abs_std: SVector::zeros(),
                 hold_steps: self.freeze_hold_steps,
             }),
@@ -1312,6 +1509,11 @@ pub struct Estimate<T: Float> {
     pub torque_gain: SVector<T, NG>,
     /// Their standard deviations (0 when not modelled).
     pub torque_gain_std: SVector<T, NG>,
+    /// The front axle's roll-stiffness share [-] ([`RollShare`]; the model's value when not
+    /// estimated).
+    pub roll_share: T,
+    /// Its standard deviation (0 when not estimated).
+    pub roll_share_std: T,
 }
 
 /// The vehicle Dual EKF in either parameterisation.
@@ -1324,12 +1526,13 @@ pub enum VehicleEstimator<T: Float> {
 }
 
 /// The step report in five-parameter form (`params_updated`: the estimated model
-/// parameters; the gains are not reported).
+/// parameters; the share and the gains are not reported).
 pub type VehicleReport<T> = StepReport<T, NY, NP>;
 
 fn widen<T: Float, const NPF: usize>(r: &StepReport<T, NY, NPF>) -> VehicleReport<T> {
     let mut u = [false; NP];
-    u[..NPF - NG].copy_from_slice(&r.params_updated[..NPF - NG]);
+    let k = roll_share_index(NPF);
+    u[..k].copy_from_slice(&r.params_updated[..k]);
     StepReport {
         innovation: r.innovation,
         innovation_var: r.innovation_var,
@@ -1363,6 +1566,11 @@ impl<T: Float> VehicleEstimator<T> {
             }
         }
         let drive_noise = settings.drive_torque;
+        let share0 = model.vehicle.front_roll_share;
+        if let Some(r) = &settings.roll_share {
+            r.validate(share0)?;
+        }
+        let roll_share = settings.roll_share.is_some();
         // Standard deviations are squared into variances below: a negative one must not pass.
         for (name, a) in [
             ("param_std0", &settings.param_std0),
@@ -1389,10 +1597,13 @@ impl<T: Float> VehicleEstimator<T> {
                     drive: None,
                     drive_noise,
                     slip_ax_params: settings.slip_ax_params,
+                    roll_share,
+                    steer_lagged: None,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS], relaxes);
                 let i = &settings.initial;
-                let p0 = SVector::<T, NP_COUPLED>::from([i.mass, i.b, i.hs, T::ONE, T::ONE]);
+                let p0 =
+                    SVector::<T, NP_COUPLED>::from([i.mass, i.b, i.hs, share0, T::ONE, T::ONE]);
                 VehicleEstimator::Coupled(DualEkf::new(m, s, x0, p0)?)
             }
             Coupling::Independent => {
@@ -1406,11 +1617,15 @@ impl<T: Float> VehicleEstimator<T> {
                     drive: None,
                     drive_noise,
                     slip_ax_params: settings.slip_ax_params,
+                    roll_share,
+                    steer_lagged: None,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS, px::IZ, px::IX], relaxes);
                 let a = settings.initial.to_array();
-                let p0 = SVector::<T, NP_INDEPENDENT>::from_fn(|i, _| {
-                    a.get(i).copied().unwrap_or(T::ONE)
+                let p0 = SVector::<T, NP_INDEPENDENT>::from_fn(|i, _| match i {
+                    _ if i < NP => a[i],
+                    _ if i == roll_share_index(NP_INDEPENDENT) => share0,
+                    _ => T::ONE,
                 });
                 VehicleEstimator::Independent(DualEkf::new(m, s, x0, p0)?)
             }
@@ -1474,7 +1689,9 @@ impl<T: Float> VehicleEstimator<T> {
     /// The model's outputs (derived quantities: `ax`, `ay`, loads, LTR, ...) at the current
     /// estimate with input `u`, and the wheel torques `torque` as [`Self::step_driven`] would
     /// use them at the current speed with the measured longitudinal acceleration `ax_measured`
-    /// [m/s^2] (NaN: not measured, the torques are not used).
+    /// [m/s^2] (NaN: not measured, the torques are not used). The steer angle is the last
+    /// step's after the steering lag (`u`'s before the first step): called after a step with
+    /// that step's `u`, the outputs are those the step's model saw.
     pub fn outputs(
         &self,
         u: &SVector<T, NU>,
@@ -1485,7 +1702,39 @@ impl<T: Float> VehicleEstimator<T> {
         let drive = usable_drive(torque, self.drive_noise().as_ref(), x[sx::VX], ax_measured);
         let g = self.gains().0;
         let seen = drive.map(|t| TorqueGain::apply(&t, &g).0);
-        self.model().eval_driven(&vehicle_state(x), &arr(u), &self.params5(), seen.as_ref())
+        let share = self.roll_share().0;
+        let mut u = arr(u);
+        u[ux::STEER] = self.steer_lagged().unwrap_or(u[ux::STEER]);
+        self.model().eval_with_share(&vehicle_state(x), &u, &self.params5(), share, seen.as_ref())
+    }
+
+    /// The road-wheel angle after the steering lag at the last step [rad]
+    /// ([`crate::vehicle::VehicleParams::steering_lag`]; `None` before the first).
+    pub fn steer_lagged(&self) -> Option<T> {
+        match self {
+            VehicleEstimator::Coupled(f) => f.model().steer_lagged,
+            VehicleEstimator::Independent(f) => f.model().steer_lagged,
+        }
+    }
+
+    /// The front axle's roll-stiffness share and its variance.
+    fn roll_share(&self) -> (T, T) {
+        fn at<T: Float, const NPF: usize>(p: &SVector<T, NPF>, c: &SMatrix<T, NPF, NPF>) -> (T, T) {
+            let k = roll_share_index(NPF);
+            (p[k], c[(k, k)])
+        }
+        match self {
+            VehicleEstimator::Coupled(f) => at(f.params(), f.param_cov()),
+            VehicleEstimator::Independent(f) => at(f.params(), f.param_cov()),
+        }
+    }
+
+    /// Whether the roll-stiffness share is estimated ([`VehicleSettings::roll_share`]).
+    pub fn roll_share_estimated(&self) -> bool {
+        match self {
+            VehicleEstimator::Coupled(f) => f.model().roll_share,
+            VehicleEstimator::Independent(f) => f.model().roll_share,
+        }
     }
 
     /// The torque sensor's gains `[g_drive, g_brake]` and their covariance.
@@ -1510,6 +1759,7 @@ impl<T: Float> VehicleEstimator<T> {
         let (x, ps) = self.filter_state();
         let on = self.accel_bias_estimated();
         let (gain, gain_cov) = self.gains();
+        let (share, share_var) = self.roll_share();
         Estimate {
             state: SVector::from(vehicle_state(x)),
             state_std: SVector::from_fn(|i, _| sd(ps[(i, i)])),
@@ -1526,6 +1776,8 @@ impl<T: Float> VehicleEstimator<T> {
             } else {
                 SVector::zeros()
             },
+            roll_share: share,
+            roll_share_std: if self.roll_share_estimated() { sd(share_var) } else { T::ZERO },
         }
     }
 
@@ -1590,8 +1842,14 @@ impl<T: Float> VehicleEstimator<T> {
     /// Back to the initial state and parameters.
     pub fn reset(&mut self) {
         match self {
-            VehicleEstimator::Coupled(f) => f.reset(),
-            VehicleEstimator::Independent(f) => f.reset(),
+            VehicleEstimator::Coupled(f) => {
+                f.reset();
+                f.model_mut().steer_lagged = None;
+            }
+            VehicleEstimator::Independent(f) => {
+                f.reset();
+                f.model_mut().steer_lagged = None;
+            }
         }
     }
 
@@ -1599,10 +1857,18 @@ impl<T: Float> VehicleEstimator<T> {
     /// after a gap in the data); the covariance restarts from its initial value.
     pub fn reset_state(&mut self, vx: T) -> Result<(), Error> {
         let x = restart_state(vx, self.filter_state().0);
+        // The steering lag restarts settled at the next measured angle.
         match self {
-            VehicleEstimator::Coupled(f) => f.reset_state(x),
-            VehicleEstimator::Independent(f) => f.reset_state(x),
+            VehicleEstimator::Coupled(f) => {
+                f.reset_state(x)?;
+                f.model_mut().steer_lagged = None;
+            }
+            VehicleEstimator::Independent(f) => {
+                f.reset_state(x)?;
+                f.model_mut().steer_lagged = None;
+            }
         }
+        Ok(())
     }
 
     /// The parameter filter's state.

@@ -142,7 +142,8 @@ pub struct PlantParams {
     /// thesis Appendix B via [`VehicleParams::default`] (wheelbase 2.7 m, tracks 1.54 m, wheel
     /// radius 0.35 m, unsprung 150 kg, 58 000 N m/rad, 8 000 N m s/rad, ratio 21.45, g 9.81).
     /// The estimator-only fields (`low_speed`, `load_transfer_iterations`, `slip_mode`) are
-    /// ignored.
+    /// ignored, and so are those the plant has its own of (`front_roll_share`,
+    /// `pitch_stiffness`, `steering_lag`, ...).
     pub vehicle: VehicleParams<f64>,
     /// The empty vehicle (Table 5-1 "unladen"); loads are added to it by [`super::LoadCase`].
     pub empty: Inertial<f64>,
@@ -192,7 +193,7 @@ pub struct PlantParams {
     /// Time constant of the tyre forces feeding the load transfer [s]. Default 0.005.
     pub load_transfer_lag: f64,
     /// Time constant of the steering system, steering wheel to road wheels [s]; 0 = none.
-    /// Default 0.02.
+    /// Default 0.02 (the estimator's [`VehicleParams::steering_lag`]: vehicle data).
     pub steering_lag: f64,
     /// Ackermann fraction [-]: 1 full Ackermann, 0 parallel steer. Default 1.
     pub ackermann: f64,
@@ -232,7 +233,7 @@ impl Default for PlantParams {
             low_speed_damping_speed: 2.0,
             carcass_damping_time: 0.003,
             load_transfer_lag: 0.005,
-            steering_lag: 0.02,
+            steering_lag: VehicleParams::<f64>::default().steering_lag,
             ackermann: 1.0,
             max_road_wheel_angle: 0.6,
             width: 2.0,

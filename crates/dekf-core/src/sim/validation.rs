@@ -55,6 +55,12 @@ pub struct CaseResult {
     pub gain_err_pct: [f64; 2],
     /// Whether each of them is inside its final +-2 sigma bound.
     pub gain_inside_2sigma: [bool; 2],
+    /// Final error of the front axle's roll-stiffness share against the simulator's
+    /// ([`super::PlantParams::front_roll_share`]) [-] (absolute, not %).
+    pub roll_share_err: f64,
+    /// Whether it is inside its final +-2 sigma bound (false when the share is not estimated
+    /// and differs from the simulator's).
+    pub roll_share_inside_2sigma: bool,
     /// RMS errors in the order of [`RMS_NAMES`] (SI).
     pub rms: [f64; 6],
     /// Mean NEES of the state filter over the run.
@@ -159,12 +165,15 @@ pub fn run_case(
         gain_inside_2sigma[i] = (e.torque_gain[i] - want).abs() <= 2.0 * e.torque_gain_std[i];
     }
     let rms = core::array::from_fn(|i| (sq[i] / if i == 5 { n_beta } else { n }.max(1.0)).sqrt());
+    let roll_share_err = e.roll_share - run.config.vehicle.front_roll_share;
     Ok(CaseResult {
         param_err_pct,
         inside_2sigma,
         param_std_pct,
         gain_err_pct,
         gain_inside_2sigma,
+        roll_share_err,
+        roll_share_inside_2sigma: roll_share_err.abs() <= 2.0 * e.roll_share_std,
         rms,
         nees: nees / n.max(1.0),
         failed,

@@ -7,7 +7,7 @@
 //! `G = dx_k/dp` come exactly from the same code on dual numbers ([`FourDof::step_linearized`]).
 
 use super::four_dof::FourDof;
-use super::jacobian::{seed_mapped, split_mapped};
+use super::jacobian::{seed_mapped, split_mapped, RollShareSeed};
 use super::state::{NP, NU, NX};
 use crate::real::{Float, Real};
 use nalgebra::{SMatrix, SVector};
@@ -66,15 +66,30 @@ impl<T: Float> FourDof<T> {
         dt: T,
         integrator: Integrator,
     ) -> [S; NX] {
+        self.step_share(x, u, p, S::cst(self.vehicle.front_roll_share), dt, integrator)
+    }
+
+    /// [`Self::step_full`] with the front axle's roll-stiffness share `share`
+    /// ([`FourDof::eval_with_share`]).
+    pub fn step_share<S: Real<Prim = T>>(
+        &self,
+        x: &[S; NX],
+        u: &[S; NU],
+        p: &[S; NP],
+        share: S,
+        dt: T,
+        integrator: Integrator,
+    ) -> [S; NX] {
         let h = S::cst(dt);
+        let f = |x: &[S; NX]| self.eval_with_share(x, u, p, share, None).xdot;
         match integrator {
-            Integrator::Euler => axpy(x, h, &self.eval_full(x, u, p).xdot),
+            Integrator::Euler => axpy(x, h, &f(x)),
             Integrator::Rk4 => {
                 let half = S::cst(dt * T::of(0.5));
-                let k1 = self.eval_full(x, u, p).xdot;
-                let k2 = self.eval_full(&axpy(x, half, &k1), u, p).xdot;
-                let k3 = self.eval_full(&axpy(x, half, &k2), u, p).xdot;
-                let k4 = self.eval_full(&axpy(x, h, &k3), u, p).xdot;
+                let k1 = f(x);
+                let k2 = f(&axpy(x, half, &k1));
+                let k3 = f(&axpy(x, half, &k2));
+                let k4 = f(&axpy(x, h, &k3));
                 let mut out = *x;
                 let sixth = S::cst(dt / T::of(6.0));
                 for i in 0..NX {
@@ -117,8 +132,25 @@ impl<T: Float> FourDof<T> {
         dt: T,
         integrator: Integrator,
     ) -> DiscreteStep<T, NPD> {
+        let share = RollShareSeed::fixed(self.vehicle.front_roll_share);
+        self.step_linearized_mapped_share::<NPD, NDD>(x, u, p, dp, &share, dt, integrator)
+    }
+
+    /// [`Self::step_linearized_mapped`] with the front axle's roll-stiffness share as one
+    /// more mapped parameter direction ([`FourDof::linearize_mapped_share`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_linearized_mapped_share<const NPD: usize, const NDD: usize>(
+        &self,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &[T; NP],
+        dp: &SMatrix<T, NP, NPD>,
+        share: &RollShareSeed<T, NPD>,
+        dt: T,
+        integrator: Integrator,
+    ) -> DiscreteStep<T, NPD> {
         let (xd, pd, ud) = seed_mapped::<T, NPD, NDD>(x, p, dp, u);
-        let next = self.step_full(&xd, &ud, &pd, dt, integrator);
+        let next = self.step_share(&xd, &ud, &pd, share.seed(), dt, integrator);
         let (x, f_x, f_p, f_u) = split_mapped(&next);
         DiscreteStep { x, f_x, f_p, f_u }
     }

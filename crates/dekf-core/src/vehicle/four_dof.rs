@@ -222,6 +222,22 @@ impl<T: Float> FourDof<T> {
         p: &[S; NP],
         torque: Option<&[T; NW]>,
     ) -> Outputs<S> {
+        self.eval_with_share(x, u, p, S::cst(self.vehicle.front_roll_share), torque)
+    }
+
+    /// [`Self::eval_driven`] with the front axle's share of the roll stiffness `share` [-]
+    /// given instead of [`VehicleParams::front_roll_share`], in the model's scalar, so that a
+    /// filter that estimates it gets its derivatives too
+    /// ([`crate::filter::RollShare`]). It enters only the coupled form's lateral load
+    /// transfer (module docs, "vertical loads").
+    pub fn eval_with_share<S: Real<Prim = T>>(
+        &self,
+        x: &[S; NX],
+        u: &[S; NU],
+        p: &[S; NP],
+        share: S,
+        torque: Option<&[T; NW]>,
+    ) -> Outputs<S> {
         let v = &self.vehicle;
         let k = |c: T| S::cst(c);
         let half = T::of(0.5);
@@ -366,11 +382,10 @@ impl<T: Float> FourDof<T> {
                     // Per axle: elastic part through the springs and dampers (roll stiffness
                     // share), geometric part through the roll centre in the axle plane.
                     let elastic = phi.scale(v.roll_stiffness) + roll_rate.scale(v.roll_damping);
-                    let sf = v.front_roll_share;
                     let r_w = k(v.wheel_radius);
                     (
-                        (elastic.scale(sf) + r_w * fy_front) / tf,
-                        (elastic.scale(T::ONE - sf) + r_w * fy_rear) / tr,
+                        (elastic * share + r_w * fy_front) / tf,
+                        (elastic * (S::one() - share) + r_w * fy_rear) / tr,
                     )
                 }
             };

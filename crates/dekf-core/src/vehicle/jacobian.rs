@@ -85,6 +85,35 @@ pub fn seed_mapped<T: Float, const NPD: usize, const NDD: usize>(
     (xd, pd, ud)
 }
 
+/// The front axle's roll-stiffness share as the mapped evaluations see it
+/// ([`FourDof::linearize_mapped_share`]): its value and its derivative with respect to the
+/// `NPD` parameters of interest (zero: a fixed share).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RollShareSeed<T: Float, const NPD: usize> {
+    /// The share [-].
+    pub value: T,
+    /// `d share / d q` `(NPD)`.
+    pub d: [T; NPD],
+}
+
+impl<T: Float, const NPD: usize> RollShareSeed<T, NPD> {
+    /// A share that no parameter of interest moves.
+    pub fn fixed(value: T) -> Self {
+        Self { value, d: [T::ZERO; NPD] }
+    }
+
+    /// The share as a dual number in the directions of [`seed_mapped`] (`NDD = NX + NPD +
+    /// NU`).
+    pub fn seed<const NDD: usize>(&self) -> Dual<T, NDD> {
+        const { assert!(NDD == NX + NPD + NU) };
+        let mut s = Dual::constant(self.value);
+        for c in 0..NPD {
+            s.eps[NX + c] = self.d[c];
+        }
+        s
+    }
+}
+
 /// Splits a dual vector of length `R` into its value and its Jacobians.
 pub fn split<T: Float, const R: usize>(v: &[Dual<T, ND>; R]) -> Split<T, R> {
     split_mapped(v)
@@ -139,8 +168,24 @@ impl<T: Float> FourDof<T> {
         dp: &SMatrix<T, NP, NPD>,
         torque: Option<&[T; NW]>,
     ) -> (Linearization<T, NPD>, Outputs<Dual<T, NDD>>) {
+        let share = RollShareSeed::fixed(self.vehicle.front_roll_share);
+        self.linearize_mapped_share(x, u, p, dp, &share, torque)
+    }
+
+    /// [`Self::linearize_mapped`] with the front axle's roll-stiffness share as one more
+    /// mapped parameter direction: its value and its derivative with respect to the `NPD`
+    /// parameters of interest ([`FourDof::eval_with_share`]).
+    pub fn linearize_mapped_share<const NPD: usize, const NDD: usize>(
+        &self,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &[T; NP],
+        dp: &SMatrix<T, NP, NPD>,
+        share: &RollShareSeed<T, NPD>,
+        torque: Option<&[T; NW]>,
+    ) -> (Linearization<T, NPD>, Outputs<Dual<T, NDD>>) {
         let (xd, pd, ud) = seed_mapped(x, p, dp, u);
-        let out = self.eval_driven(&xd, &ud, &pd, torque);
+        let out = self.eval_with_share(&xd, &ud, &pd, share.seed(), torque);
         let (f, dfdx, dfdp, dfdu) = split_mapped(&out.xdot);
         let (h, dhdx, dhdp, dhdu) = split_mapped(&out.y);
         (Linearization { f, h, dfdx, dfdp, dhdx, dhdp, dfdu, dhdu }, out)

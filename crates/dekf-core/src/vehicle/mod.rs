@@ -17,5 +17,5 @@ pub mod state;
 pub use coupling::{coupled_inertias, estimated_inertias, Load, LoadInertia, LoadShape};
 pub use discretize::{DiscreteStep, Integrator};
 pub use four_dof::{FourDof, Outputs};
-pub use jacobian::Linearization;
+pub use jacobian::{Linearization, RollShareSeed};
 pub use params::{Inertial, ModelForm, VehicleParams};

@@ -42,6 +42,17 @@ pub struct VehicleParams<T> {
     pub roll_damping: T,
     /// Steering ratio: steering-wheel angle / road-wheel angle [-]. Default 21.45 (eq. 5.2).
     pub steering_ratio: T,
+    /// Time constant of the steering system [s]: the road wheels follow the steering-wheel
+    /// angle over the ratio through a first-order lag (the power steering's and the linkage's
+    /// compliance; not in the thesis, which takes the road-wheel angle as the steering-wheel
+    /// angle over the ratio at once). 0: no lag. Default 0.02, the truth simulator's figure,
+    /// vehicle data like the roll stiffness. The estimator applies it to the measured angle
+    /// before the model sees it ([`crate::filter::VehicleEstimator::step_driven`]). Measured
+    /// on the simulator's double lane change with load 1 (3 seeds, combined slip, the roll
+    /// share estimated): without it the mass ends at -4.4 %, `ix` +7.1 %, with it -3.6 %,
+    /// +6.3 %; with the lag removed from the simulator instead, -2.0 % and +5.0 %
+    /// (docs/diagnosis.md section 13).
+    pub steering_lag: T,
     /// Gravitational acceleration `g` [m/s^2]. Default 9.81.
     pub gravity: T,
     /// Low-speed regularisation speed `v0` [m/s]: slip denominators are
@@ -50,7 +61,12 @@ pub struct VehicleParams<T> {
     /// Fixed-point iterations of the load-transfer loop `Fz(ax, ay)` (0: kinematic guess only).
     /// Default 1.
     pub load_transfer_iterations: u8,
-    /// Pure or combined slip in the tyre. Default pure (the thesis' choice). Measured on the
+    /// Pure or combined slip in the tyre. Default combined (since session 9; the thesis uses
+    /// pure slip). With the roll-stiffness share estimated
+    /// ([`crate::filter::VehicleSettings::roll_share`]) the trade described below is gone:
+    /// on the simulator's route with load 1 (3 seeds) pure slip ends at mass -4.3 %, `ix`
+    /// +10.6 %, combined slip at +0.9 %, +3.4 %, `b` -0.7 %, every bound holding
+    /// (docs/diagnosis.md section 13). History, with the share fixed at 0.5: measured on the
     /// truth simulator (which uses combined slip), 4 seeds, with pitch and the input noise
     /// in the filter: after the double lane change the worst mass error is 3.2 / 1.9 / 2.4 %
     /// (unladen / load 1 / load 2) with pure slip and 4.2 / 1.7 / 1.3 % with combined slip,
@@ -65,14 +81,15 @@ pub struct VehicleParams<T> {
     /// the accelerometer bias states (20 DLC seeds), combined slip gives worst mass errors of
     /// 3.0 / 1.1 / 1.5 % against pure slip's 6.1 / 2.3 / 1.8 %, but `b` -5.2 % with load 1 and
     /// its 2-sigma bound holding in none of the runs (docs/diagnosis.md section 9): pure slip
-    /// stays the default.
+    /// was the default until session 9.
     pub slip_mode: SlipMode,
     /// The form of the equations. Default [`ModelForm::Coupled`].
     pub form: ModelForm,
     /// Front axle's share of the roll stiffness and damping [-] (coupled form). Default 0.5.
-    /// Known vehicle data (the anti-roll bars), like [`Self::roll_stiffness`]: through the
+    /// Vehicle data (the anti-roll bars) that a user may know only roughly: through the
     /// tyres' load sensitivity it sets the yaw balance (docs/diagnosis.md: 0.5 against the
     /// truth's 0.55 biases the yaw acceleration by about 0.07 rad/s^2 with a 1500 kg load).
+    /// The estimator starts from it and estimates it ([`crate::filter::RollShare`]).
     pub front_roll_share: T,
     /// Aerodynamic drag area `Cd A` [m^2], drag `0.5 rho Cd A vx |vx|` on the body (coupled
     /// form; the thesis model has none). Default 1.0 (a van: `Cd` ~0.35, `A` ~2.9 m^2).
@@ -127,10 +144,11 @@ impl<T: Float> Default for VehicleParams<T> {
             roll_stiffness: T::of(58_000.0),
             roll_damping: T::of(8_000.0),
             steering_ratio: T::of(21.45),
+            steering_lag: T::of(0.02),
             gravity: T::of(9.81),
             low_speed: T::of(1.0),
             load_transfer_iterations: 1,
-            slip_mode: SlipMode::Pure,
+            slip_mode: SlipMode::Combined,
             form: ModelForm::Coupled,
             front_roll_share: T::of(0.5),
             drag_area: T::of(1.0),
@@ -186,6 +204,7 @@ impl<T: Float> VehicleParams<T> {
             ("air_density", self.air_density.as_f64()),
             ("wheel_inertia", self.wheel_inertia.as_f64()),
             ("rolling_resistance", self.rolling_resistance.as_f64()),
+            ("steering_lag", self.steering_lag.as_f64()),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::InvalidParameter { name, value: v, rule: "finite and >= 0" });
@@ -221,6 +240,7 @@ impl<T: Float> VehicleParams<T> {
             roll_stiffness: U::of(self.roll_stiffness.as_f64()),
             roll_damping: U::of(self.roll_damping.as_f64()),
             steering_ratio: U::of(self.steering_ratio.as_f64()),
+            steering_lag: U::of(self.steering_lag.as_f64()),
             gravity: U::of(self.gravity.as_f64()),
             low_speed: U::of(self.low_speed.as_f64()),
             load_transfer_iterations: self.load_transfer_iterations,
