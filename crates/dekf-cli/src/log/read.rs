@@ -12,6 +12,7 @@
 //! A truncated or corrupt file is read up to the damage: the readable messages are used and a
 //! warning says where reading stopped. A file with no readable message is an error.
 
+use super::decode;
 use super::json::{
     ImuMsg, Stamp, SteeringMsg, TruthMsg, WheelSpeedsMsg, WheelTorquesMsg, IMU_SCHEMA,
     STEERING_SCHEMA, TORQUES_SCHEMA, TRUTH_SCHEMA, WHEELS_SCHEMA,
@@ -20,7 +21,7 @@ use super::ros2::{Imu, JointState, IMU_SCHEMA_NAME, JOINT_STATE_SCHEMA_NAME};
 use crate::cli::TimeSource;
 use anyhow::{anyhow, bail, Result};
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::BinaryHeap;
 use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
@@ -286,10 +287,15 @@ pub struct InputReader {
     inner: mcap::io::MessageReader<Counting<BufReader<File>>>,
     topics: Topics,
     time_source: TimeSource,
-    roles: HashMap<u16, Role>,
-    /// `(time, rank, index)`: time order, inputs before the IMU at equal times.
-    heap: BinaryHeap<Reverse<(u64, u8, u64)>>,
-    pending: HashMap<u64, Event>,
+    /// Per channel id: its role, found on first sight (a handful of ids: a table, no hashing
+    /// per message).
+    roles: Vec<Option<Role>>,
+    /// `(time, rank, index, slot)`: time order, inputs before the IMU at equal times; `slot`
+    /// is the event's place in `slots` (the index alone orders equal keys).
+    heap: BinaryHeap<Reverse<(u64, u8, u64, usize)>>,
+    /// The events in the reorder window, and the free places among them.
+    slots: Vec<Option<Event>>,
+    free: Vec<usize>,
     newest: u64,
     index: u64,
     done: bool,
@@ -323,9 +329,10 @@ impl InputReader {
             inner: mcap::io::MessageReader::new(src),
             topics,
             time_source,
-            roles: HashMap::new(),
+            roles: Vec::new(),
             heap: BinaryHeap::new(),
-            pending: HashMap::new(),
+            slots: Vec::new(),
+            free: Vec::new(),
             newest: 0,
             index: 0,
             done: false,
@@ -382,6 +389,8 @@ impl InputReader {
         Ok(Role::Other)
     }
 
+    /// Decodes a payload: the JSON messages through [`decode`]'s fast path, serde_json for
+    /// whatever it does not take (and for the error messages).
     fn decode(
         &self,
         role: Role,
@@ -400,8 +409,11 @@ impl InputReader {
         let nan = f64::NAN;
         Ok(match role {
             Role::ImuJson => {
-                let m: ImuMsg = serde_json::from_slice(&msg.data)
-                    .map_err(|e| ctx(format!("bad dekf.Imu JSON: {e}")))?;
+                let m: ImuMsg = match decode::imu(&msg.data) {
+                    Some(m) => m,
+                    None => serde_json::from_slice(&msg.data)
+                        .map_err(|e| ctx(format!("bad dekf.Imu JSON: {e}")))?,
+                };
                 (
                     Payload::Imu {
                         ax: m.ax.unwrap_or(nan),
@@ -425,8 +437,11 @@ impl InputReader {
                 )
             }
             Role::WheelsJson => {
-                let m: WheelSpeedsMsg = serde_json::from_slice(&msg.data)
-                    .map_err(|e| ctx(format!("bad dekf.WheelSpeeds JSON: {e}")))?;
+                let m: WheelSpeedsMsg = match decode::wheels(&msg.data) {
+                    Some(m) => m,
+                    None => serde_json::from_slice(&msg.data)
+                        .map_err(|e| ctx(format!("bad dekf.WheelSpeeds JSON: {e}")))?,
+                };
                 (
                     Payload::Inputs {
                         wheels: Some([m.fl, m.fr, m.rl, m.rr]),
@@ -437,8 +452,11 @@ impl InputReader {
                 )
             }
             Role::SteeringJson => {
-                let m: SteeringMsg = serde_json::from_slice(&msg.data)
-                    .map_err(|e| ctx(format!("bad dekf.Steering JSON: {e}")))?;
+                let m: SteeringMsg = match decode::steering(&msg.data) {
+                    Some(m) => m,
+                    None => serde_json::from_slice(&msg.data)
+                        .map_err(|e| ctx(format!("bad dekf.Steering JSON: {e}")))?,
+                };
                 (
                     Payload::Inputs {
                         wheels: None,
@@ -449,8 +467,11 @@ impl InputReader {
                 )
             }
             Role::TorquesJson => {
-                let m: WheelTorquesMsg = serde_json::from_slice(&msg.data)
-                    .map_err(|e| ctx(format!("bad dekf.WheelTorques JSON: {e}")))?;
+                let m: WheelTorquesMsg = match decode::torques(&msg.data) {
+                    Some(m) => m,
+                    None => serde_json::from_slice(&msg.data)
+                        .map_err(|e| ctx(format!("bad dekf.WheelTorques JSON: {e}")))?,
+                };
                 (
                     Payload::Inputs {
                         wheels: None,
@@ -486,8 +507,11 @@ impl InputReader {
                 (Payload::Inputs { wheels: w, steering: s, torques: t }, m.header.stamp.to_nanos())
             }
             Role::Truth => {
-                let m: TruthMsg = serde_json::from_slice(&msg.data)
-                    .map_err(|e| ctx(format!("bad dekf.Truth JSON: {e}")))?;
+                let m: TruthMsg = match decode::truth(&msg.data) {
+                    Some(m) => m,
+                    None => serde_json::from_slice(&msg.data)
+                        .map_err(|e| ctx(format!("bad dekf.Truth JSON: {e}")))?,
+                };
                 let t = stamp(m.timestamp);
                 (Payload::Truth(m), t)
             }
@@ -522,11 +546,15 @@ impl InputReader {
         };
         let index = self.index;
         self.index += 1;
-        let role = match self.roles.get(&msg.channel.id) {
-            Some(r) => *r,
-            None => {
+        let id = usize::from(msg.channel.id);
+        let role = match self.roles.get(id) {
+            Some(Some(r)) => *r,
+            _ => {
                 let r = self.role_of(&msg.channel)?;
-                self.roles.insert(msg.channel.id, r);
+                if self.roles.len() <= id {
+                    self.roles.resize(id + 1, None);
+                }
+                self.roles[id] = Some(r);
                 r
             }
         };
@@ -552,18 +580,29 @@ impl InputReader {
             Payload::Truth(_) => 2,
             Payload::Other => 3,
         };
-        self.heap.push(Reverse((time_ns, rank, index)));
-        self.pending.insert(index, Event { index, time_ns, topic, payload, raw: msg });
+        let event = Event { index, time_ns, topic, payload, raw: msg };
+        let slot = match self.free.pop() {
+            Some(i) => {
+                self.slots[i] = Some(event);
+                i
+            }
+            None => {
+                self.slots.push(Some(event));
+                self.slots.len() - 1
+            }
+        };
+        self.heap.push(Reverse((time_ns, rank, index, slot)));
         Ok(true)
     }
 
     /// The next event in time order, `None` at the end.
     pub fn next_event(&mut self) -> Result<Option<Event>> {
         loop {
-            if let Some(Reverse((t, _, _))) = self.heap.peek() {
+            if let Some(Reverse((t, ..))) = self.heap.peek() {
                 if self.done || t.saturating_add(REORDER_WINDOW_NS) < self.newest {
-                    let Some(Reverse((_, _, i))) = self.heap.pop() else { continue };
-                    return Ok(self.pending.remove(&i));
+                    let Some(Reverse((.., slot))) = self.heap.pop() else { continue };
+                    self.free.push(slot);
+                    return Ok(self.slots[slot].take());
                 }
             } else if self.done {
                 return Ok(None);
@@ -576,13 +615,9 @@ impl InputReader {
 
     /// Roles found so far, by topic.
     pub fn roles(&self) -> Vec<(String, Role)> {
-        let mut v: Vec<(String, Role)> = self
-            .roles
-            .keys()
-            .filter_map(|id| {
-                let ch = self.inner.get_channel(*id)?;
-                Some((ch.topic.clone(), self.roles[id]))
-            })
+        let mut v: Vec<(String, Role)> = (0..=u16::MAX)
+            .zip(&self.roles)
+            .filter_map(|(id, r)| Some((self.inner.get_channel(id)?.topic.clone(), (*r)?)))
             .collect();
         v.sort_by(|a, b| a.0.cmp(&b.0));
         v
