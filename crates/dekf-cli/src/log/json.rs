@@ -512,6 +512,14 @@ macro_rules! key {
     };
 }
 
+/// `o.f64(key!("f"), self.f)` for each field `f`: one call per member with its key a
+/// constant (copied inline; a loop over the keys copies them with memcpy calls).
+macro_rules! scalars {
+    ($o:ident, $s:ident, $($f:ident),* $(,)?) => {
+        $( $o.f64(concat!("\"", stringify!($f), "\":"), $s.$f); )*
+    };
+}
+
 /// A JSON object being written: `{`, then `"key":value` pairs separated by commas, then `}`.
 /// Keys are the struct's field names, plain ASCII identifiers that need no escaping.
 struct Obj<'a> {
@@ -528,6 +536,7 @@ impl<'a> Obj<'a> {
 
     /// Starts a member: `k` is the quoted key with its colon, as [`key!`] writes it (one copy
     /// per member instead of three).
+    #[inline(always)]
     fn key(&mut self, k: &str) -> &mut Vec<u8> {
         if !self.first {
             self.out.push(b',');
@@ -537,6 +546,7 @@ impl<'a> Obj<'a> {
         self.out
     }
 
+    #[inline(always)]
     fn f64(&mut self, k: &str, v: f64) {
         let p = self.precision;
         put_f64(self.key(k), v, p);
@@ -610,39 +620,39 @@ impl EncodeJson for StateMsg {
     fn encode_json(&self, out: &mut Vec<u8>, precision: Precision) -> serde_json::Result<()> {
         let mut o = Obj::new(out, precision);
         o.stamp(key!("timestamp"), self.timestamp);
-        for (k, v) in [
-            (key!("vx"), self.vx),
-            (key!("vy"), self.vy),
-            (key!("yaw_rate"), self.yaw_rate),
-            (key!("roll"), self.roll),
-            (key!("roll_rate"), self.roll_rate),
-            (key!("sideslip"), self.sideslip),
-            (key!("ax"), self.ax),
-            (key!("ay"), self.ay),
-            (key!("ay_sensor"), self.ay_sensor),
-            (key!("ax_sensor"), self.ax_sensor),
-            (key!("pitch"), self.pitch),
-            (key!("fz_fl"), self.fz_fl),
-            (key!("fz_fr"), self.fz_fr),
-            (key!("fz_rl"), self.fz_rl),
-            (key!("fz_rr"), self.fz_rr),
-            (key!("ltr"), self.ltr),
-            (key!("slip_front"), self.slip_front),
-            (key!("slip_rear"), self.slip_rear),
-            (key!("ax_bias"), self.ax_bias),
-            (key!("ay_bias"), self.ay_bias),
-            (key!("vx_std"), self.vx_std),
-            (key!("vy_std"), self.vy_std),
-            (key!("yaw_rate_std"), self.yaw_rate_std),
-            (key!("roll_std"), self.roll_std),
-            (key!("roll_rate_std"), self.roll_rate_std),
-            (key!("slip_front_std"), self.slip_front_std),
-            (key!("slip_rear_std"), self.slip_rear_std),
-            (key!("ax_bias_std"), self.ax_bias_std),
-            (key!("ay_bias_std"), self.ay_bias_std),
-        ] {
-            o.f64(k, v);
-        }
+        scalars!(
+            o,
+            self,
+            vx,
+            vy,
+            yaw_rate,
+            roll,
+            roll_rate,
+            sideslip,
+            ax,
+            ay,
+            ay_sensor,
+            ax_sensor,
+            pitch,
+            fz_fl,
+            fz_fr,
+            fz_rl,
+            fz_rr,
+            ltr,
+            slip_front,
+            slip_rear,
+            ax_bias,
+            ay_bias,
+            vx_std,
+            vy_std,
+            yaw_rate_std,
+            roll_std,
+            roll_rate_std,
+            slip_front_std,
+            slip_rear_std,
+            ax_bias_std,
+            ay_bias_std
+        );
         o.f64s(key!("covariance"), &self.covariance);
         o.end();
         Ok(())
@@ -653,24 +663,24 @@ impl EncodeJson for ParamsMsg {
     fn encode_json(&self, out: &mut Vec<u8>, precision: Precision) -> serde_json::Result<()> {
         let mut o = Obj::new(out, precision);
         o.stamp(key!("timestamp"), self.timestamp);
-        for (k, v) in [
-            (key!("mass"), self.mass),
-            (key!("b"), self.b),
-            (key!("hs"), self.hs),
-            (key!("iz"), self.iz),
-            (key!("ix"), self.ix),
-            (key!("mass_std"), self.mass_std),
-            (key!("b_std"), self.b_std),
-            (key!("hs_std"), self.hs_std),
-            (key!("iz_std"), self.iz_std),
-            (key!("ix_std"), self.ix_std),
-            (key!("torque_gain_drive"), self.torque_gain_drive),
-            (key!("torque_gain_brake"), self.torque_gain_brake),
-            (key!("torque_gain_drive_std"), self.torque_gain_drive_std),
-            (key!("torque_gain_brake_std"), self.torque_gain_brake_std),
-        ] {
-            o.f64(k, v);
-        }
+        scalars!(
+            o,
+            self,
+            mass,
+            b,
+            hs,
+            iz,
+            ix,
+            mass_std,
+            b_std,
+            hs_std,
+            iz_std,
+            ix_std,
+            torque_gain_drive,
+            torque_gain_brake,
+            torque_gain_drive_std,
+            torque_gain_brake_std
+        );
         o.f64s(key!("covariance"), &self.covariance);
         o.bools(key!("updated"), &self.updated);
         o.end();

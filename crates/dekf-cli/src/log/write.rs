@@ -7,7 +7,7 @@ use crate::cli::CompressionArg;
 use anyhow::{anyhow, Context, Result};
 use mcap::records::{MessageHeader, Metadata};
 use std::borrow::Cow;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::ops::Range;
@@ -91,8 +91,11 @@ const CHUNK_SIZE: u64 = 1 << 19;
 pub struct McapOut {
     pending: Pending,
     writer: mcap::Writer<BufWriter<File>>,
-    copied: HashMap<u16, u16>,
-    seq: HashMap<u16, u32>,
+    /// Per input channel id: its output channel (a handful of ids: tables, no hashing per
+    /// message).
+    copied: Vec<Option<u16>>,
+    /// Per output channel id: the last sequence number written.
+    seq: Vec<u32>,
     /// The JSON encoding buffer, reused from message to message.
     json: Vec<u8>,
     /// How [`Self::write_encoded`] writes floats.
@@ -138,8 +141,8 @@ impl McapOut {
         Ok(Self {
             pending,
             writer,
-            copied: HashMap::new(),
-            seq: HashMap::new(),
+            copied: Vec::new(),
+            seq: Vec::new(),
             json: Vec::new(),
             precision: Precision::default(),
         })
@@ -189,11 +192,14 @@ impl McapOut {
 
     /// Writes bytes to a channel at `time_ns` (log and publish time).
     pub fn write(&mut self, channel: u16, time_ns: u64, data: &[u8]) -> Result<()> {
-        let seq = self.seq.entry(channel).or_insert(0);
-        *seq = seq.wrapping_add(1);
+        let c = usize::from(channel);
+        if self.seq.len() <= c {
+            self.seq.resize(c + 1, 0);
+        }
+        self.seq[c] = self.seq[c].wrapping_add(1);
         let header = MessageHeader {
             channel_id: channel,
-            sequence: *seq,
+            sequence: self.seq[c],
             log_time: time_ns,
             publish_time: time_ns,
         };
@@ -243,9 +249,10 @@ impl McapOut {
 
     /// Copies an input message (its schema and channel are registered on first use).
     pub fn copy(&mut self, msg: &mcap::Message<'_>) -> Result<()> {
-        let id = match self.copied.get(&msg.channel.id) {
-            Some(id) => *id,
-            None => {
+        let input = usize::from(msg.channel.id);
+        let id = match self.copied.get(input) {
+            Some(Some(id)) => *id,
+            _ => {
                 let sid = match &msg.channel.schema {
                     Some(s) => self
                         .writer
@@ -262,7 +269,10 @@ impl McapOut {
                         &msg.channel.metadata,
                     )
                     .map_err(|e| self.err(e))?;
-                self.copied.insert(msg.channel.id, id);
+                if self.copied.len() <= input {
+                    self.copied.resize(input + 1, None);
+                }
+                self.copied[input] = Some(id);
                 id
             }
         };
@@ -361,24 +371,26 @@ impl<M: EncodeJson + Send + 'static> ThreadedMcapOut<M> {
             .spawn(move || {
                 let mut out = out;
                 for mut batch in rx {
-                    for job in batch.jobs.drain(..) {
+                    // By reference: a job is a few hundred bytes, not worth moving out.
+                    for job in &batch.jobs {
                         let r = match job {
                             Job::Json { channel, time_ns, msg } => {
-                                out.write_encoded(channel, time_ns, &msg)
+                                out.write_encoded(*channel, *time_ns, msg)
                             }
                             Job::Copy { channel, sequence, log_time, publish_time, bytes } => out
                                 .copy(&mcap::Message {
-                                    channel,
-                                    sequence,
-                                    log_time,
-                                    publish_time,
-                                    data: Cow::Borrowed(&batch.bytes[bytes]),
+                                    channel: channel.clone(),
+                                    sequence: *sequence,
+                                    log_time: *log_time,
+                                    publish_time: *publish_time,
+                                    data: Cow::Borrowed(&batch.bytes[bytes.clone()]),
                                 }),
                         };
                         if let Err(e) = r {
                             return (out, Err(e));
                         }
                     }
+                    batch.jobs.clear();
                     batch.bytes.clear();
                     // The queueing side may be gone (error path): then the batch is dropped.
                     let _ = back_tx.try_send(batch);
