@@ -442,16 +442,19 @@ fn put_f64_compact(out: &mut Vec<u8>, v: f64) {
     // In [1e7, 1e8): 8 digits (the clamp takes a scale's last-bit error at a power of ten).
     // (`m + 0.5` truncated: f64::round is a libm call without SSE4.1.)
     let d = ((m + 0.5) as u32).clamp(10_000_000, 99_999_999);
-    // The text is built with fixed-size copies only (variable-length ones are memcpy calls,
-    // which cost more than the formatting): in a 32-byte buffer, appended whole, then cut.
-    let mut buf = [b'0'; 32];
+    // The 8 digits as one little-endian word, in a register: pairs from the table.
     let (hi, lo) = ((d / 10_000) as usize, (d % 10_000) as usize);
-    let mut digits = [0u8; 8];
-    for (i, p) in [hi / 100, hi % 100, lo / 100, lo % 100].into_iter().enumerate() {
-        digits[2 * i..2 * i + 2].copy_from_slice(&PAIRS[2 * p..2 * p + 2]);
-    }
+    let pair = |p: usize| u64::from(u16::from_le_bytes([PAIRS[2 * p], PAIRS[2 * p + 1]]));
+    let word = pair(hi / 100) | pair(hi % 100) << 16 | pair(lo / 100) << 32 | pair(lo % 100) << 48;
+    let digits = word.to_le_bytes();
     // Significant digits: 8 less the trailing zeros (the leading digit is not 0).
-    let n = 8 - ((u64::from_le_bytes(digits) ^ 0x3030_3030_3030_3030).leading_zeros() / 8) as usize;
+    let n = 8 - ((word ^ 0x3030_3030_3030_3030).leading_zeros() / 8) as usize;
+    // The text is written straight into `out`, 32 bytes made room for and cut to length after,
+    // with fixed-size stores only: a variable-length copy is a memcpy call, and a stack buffer
+    // written piecewise and then copied whole stalls on store forwarding.
+    let start = out.len();
+    out.extend_from_slice(&[b'0'; 32]);
+    let buf = &mut out[start..];
     let mut len = 0;
     if v < 0.0 {
         buf[0] = b'-';
@@ -465,19 +468,16 @@ fn put_f64_compact(out: &mut Vec<u8>, v: f64) {
         len += n;
     } else if (0..8).contains(&e) {
         let int = (e + 1) as usize;
+        buf[len..len + 8].copy_from_slice(&digits);
         if n <= int {
             // ddd[000].0: the digits past n are zeros.
-            buf[len..len + 8].copy_from_slice(&digits);
             len += int;
             buf[len..len + 2].copy_from_slice(b".0");
             len += 2;
         } else {
-            // dd.ddd
-            buf[len..len + 8].copy_from_slice(&digits);
-            // The fraction digits one place to the right, for the point.
-            for i in int..8 {
-                buf[len + i + 1] = digits[i];
-            }
+            // dd.ddd: the fraction digits one place to the right, for the point (`int` is 1 to
+            // 7 here; the zero bytes shifted in lie past the end).
+            buf[len + int + 1..len + int + 9].copy_from_slice(&(word >> (8 * int)).to_le_bytes());
             buf[len + int] = b'.';
             len += n + 1;
         }
@@ -500,8 +500,6 @@ fn put_f64_compact(out: &mut Vec<u8>, v: f64) {
             len += 1;
         }
     }
-    let start = out.len();
-    out.extend_from_slice(&buf);
     out.truncate(start + len);
 }
 
