@@ -41,6 +41,16 @@ static POW10: [f64; 309] = [
     1e306, 1e307, 1e308,
 ];
 
+/// The value of eight ASCII digits read as a little-endian word (the first digit in the low
+/// byte): pairs, then quads, then the eight, by multiply and shift.
+fn eight(x: u64) -> u64 {
+    // simdjson's parse_eight_digits_unrolled: 2561 = 10 * 2^8 + 1, 6553601 = 100 * 2^16 + 1,
+    // 42949672960001 = 10000 * 2^32 + 1.
+    let x = ((x & 0x0f0f_0f0f_0f0f_0f0f).wrapping_mul(2561)) >> 8;
+    let x = ((x & 0x00ff_00ff_00ff_00ff).wrapping_mul(6_553_601)) >> 16;
+    ((x & 0x0000_ffff_0000_ffff).wrapping_mul(42_949_672_960_001)) >> 32
+}
+
 /// A cursor over the message bytes.
 struct Scan<'a> {
     b: &'a [u8],
@@ -83,7 +93,28 @@ impl<'a> Scan<'a> {
     }
 
     /// Digits into a `u64`, `None` on overflow (serde_json switches to another path there).
+    /// Eight at a time while they last (a log's floats have up to 17), then one by one.
     fn digits(&mut self, mut v: u64, count: &mut i32) -> Option<u64> {
+        while let Some(chunk) = self.b.get(self.i..self.i + 8) {
+            let mut w = [0u8; 8];
+            w.copy_from_slice(chunk);
+            let x = u64::from_le_bytes(w);
+            // All eight ASCII digits: high nibbles 3, and no low nibble above 9.
+            let digits8 = (x & 0xf0f0_f0f0_f0f0_f0f0) == 0x3030_3030_3030_3030
+                && (x.wrapping_add(0x0606_0606_0606_0606) & 0xf0f0_f0f0_f0f0_f0f0)
+                    == 0x3030_3030_3030_3030;
+            if !digits8 {
+                break;
+            }
+            // Overflowing here: the digit loop below finds it and returns None.
+            let Some(next) = v.checked_mul(100_000_000).and_then(|v| v.checked_add(eight(x)))
+            else {
+                break;
+            };
+            v = next;
+            self.i += 8;
+            *count += 8;
+        }
         while let Some(c @ b'0'..=b'9') = self.peek() {
             let d = u64::from(c - b'0');
             v = v.checked_mul(10)?.checked_add(d)?;
@@ -485,6 +516,16 @@ mod tests {
         // Only messages with a number beyond the table (some of the random-bits floats, one in
         // 60) go to serde_json.
         assert!(taken * 100 > total * 90, "{taken} of {total}");
+    }
+
+    #[test]
+    fn eight_digits_at_once() {
+        for v in [0u64, 1, 9, 10, 12345678, 99999999, 10000000, 90909090, 7] {
+            let text = format!("{v:08}");
+            let mut w = [0u8; 8];
+            w.copy_from_slice(text.as_bytes());
+            assert_eq!(eight(u64::from_le_bytes(w)), v, "{text}");
+        }
     }
 
     #[test]
