@@ -124,6 +124,10 @@ def test_replay_summary(log: tuple[pathlib.Path, dict], tmp_path: pathlib.Path) 
     for i, name in enumerate(dekf.PARAM_NAMES):
         assert s["params"][name]["value"] == pytest.approx(est["params"][-1, i], rel=1e-12)
         assert s["params"][name]["std"] == pytest.approx(est["params_std"][-1, i], rel=1e-9)
+    # The roll-stiffness share, estimated by default, in the summary and in /dekf/params.
+    assert s["roll_share"]["value"] == pytest.approx(est["roll_share"][-1], rel=1e-12)
+    assert s["roll_share"]["std"] == pytest.approx(est["roll_share_std"][-1], rel=1e-9)
+    assert 0.0 < s["roll_share"]["std"] < dekf.Settings().roll_share_std
     frozen = dekf.replay(p, tmp_path / "frozen.mcap", freeze_params=True, outputs_only=True)
     assert frozen["params"]["mass"]["value"] == 2200.0
     # The output is a readable MCAP with the dekf channels (read with the `mcap` package).

@@ -105,6 +105,10 @@ pub struct Summary {
     /// the log had no usable torques, 1 with standard deviation 0 when `[filter] torque_gain`
     /// is off).
     pub torque_gains: BTreeMap<String, GainSummary>,
+    /// Final front axle's share of the roll stiffness and damping [-]: value and standard
+    /// deviation (the configuration's value with standard deviation 0 when `[filter]
+    /// roll_share` is off).
+    pub roll_share: GainSummary,
     /// Rejections and skips.
     pub rejected: BTreeMap<String, u64>,
     /// Per-topic counts.
@@ -136,7 +140,7 @@ pub struct ParamSummary {
     pub converged_at_s: Option<f64>,
 }
 
-/// One torque gain in the summary.
+/// One torque gain (or the roll-stiffness share) in the summary.
 #[derive(Debug, Serialize)]
 pub struct GainSummary {
     /// Final value [-].
@@ -673,6 +677,8 @@ impl ReplayState {
                 torque_gain_brake: e.torque_gain[1],
                 torque_gain_drive_std: e.torque_gain_std[0],
                 torque_gain_brake_std: e.torque_gain_std[1],
+                front_roll_share: e.roll_share,
+                front_roll_share_std: e.roll_share_std,
                 covariance: flat(&ps),
                 updated: rep.params_updated,
             }),
@@ -714,6 +720,7 @@ impl ReplayState {
     fn summary(&self, reader_warnings: &[String], wall_s: f64) -> Summary {
         let mut params = BTreeMap::new();
         let mut torque_gains = BTreeMap::new();
+        let mut roll_share = GainSummary { value: f64::NAN, std: 0.0 };
         let mut param_error_pct = None;
         let mut steps = 0;
         let mut rejected = BTreeMap::new();
@@ -734,6 +741,7 @@ impl ReplayState {
                 let g = GainSummary { value: e.torque_gain[i], std: e.torque_gain_std[i] };
                 torque_gains.insert(name.to_string(), g);
             }
+            roll_share = GainSummary { value: e.roll_share, std: e.roll_share_std };
             for (i, c) in est.measurement_counts().iter().enumerate() {
                 rejected.insert(format!("gate_{}", yx::NAMES[i]), c.2);
                 rejected.insert(format!("missing_{}", yx::NAMES[i]), c.1);
@@ -769,6 +777,7 @@ impl ReplayState {
             duration_s,
             params,
             torque_gains,
+            roll_share,
             rejected,
             topics: self.topics.iter().map(|t| (t.name.clone(), t.counts.clone())).collect(),
             nis: NisSummary {
@@ -857,6 +866,13 @@ fn print_summary(s: &Summary, out: &Path) -> std::io::Result<()> {
                 conv
             );
         }
+    }
+    if s.roll_share.std > 0.0 {
+        say!(
+            "front roll-stiffness share: {:.3} +- {:.3} (2 sigma)",
+            s.roll_share.value,
+            2.0 * s.roll_share.std
+        );
     }
     if s.steps_with_torques > 0 {
         // Only when the gains are modelled ([filter] torque_gain): otherwise 1 with std 0.

@@ -245,6 +245,11 @@ pub struct ParamsMsg {
     pub torque_gain_drive_std: f64,
     /// [-]
     pub torque_gain_brake_std: f64,
+    /// The front axle's share of the roll stiffness and damping [-] (estimated unless
+    /// `[filter] roll_share = false`; then the configuration's value).
+    pub front_roll_share: f64,
+    /// [-] (0 when not estimated).
+    pub front_roll_share_std: f64,
     /// 5 x 5 row-major.
     pub covariance: [f64; 25],
     /// Per parameter: updated this step.
@@ -677,7 +682,9 @@ impl EncodeJson for ParamsMsg {
             torque_gain_drive,
             torque_gain_brake,
             torque_gain_drive_std,
-            torque_gain_brake_std
+            torque_gain_brake_std,
+            front_roll_share,
+            front_roll_share_std
         );
         o.f64s(key!("covariance"), &self.covariance);
         o.bools(key!("updated"), &self.updated);
@@ -856,6 +863,8 @@ pub fn schema(name: &str) -> Option<Value> {
                 ("torque_gain_brake", num("-, the wheels see this times a measured braking torque")),
                 ("torque_gain_drive_std", num("-")),
                 ("torque_gain_brake_std", num("-")),
+                ("front_roll_share", num("-, front axle's share of the roll stiffness and damping")),
+                ("front_roll_share_std", num("-, 0 when not estimated")),
                 ("covariance", array(25, "5x5 row-major")),
                 ("updated", json!({"type": "array", "items": {"type": "boolean"}, "description": "per parameter, updated this step"})),
             ],
@@ -1171,6 +1180,8 @@ mod tests {
                 torque_gain_brake: f(),
                 torque_gain_drive_std: f(),
                 torque_gain_brake_std: f(),
+                front_roll_share: f(),
+                front_roll_share_std: f(),
                 covariance: core::array::from_fn(|_| f()),
                 updated: core::array::from_fn(|i| (seed >> i) & 1 == 1),
             });
