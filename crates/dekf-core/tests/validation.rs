@@ -155,7 +155,8 @@ fn double_lane_change_b_hs_iz_ix_within_targets() {
             (worst) -0.4 (2.7) / -3.8 (4.3) / -2.3 (3.3) %, every bound holding. Since session 9 \
             the model has combined slip, the steering lag and the roll-stiffness share \
             estimated; before, -0.1 (3.1) / -1.9 (2.5) / -2.3 (3.4) %, with the share's error \
-            hidden in b. Load 1's rest is the input timing (docs/diagnosis.md section 13)"]
+            hidden in b. Load 1's rest wants more steering lag than the simulator's \
+            (docs/diagnosis.md section 13)"]
 fn double_lane_change_mass_within_3_percent() {
     check_params("DLC", dlc(), &[0], DLC_LIMITS);
 }

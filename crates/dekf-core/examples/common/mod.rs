@@ -74,6 +74,10 @@ pub fn estimator_model() -> FourDof<f64> {
     if env_set("NORELAX") {
         model.vehicle.lateral_relaxation = false;
     }
+    if let Some(k) = env_f64("RELAXEST") {
+        // The estimator's relaxation lengths times k (sigma = |K_ya| / LATERAL_STIFFNESS).
+        model.tire.coeffs.lateral_stiffness /= k;
+    }
     if let Some(v) = env_f64("STEERLAG") {
         model.vehicle.steering_lag = v;
     }
