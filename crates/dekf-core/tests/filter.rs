@@ -768,7 +768,7 @@ fn vehicle_run(
     // mass error -2.84 %, load 2 seed 8; without: all within 2 %). The truth simulator's
     // validation runs the default, where it helps (docs/diagnosis.md section 10).
     s.consider_params = false;
-    let mut f = VehicleEstimator::new(FourDof::thesis_van(), &s, data[0].x[sx::VX]).unwrap();
+    let mut f = VehicleEstimator::new(common::smoke_model(), &s, data[0].x[sx::VX]).unwrap();
     for d in &data {
         f.step(d.dt, &SVector::from(d.u), &SVector::from(d.z)).unwrap();
     }
@@ -806,7 +806,7 @@ fn straight_cruise_does_not_move_the_parameters() {
     let truth = Load::<f64>::load1().apply(&Inertial::unladen());
     let data = common::dlc_4dof(&truth, 80.0 / 3.6, 0.0, 5);
     let s = VehicleSettings::thesis_van();
-    let mut f = VehicleEstimator::new(FourDof::thesis_van(), &s, data[0].x[sx::VX]).unwrap();
+    let mut f = VehicleEstimator::new(common::smoke_model(), &s, data[0].x[sx::VX]).unwrap();
     let p0 = f.estimate().params;
     for d in &data {
         let rep = f.step(d.dt, &SVector::from(d.u), &SVector::from(d.z)).unwrap();
@@ -820,7 +820,7 @@ fn freeze_by_caller_holds_parameters_while_the_state_is_tracked() {
     let truth = Load::<f64>::load1().apply(&Inertial::unladen());
     let data = common::dlc_4dof(&truth, 80.0 / 3.6, 0.045, 6);
     let s = VehicleSettings::thesis_van();
-    let mut f = VehicleEstimator::new(FourDof::thesis_van(), &s, data[0].x[sx::VX]).unwrap();
+    let mut f = VehicleEstimator::new(common::smoke_model(), &s, data[0].x[sx::VX]).unwrap();
     f.freeze(true);
     let p0 = f.estimate().params;
     let mut err2 = 0.0;
@@ -1287,7 +1287,7 @@ fn the_shared_linearisation_follows_the_separate_filter() {
             // standard deviations at worst).
             s.consider_params = false;
             let mut f =
-                VehicleEstimator::new(FourDof::thesis_van(), &s, data[0].x[sx::VX]).unwrap();
+                VehicleEstimator::new(common::smoke_model(), &s, data[0].x[sx::VX]).unwrap();
             let mut states = Vec::new();
             for d in &data {
                 f.step(d.dt, &SVector::from(d.u), &SVector::from(d.z)).unwrap();
@@ -1337,7 +1337,7 @@ fn wheel_torques_are_used_only_when_usable() {
     let data = common::dlc_4dof(&truth, 80.0 / 3.6, 0.045, 3);
     let torque = [0.0, 0.0, 700.0, 700.0];
     let run = |s: &VehicleSettings<f64>, t: Option<[f64; 4]>| {
-        let mut f = VehicleEstimator::new(FourDof::thesis_van(), s, data[0].x[sx::VX]).unwrap();
+        let mut f = VehicleEstimator::new(common::smoke_model(), s, data[0].x[sx::VX]).unwrap();
         let mut last = None;
         for d in data.iter().take(200) {
             let (u, z) = (SVector::from(d.u), SVector::from(d.z));
@@ -1408,7 +1408,7 @@ fn the_slip_forces_ax_informs_the_parameters_only_when_asked() {
     let data = common::dlc_4dof(&truth, 80.0 / 3.6, 0.045, 3);
     let run = |slip_ax_params: bool, steps: usize| {
         let s = VehicleSettings { slip_ax_params, ..VehicleSettings::thesis_van() };
-        let mut f = VehicleEstimator::new(FourDof::thesis_van(), &s, data[0].x[sx::VX]).unwrap();
+        let mut f = VehicleEstimator::new(common::smoke_model(), &s, data[0].x[sx::VX]).unwrap();
         for d in data.iter().take(steps) {
             f.step(d.dt, &SVector::from(d.u), &SVector::from(d.z)).unwrap();
         }
@@ -1437,16 +1437,18 @@ fn vehicle_model<C>(model: &FourDof<f64>, map: C) -> dekf_core::filter::VehicleM
         drive_noise: None,
         roll_share: true,
         steer_lagged: None,
+        steer_measured: None,
     }
 }
 
-/// The steering lag (`VehicleParams::steering_lag`): the first step takes the measured angle,
-/// a step in the measured angle is followed as `1 - exp(-t / tau)` exactly (the discretisation
-/// for an input held over each step), a failed step leaves the lag's state as it was, and a
-/// reset or a restart settles it at the next measured angle. With no lag the model sees the
-/// measured angle.
+/// The steering lag (`VehicleParams::steering_lag`): the first step takes the measured angle;
+/// a ramp of the measured angle is followed as the continuous first-order lag's exact
+/// solution `c (t - tau (1 - exp(-t / tau)))` (the discretisation is exact for an input
+/// linear between samples), at uneven steps too; a failed step leaves the lag's state as it
+/// was, and a reset or a restart settles it at the next measured angle. With no lag the model
+/// sees the measured angle.
 #[test]
-fn the_steering_lag_follows_a_step_exactly_and_only_on_successful_steps() {
+fn the_steering_lag_follows_a_ramp_exactly_and_only_on_successful_steps() {
     let model = FourDof::<f64>::thesis_van();
     let tau = model.vehicle.steering_lag;
     assert!(tau > 0.0);
@@ -1454,17 +1456,21 @@ fn the_steering_lag_follows_a_step_exactly_and_only_on_successful_steps() {
     let mut f = VehicleEstimator::new(model.clone(), &s, 20.0).unwrap();
     let w = 20.0 / model.vehicle.wheel_radius;
     let z = SVector::from([0.0, 0.0, 0.0, 0.0]);
-    let (dt, d0, d1) = (0.01, 0.002, 0.012);
+    let rate = 0.05; // rad/s at the road wheels
     assert_eq!(f.steer_lagged(), None);
-    f.step(dt, &SVector::from([d0, w, w, w, w]), &z).unwrap();
-    assert_eq!(f.steer_lagged(), Some(d0));
-    let u1 = SVector::from([d1, w, w, w, w]);
-    for k in 1..=5 {
-        f.step(dt, &u1, &z).unwrap();
-        let want = d1 + (d0 - d1) * (-f64::from(k) * dt / tau).exp();
+    f.step(0.01, &SVector::from([0.0, w, w, w, w]), &z).unwrap();
+    assert_eq!(f.steer_lagged(), Some(0.0));
+    let mut t = 0.0;
+    for dt in [0.01, 0.01, 0.02, 0.005, 0.01, 0.013] {
+        t += dt;
+        f.step(dt, &SVector::from([rate * t, w, w, w, w]), &z).unwrap();
+        let want = rate * (t - tau * (1.0 - (-t / tau).exp()));
         let got = f.steer_lagged().unwrap();
-        assert!((got - want).abs() <= 1e-15, "step {k}: {got} vs {want}");
+        assert!((got - want).abs() <= 1e-15, "t {t}: {got} vs {want}");
     }
+    let (d0, d1, dt) = (0.002, 0.012, 0.01);
+    let u1 = SVector::from([d1, w, w, w, w]);
+    f.step(dt, &u1, &z).unwrap();
     let before = f.steer_lagged();
     assert!(f.step(f64::NAN, &u1, &z).is_err());
     assert_eq!(f.steer_lagged(), before, "a failed step does not move the lag");

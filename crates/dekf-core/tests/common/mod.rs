@@ -41,6 +41,15 @@ pub fn dlc_4dof(truth: &Inertial<f64>, v: f64, amp: f64, seed: u64) -> Vec<Sampl
     dlc_4dof_noise(truth, v, amp, seed, 1.0)
 }
 
+/// The estimator's model for the data of [`dlc_4dof`]: the thesis van without the steering
+/// lag, which those data do not have (they are the model's own, driven by the road-wheel
+/// angle directly).
+pub fn smoke_model() -> FourDof<f64> {
+    let mut m = FourDof::<f64>::thesis_van();
+    m.vehicle.steering_lag = 0.0;
+    m
+}
+
 /// As [`dlc_4dof`] with the measurement noise scaled by `noise_scale`.
 pub fn dlc_4dof_noise(
     truth: &Inertial<f64>,
