@@ -154,15 +154,23 @@ w(f"| dekf state-EKF step >= typed-kalman speed (verdict on instructions, which 
   f"{ratio(ik['f32'][1], ik['f32'][2], 3)} (f32); time: {ratio(tk64, ekf64)} (f64), "
   f"{ratio(tk32, ekf32)} (f32), reused {ratio(tkr64, ekf64)} (f64) | {status(tk_ok)} (against "
   f"the straightforward use) |")
+# The NumPy peer model is pure slip without steering lag: the headline ratio is against
+# dekf's step on that model (`dual_step/coupled_pure`); the default model's step is listed too.
+pure64 = t("dual_step/coupled_pure/f64")
 if filterpy_np_ns is not None and dual64:
+    same = pure64 or dual64
     extra = "".join(
-        f"; {what}: {ns / dual64:.1f}x" for what, ns in (
+        f"; {what}: {ns / same:.1f}x" for what, ns in (
             ("the same filterpy loop with dekf's compiled model (a lower bound)", filterpy_ns),
             ("filterpy's own floor (the same EKF with a free model)", floor_ns))
         if ns is not None)
-    w(f"| >= 100x filterpy | filterpy state-EKF step with the model in NumPy (complex-step "
-      f"Jacobians; python/bench/speed.py) / dekf Dual-EKF step (f64, criterion): "
-      f"{filterpy_np_ns / dual64:.0f}x{extra} | {status(filterpy_np_ns / dual64 >= 100)} |")
+    if pure64:
+        extra += (f"; against dekf's step on its default model (combined slip, steering lag): "
+                  f"{filterpy_np_ns / dual64:.0f}x")
+    w(f"| >= 100x filterpy | filterpy state-EKF step with the model in NumPy (pure slip, "
+      f"complex-step Jacobians; python/bench/speed.py) / dekf Dual-EKF step on the same model "
+      f"(f64, criterion, `dual_step/coupled_pure`): "
+      f"{filterpy_np_ns / same:.0f}x{extra} | {status(filterpy_np_ns / same >= 100)} |")
 else:
     w("| >= 100x filterpy | not measured (python/bench/speed.py or .venv missing, or its JSON "
       "has no filterpy_numpy_model) | n/a |")
@@ -207,6 +215,8 @@ rows = [
     ("dual_step/coupled_shared", "dual_coupled_shared",
      "Dual EKF step, coupled, one linearisation per step (`shared`, the default)"),
     ("dual_step/independent", "dual_independent", "Dual EKF step, 5 independent parameters, on"),
+    ("dual_step/coupled_pure", "dual_coupled_pure",
+     "Dual EKF step, coupled, two linearisations, pure slip and no steering lag (the filterpy peer's model)"),
 ]
 for key, iname, label in rows:
     a, b = t(key + "/f32"), t(key + "/f64")

@@ -3,6 +3,8 @@
 //!
 //! - `dual_step/{coupled,independent}`: dekf's full Dual EKF step, parameter filter on;
 //! - `dual_step/coupled_shared`: the coupled step with one model linearisation per step;
+//! - `dual_step/coupled_pure`: the coupled step on the filterpy peer's model (pure slip, no
+//!   steering lag), for the filterpy ratio;
 //! - `state_step/estimator_frozen`: the same estimator with `freeze(true)` (parameter filter
 //!   off);
 //! - `state_step/ekf`: dekf's plain `filter::Ekf` over `filter::FixedParams`;
@@ -34,6 +36,7 @@ fn bench_precision<T: Float>(c: &mut Criterion, name: &str) {
         (FilterKind::DualCoupled, "coupled"),
         (FilterKind::DualCoupledShared, "coupled_shared"),
         (FilterKind::DualIndependent, "independent"),
+        (FilterKind::DualCoupledPure, "coupled_pure"),
     ] {
         let mut f = case::<T>(kind);
         g.bench_function(BenchmarkId::new(label, name), |b| b.iter(|| f.run_one()));

@@ -108,6 +108,11 @@ pub enum FilterKind {
     DualCoupledShared,
     /// dekf's Dual EKF, five independent parameters, parameter filter on.
     DualIndependent,
+    /// dekf's Dual EKF as [`Self::DualCoupled`] on the model the filterpy peer's NumPy model
+    /// implements (`tools/vehicle_reference.py`: pure slip, no steering lag), so that the
+    /// filterpy ratio compares the same model (the default model has combined slip since
+    /// session 9, which costs about 40 % more per evaluation).
+    DualCoupledPure,
     /// dekf's `VehicleEstimator` (coupled) with `freeze(true)`: the state filter alone.
     EstimatorFrozen,
     /// dekf's plain `filter::Ekf` over `filter::FixedParams`.
@@ -186,8 +191,14 @@ impl<T: Float> FilterCase<T> {
             FilterKind::DualCoupled
             | FilterKind::DualCoupledShared
             | FilterKind::DualIndependent
+            | FilterKind::DualCoupledPure
             | FilterKind::EstimatorFrozen => {
-                let mut e = VehicleEstimator::new(drive.model.clone(), &settings, vx0)?;
+                let mut model = drive.model.clone();
+                if kind == FilterKind::DualCoupledPure {
+                    model.vehicle.slip_mode = SlipMode::Pure;
+                    model.vehicle.steering_lag = T::ZERO;
+                }
+                let mut e = VehicleEstimator::new(model, &settings, vx0)?;
                 if kind == FilterKind::EstimatorFrozen {
                     e.freeze(true);
                 }
