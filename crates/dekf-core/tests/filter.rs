@@ -1437,18 +1437,16 @@ fn vehicle_model<C>(model: &FourDof<f64>, map: C) -> dekf_core::filter::VehicleM
         drive_noise: None,
         roll_share: true,
         steer_lagged: None,
-        steer_measured: None,
     }
 }
 
-/// The steering lag (`VehicleParams::steering_lag`): the first step takes the measured angle;
-/// a ramp of the measured angle is followed as the continuous first-order lag's exact
-/// solution `c (t - tau (1 - exp(-t / tau)))` (the discretisation is exact for an input
-/// linear between samples), at uneven steps too; a failed step leaves the lag's state as it
-/// was, and a reset or a restart settles it at the next measured angle. With no lag the model
-/// sees the measured angle.
+/// The steering lag (`VehicleParams::steering_lag`): the first step takes the measured angle,
+/// a step in the measured angle is followed as `1 - exp(-t / tau)` exactly (the discretisation
+/// for an input held over each step), a failed step leaves the lag's state as it was, and a
+/// reset or a restart settles it at the next measured angle. With no lag the model sees the
+/// measured angle.
 #[test]
-fn the_steering_lag_follows_a_ramp_exactly_and_only_on_successful_steps() {
+fn the_steering_lag_follows_a_step_exactly_and_only_on_successful_steps() {
     let model = FourDof::<f64>::thesis_van();
     let tau = model.vehicle.steering_lag;
     assert!(tau > 0.0);
@@ -1456,21 +1454,17 @@ fn the_steering_lag_follows_a_ramp_exactly_and_only_on_successful_steps() {
     let mut f = VehicleEstimator::new(model.clone(), &s, 20.0).unwrap();
     let w = 20.0 / model.vehicle.wheel_radius;
     let z = SVector::from([0.0, 0.0, 0.0, 0.0]);
-    let rate = 0.05; // rad/s at the road wheels
+    let (dt, d0, d1) = (0.01, 0.002, 0.012);
     assert_eq!(f.steer_lagged(), None);
-    f.step(0.01, &SVector::from([0.0, w, w, w, w]), &z).unwrap();
-    assert_eq!(f.steer_lagged(), Some(0.0));
-    let mut t = 0.0;
-    for dt in [0.01, 0.01, 0.02, 0.005, 0.01, 0.013] {
-        t += dt;
-        f.step(dt, &SVector::from([rate * t, w, w, w, w]), &z).unwrap();
-        let want = rate * (t - tau * (1.0 - (-t / tau).exp()));
-        let got = f.steer_lagged().unwrap();
-        assert!((got - want).abs() <= 1e-15, "t {t}: {got} vs {want}");
-    }
-    let (d0, d1, dt) = (0.002, 0.012, 0.01);
+    f.step(dt, &SVector::from([d0, w, w, w, w]), &z).unwrap();
+    assert_eq!(f.steer_lagged(), Some(d0));
     let u1 = SVector::from([d1, w, w, w, w]);
-    f.step(dt, &u1, &z).unwrap();
+    for k in 1..=5 {
+        f.step(dt, &u1, &z).unwrap();
+        let want = d1 + (d0 - d1) * (-f64::from(k) * dt / tau).exp();
+        let got = f.steer_lagged().unwrap();
+        assert!((got - want).abs() <= 1e-15, "step {k}: {got} vs {want}");
+    }
     let before = f.steer_lagged();
     assert!(f.step(f64::NAN, &u1, &z).is_err());
     assert_eq!(f.steer_lagged(), before, "a failed step does not move the lag");

@@ -152,7 +152,7 @@ fn double_lane_change_b_hs_iz_ix_within_targets() {
 #[test]
 #[ignore = "target not met (issue 4): 10 seeds, mass with load 1 over 3 % on most seeds \
             (the CI run prints them), load 2 single seeds; 20 seeds: mean (worst) \
-            -0.2 (2.4) / -3.6 (4.0) / -2.1 (3.2) %, every bound holding. Since session 9 \
+            -0.4 (2.7) / -3.8 (4.3) / -2.3 (3.3) %, every bound holding. Since session 9 \
             the model has combined slip, the steering lag and the roll-stiffness share \
             estimated; before, -0.1 (3.1) / -1.9 (2.5) / -2.3 (3.4) %, with the share's error \
             hidden in b. Load 1's rest wants more steering lag than the simulator's \

@@ -518,44 +518,25 @@ pub struct VehicleModel<T: Float, C> {
     /// ([`crate::vehicle::VehicleParams::steering_lag`]) at the last successful step [rad];
     /// `None` before the first (the lag then starts settled at the measured angle).
     pub steer_lagged: Option<T>,
-    /// The measured road-wheel angle of the last successful step [rad] (the lag's input
-    /// there; `None` with [`Self::steer_lagged`]).
-    pub steer_measured: Option<T>,
 }
 
 impl<T: Float, C> VehicleModel<T, C> {
     /// The road-wheel angle the model sees for the measured `steer` [rad] after a step of
-    /// `dt` [s]: the first-order lag `tau d' = s - d` with `tau` =
-    /// [`crate::vehicle::VehicleParams::steering_lag`], solved exactly for an input `s`
-    /// linear between the samples `s_{k-1}`, `s_k` (first-order hold; the driver turns the
-    /// wheel continuously), `d_k = a d_{k-1} + s_k - a s_{k-1} - r tau (1 - a)` with
-    /// `a = exp(-dt / tau)`, `r = (s_k - s_{k-1}) / dt`. Holding the newest sample over the
-    /// step instead (zero-order hold) leads the truth by about half a sample: on the
-    /// simulator's double lane change with load 1 (3 seeds) the mass ended at -3.6 % with
-    /// it, -3.3 % with the two samples' mean (docs/diagnosis.md section 13). The angle itself
-    /// with no lag or before the first step.
+    /// `dt` [s]: the first-order lag with time constant `tau` =
+    /// [`crate::vehicle::VehicleParams::steering_lag`] discretised exactly for an input held
+    /// over the step, `d_k = d_{k-1} + (1 - exp(-dt / tau)) (steer - d_{k-1})`; the angle
+    /// itself with no lag or no previous step. The newest sample is taken as held over the
+    /// step, which leads a ramp by half a sample; the form exact for an input linear between
+    /// samples (first-order hold) was measured (20 seeds): DLC mass -3.6 (4.0) / -2.1 (3.2) %
+    /// with load 1 / 2 against -3.8 (4.3) / -2.3 (3.3) % here, but with load 2 it made the
+    /// update worsen the yaw rate's RMS error (0.00121 against 0.00120 without, 10 CI seeds),
+    /// a target this form meets (docs/diagnosis.md section 13).
     pub fn lagged_steer(&self, steer: T, dt: T) -> T {
         let tau = self.model.vehicle.steering_lag;
-        match (self.steer_lagged, self.steer_measured) {
-            (Some(prev), Some(s_prev)) if tau > T::ZERO => {
-                let a = Real::exp(-dt / tau);
-                let r = (steer - s_prev) / dt;
-                a * prev + steer - a * s_prev - r * tau * (T::ONE - a)
-            }
+        match self.steer_lagged {
+            Some(prev) if tau > T::ZERO => prev + (T::ONE - Real::exp(-dt / tau)) * (steer - prev),
             _ => steer,
         }
-    }
-
-    /// Records a successful step's measured and lagged road-wheel angles.
-    fn steer_done(&mut self, measured: T, lagged: T) {
-        self.steer_measured = Some(measured);
-        self.steer_lagged = Some(lagged);
-    }
-
-    /// Restarts the steering lag: settled at the next measured angle.
-    fn steer_restart(&mut self) {
-        self.steer_measured = None;
-        self.steer_lagged = None;
     }
 }
 
@@ -732,13 +713,13 @@ impl<T: Float> JointVehicle<T> {
             self.state()[sx::VX],
             z[yx::AX],
         );
-        let (raw, mut u) = (u[ux::STEER], *u);
-        u[ux::STEER] = self.model().lagged_steer(raw, dt);
+        let mut u = *u;
+        u[ux::STEER] = self.model().lagged_steer(u[ux::STEER], dt);
         self.model_mut().drive = drive;
         let r = self.step(dt, &u, z);
         self.model_mut().drive = None;
         if r.is_ok() {
-            self.model_mut().steer_done(raw, u[ux::STEER]);
+            self.model_mut().steer_lagged = Some(u[ux::STEER]);
         }
         r
     }
@@ -747,7 +728,7 @@ impl<T: Float> JointVehicle<T> {
     /// the parameters (as [`VehicleEstimator::reset_state`]).
     pub fn reset_vehicle_state(&mut self, vx: T) -> Result<(), Error> {
         self.reset_state(restart_state(vx, self.state()))?;
-        self.model_mut().steer_restart();
+        self.model_mut().steer_lagged = None;
         Ok(())
     }
 
@@ -791,13 +772,13 @@ fn step_with_drive<T: Float, C: ParamMap<T, NPF>, const NPF: usize>(
     u: &SVector<T, NU>,
     z: &SVector<T, NY>,
 ) -> Result<StepReport<T, NY, NPF>, Error> {
-    let (raw, mut u) = (u[ux::STEER], *u);
-    u[ux::STEER] = f.model().lagged_steer(raw, dt);
+    let mut u = *u;
+    u[ux::STEER] = f.model().lagged_steer(u[ux::STEER], dt);
     f.model_mut().drive = drive;
     let r = f.step(dt, &u, z);
     f.model_mut().drive = None;
     if r.is_ok() {
-        f.model_mut().steer_done(raw, u[ux::STEER]);
+        f.model_mut().steer_lagged = Some(u[ux::STEER]);
     }
     r
 }
@@ -1623,7 +1604,6 @@ impl<T: Float> VehicleEstimator<T> {
                     slip_ax_params: settings.slip_ax_params,
                     roll_share,
                     steer_lagged: None,
-                    steer_measured: None,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS], relaxes);
                 let i = &settings.initial;
@@ -1644,7 +1624,6 @@ impl<T: Float> VehicleEstimator<T> {
                     slip_ax_params: settings.slip_ax_params,
                     roll_share,
                     steer_lagged: None,
-                    steer_measured: None,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS, px::IZ, px::IX], relaxes);
                 let a = settings.initial.to_array();
@@ -1870,11 +1849,11 @@ impl<T: Float> VehicleEstimator<T> {
         match self {
             VehicleEstimator::Coupled(f) => {
                 f.reset();
-                f.model_mut().steer_restart();
+                f.model_mut().steer_lagged = None;
             }
             VehicleEstimator::Independent(f) => {
                 f.reset();
-                f.model_mut().steer_restart();
+                f.model_mut().steer_lagged = None;
             }
         }
     }
@@ -1887,11 +1866,11 @@ impl<T: Float> VehicleEstimator<T> {
         match self {
             VehicleEstimator::Coupled(f) => {
                 f.reset_state(x)?;
-                f.model_mut().steer_restart();
+                f.model_mut().steer_lagged = None;
             }
             VehicleEstimator::Independent(f) => {
                 f.reset_state(x)?;
-                f.model_mut().steer_restart();
+                f.model_mut().steer_lagged = None;
             }
         }
         Ok(())
