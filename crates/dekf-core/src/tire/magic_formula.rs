@@ -126,6 +126,13 @@ fn mf_sin<S: Real>(b: S, c: S, d: S, e: S, x: S) -> S {
 
 /// `cos(C atan(B x - E (B x - atan(B x))))`, the combined-slip weighting shape (4.E54).
 #[inline]
+/// `cos(atan(x)) = 1 / sqrt(1 + x^2)`: the weighting factors' `cos(arctan(.))` of Pacejka
+/// 2012 (4.E36, 4.E54, 4.E62, 4.E67, 4.E77), by the identity (exact to rounding) with one square
+/// root instead of an arctangent and a cosine.
+fn cos_atan<S: Real>(x: S) -> S {
+    S::one() / (S::one() + x.sq()).sqrt()
+}
+
 fn mf_cos<S: Real>(b: S, c: S, e: S, x: S) -> S {
     let bx = b * x;
     (c * (bx - e * (bx - bx.atan())).atan()).cos()
@@ -399,9 +406,10 @@ impl<T: Float> MagicFormula<T> {
         let (dr_s, dr_z) = (dr0.re * cos_a_s * low, dr0.eps[0] * cos_a * low);
         let ar = inp1.tan_alpha + tr.shf;
         let r = tr.br * ar;
-        let ar_r = Real::atan(r.re);
-        let (sr, cr) = Real::sin_cos(ar_r);
-        let h = -sr / (T::ONE + r.re * r.re); // d cos(atan(r)) / dr
+        // cos(atan(r)) = (1 + r^2)^(-1/2) as `cos_atan` computes it (the same value bit for
+        // bit), and its derivative -r (1 + r^2)^(-3/2).
+        let cr = T::ONE / Real::sqrt(T::ONE + r.re * r.re);
+        let h = -r.re * cr * cr * cr; // d cos(atan(r)) / dr
         let mzr = Grad {
             v: dr_v * cr,
             s: dr_s * cr + dr_v * h * tr.br.re,
@@ -486,13 +494,13 @@ impl<T: Float> MagicFormula<T> {
         match mode {
             SlipMode::Pure => {
                 let t0 = trail(at);
-                let mzr0 = dr * (br * ar).atan().cos(); // Cr = 1 (4.E36)
+                let mzr0 = dr * cos_atan(br * ar); // Cr = 1 (4.E36)
                 TireForces { fx: fx0, fy: fy0, mz: -t0 * fy_trail_pure + mzr0 }
             }
             SlipMode::Combined => {
                 // Fx (4.E50-4.E57)
                 let bxa = (k(c.rbx1) + k(c.rbx3) * b.gs.sq())
-                    * (k(c.rbx2) * inp.kappa).atan().cos()
+                    * cos_atan(k(c.rbx2) * inp.kappa)
                     * k(c.lxal);
                 let cxa = k(c.rcx1);
                 let exa = clip_e(k(c.rex1) + k(c.rex2) * b.dfz);
@@ -502,7 +510,7 @@ impl<T: Float> MagicFormula<T> {
                 // Fy (4.E58-4.E67)
                 let gyk_at = |gs: S| {
                     let byk = (k(c.rby1) + k(c.rby4) * gs.sq())
-                        * (k(c.rby2) * (inp.tan_alpha - k(c.rby3))).atan().cos()
+                        * cos_atan(k(c.rby2) * (inp.tan_alpha - k(c.rby3)))
                         * k(c.lyka);
                     let cyk = k(c.rcy1);
                     let eyk = clip_e(k(c.rey1) + k(c.rey2) * b.dfz);
@@ -513,7 +521,7 @@ impl<T: Float> MagicFormula<T> {
                 let dvyk = lat.muy
                     * b.fz
                     * (k(c.rvy1) + k(c.rvy2) * b.dfz + k(c.rvy3) * b.gs)
-                    * (k(c.rvy4) * inp.tan_alpha).atan().cos();
+                    * cos_atan(k(c.rvy4) * inp.tan_alpha);
                 let svyk =
                     dvyk * (k(c.rvy5) * (k(c.rvy6) * inp.kappa).atan()).sin() * k(c.lvyka) * b.low;
                 let fy = gyk * fy0 + svyk;
@@ -523,7 +531,7 @@ impl<T: Float> MagicFormula<T> {
                 let at_eq = (at.tan().sq() + rk2).sqrt().atan() * at.sgn();
                 let ar_eq = (ar.tan().sq() + rk2).sqrt().atan() * ar.sgn();
                 let t = trail(at_eq);
-                let mzr = dr * (br * ar_eq).atan().cos();
+                let mzr = dr * cos_atan(br * ar_eq);
                 let s = r0
                     * (k(c.ssz1)
                         + k(c.ssz2) * (fy / b.fz0p)
