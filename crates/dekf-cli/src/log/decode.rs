@@ -74,6 +74,19 @@ impl<'a> Scan<'a> {
         self.b.get(self.i).copied()
     }
 
+    /// After an object member: whitespace, then `,` (another member follows: `true`) or `}`
+    /// (the object ends: `false`); anything else is not this fast path's.
+    fn more(&mut self) -> Option<bool> {
+        self.ws();
+        let more = match self.peek()? {
+            b',' => true,
+            b'}' => false,
+            _ => return None,
+        };
+        self.i += 1;
+        Some(more)
+    }
+
     /// A member name without escapes and its colon.
     fn key(&mut self) -> Option<&'a [u8]> {
         self.eat(b'"')?;
@@ -251,14 +264,8 @@ impl<'a> Scan<'a> {
                 b"nsec" if nsec.is_none() => nsec = Some(u32::try_from(v).ok()?),
                 _ => return None,
             }
-            self.ws();
-            match self.peek()? {
-                b',' => self.i += 1,
-                b'}' => {
-                    self.i += 1;
-                    break;
-                }
-                _ => return None,
+            if !self.more()? {
+                break;
             }
         }
         Some(Stamp { sec: sec?, nsec: nsec? })
@@ -305,14 +312,8 @@ fn flat<const N: usize>(
             next = j + 1;
             values[j] = if nullable { s.opt_number()? } else { Some(s.number()?) };
         }
-        s.ws();
-        match s.peek()? {
-            b',' => s.i += 1,
-            b'}' => {
-                s.i += 1;
-                break;
-            }
-            _ => return None,
+        if !s.more()? {
+            break;
         }
     }
     s.end()?;

@@ -713,15 +713,7 @@ impl<T: Float> JointVehicle<T> {
             self.state()[sx::VX],
             z[yx::AX],
         );
-        let mut u = *u;
-        u[ux::STEER] = self.model().lagged_steer(u[ux::STEER], dt);
-        self.model_mut().drive = drive;
-        let r = self.step(dt, &u, z);
-        self.model_mut().drive = None;
-        if r.is_ok() {
-            self.model_mut().steer_lagged = Some(u[ux::STEER]);
-        }
-        r
+        step_through_model(self, JointEkf::model_mut, drive, dt, u, |f, u| f.step(dt, u, z))
     }
 
     /// Restarts the state at speed `vx` [m/s], keeping the accelerometer biases' values and
@@ -772,13 +764,29 @@ fn step_with_drive<T: Float, C: ParamMap<T, NPF>, const NPF: usize>(
     u: &SVector<T, NU>,
     z: &SVector<T, NY>,
 ) -> Result<StepReport<T, NY, NPF>, Error> {
+    step_through_model(f, DualEkf::model_mut, drive, dt, u, |f, u| f.step(dt, u, z))
+}
+
+/// The one way a filter over a [`VehicleModel`] (dual or joint) takes a step: `model` is its
+/// model accessor, `step` its step with the input the model is to see. The model gets the
+/// wheel torques `drive` for this step only and the measured steer angle through the steering
+/// lag; the lag's state advances only when the step succeeds.
+fn step_through_model<F, T: Float, C, R>(
+    f: &mut F,
+    model: fn(&mut F) -> &mut VehicleModel<T, C>,
+    drive: Option<[T; NW]>,
+    dt: T,
+    u: &SVector<T, NU>,
+    step: impl FnOnce(&mut F, &SVector<T, NU>) -> Result<R, Error>,
+) -> Result<R, Error> {
     let mut u = *u;
-    u[ux::STEER] = f.model().lagged_steer(u[ux::STEER], dt);
-    f.model_mut().drive = drive;
-    let r = f.step(dt, &u, z);
-    f.model_mut().drive = None;
+    u[ux::STEER] = model(f).lagged_steer(u[ux::STEER], dt);
+    model(f).drive = drive;
+    let r = step(f, &u);
+    let m = model(f);
+    m.drive = None;
     if r.is_ok() {
-        f.model_mut().steer_lagged = Some(u[ux::STEER]);
+        m.steer_lagged = Some(u[ux::STEER]);
     }
     r
 }
