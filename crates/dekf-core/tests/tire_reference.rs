@@ -495,6 +495,20 @@ proptest! {
         };
         let local = m.eval(&x, mode);
         let direct = m.eval_direct(&x, mode);
+        // Without the aligning torque: the same forces, value and derivatives bit for bit.
+        let forces = m.eval_forces(&x, mode);
+        prop_assert_eq!(forces.fx, local.fx, "{:?} eval_forces fx", mode);
+        prop_assert_eq!(forces.fy, local.fy, "{:?} eval_forces fy", mode);
+        prop_assert_eq!(forces.mz, Dual::constant(0.0), "{:?} eval_forces mz", mode);
+        let values = |d: &TireInput<Dual<f64, 6>>| TireInput {
+            kappa: d.kappa.re,
+            tan_alpha: d.tan_alpha.re,
+            gamma: d.gamma.re,
+            fz: d.fz.re,
+            vcx: d.vcx.re,
+        };
+        let plain = m.eval_forces(&values(&x), mode);
+        prop_assert_eq!((plain.fx, plain.fy, plain.mz), (local.fx.re, local.fy.re, 0.0));
         for ((a, label), (b, _)) in parts(&local).into_iter().zip(parts(&direct)) {
             prop_assert_eq!(a.re, b.re, "{:?} {} value", mode, label);
             let scale = b.eps.iter().fold(1.0_f64, |s, e| s.max(e.abs()));

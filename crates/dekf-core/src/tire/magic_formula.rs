@@ -230,6 +230,35 @@ struct Trail<S> {
     r0: S,
 }
 
+/// The pure-slip quantities the combined-slip forces start from (4.E50-4.E78).
+#[derive(Clone, Copy, Debug)]
+struct PureForces<S> {
+    /// `Fx0` (4.E9).
+    fx0: S,
+    /// `Kxk` (4.E15).
+    kxk: S,
+    /// `Fy0` (4.E19).
+    fy0: S,
+    /// `mu_y` (4.E23).
+    muy: S,
+    /// The pure lateral force the trail acts on (MF 6.x: at zero camber).
+    fy_trail_pure: S,
+}
+
+/// `Et = clip(et_a (1 + et_q atan(Bt Ct alpha_t)))` (4.E44) at the trail slip `at`.
+#[inline(always)]
+fn trail_e<S: Real>(tr: &Trail<S>, at: S) -> S {
+    clip_e(tr.et_a * (S::one() + tr.et_q * (tr.bt * tr.ct * at).atan()))
+}
+
+/// The pneumatic trail `Dt cos(Ct atan(Bt a - Et (Bt a - atan(Bt a)))) cos'(alpha)` as a
+/// function of the (equivalent) trail slip `a` (4.E33, 4.E73).
+#[inline(always)]
+fn trail_at<S: Real>(tr: &Trail<S>, et: S, cos_a: S, a: S) -> S {
+    let bta = tr.bt * a;
+    tr.dt * (tr.ct * (bta - et * (bta - bta.atan())).atan()).cos() * cos_a
+}
+
 /// A value with its partial derivatives in a slip (`kappa` or `alpha*`) and in `Fz`: the
 /// hand-derived pure-slip path of [`MagicFormula::eval`].
 #[derive(Clone, Copy, Debug)]
@@ -288,8 +317,10 @@ impl<T: Float> MagicFormula<T> {
     /// same derivatives as [`Self::eval_direct`] to rounding, at a fraction of the cost when
     /// the caller carries many directions (the vehicle model carries 15 or 17). The local
     /// directions:
-    /// - `kappa`, `tan_alpha`, `Fz`, `Vcx` in combined slip, and in pure slip where the
-    ///   forces depend on the speed;
+    /// - `kappa`, `tan_alpha`, `Fz`, `Vcx` where the forces depend on the speed (below
+    ///   `VXLOW`, or with the slip-speed friction decay `LMUV`);
+    /// - `kappa`, `tan_alpha`, `Fz` in combined slip where nothing depends on the speed
+    ///   ([`Self::speed_free`]), the speed a constant;
     /// - in pure slip where nothing depends on the speed ([`Self::speed_free`]: above `VXLOW`
     ///   and without the slip-speed friction decay `LMUV`, so the `Vcx` derivatives are zero),
     ///   `Fx0` in `(kappa, Fz)` and, separately, `Fy0` and `Mz0` in `(tan_alpha, Fz)` (pure
@@ -301,16 +332,59 @@ impl<T: Float> MagicFormula<T> {
     /// A camber input that carries derivatives takes the direct path.
     #[inline]
     pub fn eval<S: Real<Prim = T>>(&self, inp: &TireInput<S>, mode: SlipMode) -> TireForces<S> {
+        self.eval_with(inp, mode, true)
+    }
+
+    /// [`Self::eval`] without the aligning torque: `Fx` and `Fy` (the same values, bit for
+    /// bit, and derivatives), `mz` zero. Cheaper: the trail and residual torque are not
+    /// evaluated (the vehicle model's load-transfer pass needs only the forces).
+    #[inline]
+    pub fn eval_forces<S: Real<Prim = T>>(
+        &self,
+        inp: &TireInput<S>,
+        mode: SlipMode,
+    ) -> TireForces<S> {
+        self.eval_with(inp, mode, false)
+    }
+
+    /// [`Self::eval`] (`mz`: with the aligning torque) or [`Self::eval_forces`].
+    #[inline]
+    fn eval_with<S: Real<Prim = T>>(
+        &self,
+        inp: &TireInput<S>,
+        mode: SlipMode,
+        mz: bool,
+    ) -> TireForces<S> {
         // Plain floats carry no derivatives; a differentiated camber takes the direct path.
         if S::DIRECTIONS == 0 || !inp.gamma.is_constant() {
-            return self.eval_direct(inp, mode);
+            return self.eval_direct_with(inp, mode, mz);
         }
-        if mode == SlipMode::Combined || !self.speed_free(inp.vcx.val()) {
+        let speed_free = self.speed_free(inp.vcx.val());
+        if mode == SlipMode::Combined && speed_free {
+            // Nothing depends on the speed: (kappa, tan_alpha, Fz), coefficients in Fz alone.
+            let values = TireInput {
+                kappa: inp.kappa.val(),
+                tan_alpha: inp.tan_alpha.val(),
+                gamma: inp.gamma.val(),
+                fz: inp.fz.val(),
+                vcx: inp.vcx.val(),
+            };
+            let Some(f) = self.combined_grad(&values, mz) else {
+                return TireForces { fx: S::zero(), fy: S::zero(), mz: S::zero() };
+            };
+            let v = [inp.kappa, inp.tan_alpha, inp.fz];
+            return TireForces {
+                fx: S::chain_grad(f.fx.re, &f.fx.eps, &v),
+                fy: S::chain_grad(f.fy.re, &f.fy.eps, &v),
+                mz: S::chain_grad(f.mz.re, &f.mz.eps, &v),
+            };
+        }
+        if mode == SlipMode::Combined || !speed_free {
             let gamma = <S::Local<4> as Real>::cst(inp.gamma.val());
             let v = [inp.kappa, inp.tan_alpha, inp.fz, inp.vcx];
             let l = S::seed_local(&v);
             let local = TireInput { kappa: l[0], tan_alpha: l[1], gamma, fz: l[2], vcx: l[3] };
-            let f = self.eval_direct(&local, mode);
+            let f = self.eval_direct_with(&local, mode, mz);
             return TireForces {
                 fx: S::chain_local(f.fx, &v),
                 fy: S::chain_local(f.fy, &v),
@@ -325,7 +399,7 @@ impl<T: Float> MagicFormula<T> {
             fz: inp.fz.val(),
             vcx: inp.vcx.val(),
         };
-        let Some([fx, fy, mz]) = self.pure_grad(&values) else {
+        let Some([fx, fy, mz]) = self.pure_grad(&values, mz) else {
             return TireForces { fx: S::zero(), fy: S::zero(), mz: S::zero() };
         };
         let (vx, vy) = ([inp.kappa, inp.fz], [inp.tan_alpha, inp.fz]);
@@ -350,7 +424,7 @@ impl<T: Float> MagicFormula<T> {
     /// A function of the input values only, so one copy per precision whatever the caller's
     /// number of directions (code size).
     #[inline(never)]
-    fn pure_grad(&self, inp: &TireInput<T>) -> Option<[Grad<T>; 3]> {
+    fn pure_grad(&self, inp: &TireInput<T>, with_mz: bool) -> Option<[Grad<T>; 3]> {
         let fz = inp.fz;
         // A lifted wheel (and a NaN load) carries no force, as in `eval_parts`.
         if fz.partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
@@ -372,6 +446,9 @@ impl<T: Float> MagicFormula<T> {
         // Fy0 (4.E19-4.E30).
         let lat = self.fy0_coeffs(&b, inp1.tan_alpha, b.gs);
         let fy = mf_sin_grad(lat.by, lat.cy, lat.dy, lat.ey, lat.ay, lat.svy);
+        if !with_mz {
+            return Some([fx, fy, Grad { v: T::ZERO, s: T::ZERO, z: T::ZERO }]);
+        }
         // Mz0 = -t0 Fy0' + Mzr0 (4.E31-4.E49).
         let tr = self.trail_coeffs(&b, &lat);
         // cos'(alpha) = (1 + alpha*^2)^(-1/2) (4.E6): d / d alpha* = -alpha* cos'^3.
@@ -447,9 +524,19 @@ impl<T: Float> MagicFormula<T> {
         inp: &TireInput<S>,
         mode: SlipMode,
     ) -> TireForces<S> {
+        self.eval_direct_with(inp, mode, true)
+    }
+
+    /// [`Self::eval_direct`], with the aligning torque (`mz`) or without (zero).
+    fn eval_direct_with<S: Real<Prim = T>>(
+        &self,
+        inp: &TireInput<S>,
+        mode: SlipMode,
+        mz: bool,
+    ) -> TireForces<S> {
         match mode {
-            SlipMode::Pure => self.eval_parts::<_, false>(inp),
-            SlipMode::Combined => self.eval_parts::<_, true>(inp),
+            SlipMode::Pure => self.eval_parts::<_, false>(inp, mz),
+            SlipMode::Combined => self.eval_parts::<_, true>(inp, mz),
         }
     }
 
@@ -460,92 +547,195 @@ impl<T: Float> MagicFormula<T> {
     fn eval_parts<S: Real<Prim = T>, const COMBINED: bool>(
         &self,
         inp: &TireInput<S>,
+        with_mz: bool,
     ) -> TireForces<S> {
-        let mode = if COMBINED { SlipMode::Combined } else { SlipMode::Pure };
         // A lifted wheel (and a NaN load) carries no force.
         if inp.fz.val().partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
             return TireForces { fx: S::zero(), fy: S::zero(), mz: S::zero() };
         }
         let b = self.basic(inp);
-        let c = &self.coeffs;
-        let k = |x: T| S::cst(x);
         let (fx0, kxk) = self.fx0(&b, inp.kappa);
         let (fy0, lat) = self.fy0(&b, inp.tan_alpha, b.gs);
-        // Pneumatic trail and residual torque shares (4.E31-4.E49).
+        // Pneumatic trail and residual torque shares (4.E31-4.E49), for the aligning torque.
+        let tr = with_mz.then(|| self.trail_coeffs(&b, &lat));
+        // The lateral force the trail acts on: MF 6.x evaluates it at zero camber. The shortcut
+        // needs `gamma*` to be zero with zero derivative: `Fy0(gamma = 0)` does not depend on
+        // `gamma`, a dual camber seeded at 0 must not bring `dFy0/dgamma` in.
+        let fy_trail_pure = if with_mz && self.version == MfVersion::Mf6x && b.gs != S::zero() {
+            self.fy0(&b, inp.tan_alpha, S::zero()).0
+        } else {
+            fy0
+        };
+        let pure = PureForces { fx0, kxk, fy0, muy: lat.muy, fy_trail_pure };
+        match tr {
+            _ if COMBINED => self.combined(inp, &b, &pure, tr.as_ref()),
+            None => TireForces { fx: fx0, fy: fy0, mz: S::zero() },
+            Some(tr) => {
+                let at = inp.tan_alpha + tr.sht;
+                let ar = inp.tan_alpha + tr.shf;
+                let dr = tr.dr0 * b.cos_a * b.low;
+                let et = trail_e(&tr, at);
+                let t0 = trail_at(&tr, et, b.cos_a, at);
+                let mzr0 = dr * cos_atan(tr.br * ar); // Cr = 1 (4.E36)
+                TireForces { fx: fx0, fy: fy0, mz: -t0 * fy_trail_pure + mzr0 }
+            }
+        }
+    }
+
+    /// The combined-slip forces (4.E50-4.E78) from the pure-slip ones `pure` and the shared
+    /// quantities `b` and trail coefficients `tr`: the same code for the direct evaluation
+    /// ([`Self::eval_parts`]) and the one whose load-only coefficients carry one derivative
+    /// direction ([`Self::combined_grad`]).
+    #[inline(always)]
+    fn combined<S: Real<Prim = T>>(
+        &self,
+        inp: &TireInput<S>,
+        b: &Basic<S>,
+        pure: &PureForces<S>,
+        tr: Option<&Trail<S>>,
+    ) -> TireForces<S> {
+        let c = &self.coeffs;
+        let k = |x: T| S::cst(x);
         let mf6 = self.version == MfVersion::Mf6x;
-        let Trail { gz, sht, kya_p, shf, bt, ct, dt, br, dr0, et_a, et_q, r0 } =
-            self.trail_coeffs(&b, &lat);
+        let PureForces { fx0, kxk, fy0, muy, fy_trail_pure } = *pure;
+        // Fx (4.E50-4.E57)
+        let bxa = (k(c.rbx1) + k(c.rbx3) * b.gs.sq()) * cos_atan(k(c.rbx2) * inp.kappa) * k(c.lxal);
+        let cxa = k(c.rcx1);
+        let exa = clip_e(k(c.rex1) + k(c.rex2) * b.dfz);
+        let shxa = k(c.rhx1);
+        let gxa = mf_cos(bxa, cxa, exa, inp.tan_alpha + shxa) / mf_cos(bxa, cxa, exa, shxa);
+        let fx = gxa * fx0;
+        // Fy (4.E58-4.E67)
+        let gyk_at = |gs: S| {
+            let byk = (k(c.rby1) + k(c.rby4) * gs.sq())
+                * cos_atan(k(c.rby2) * (inp.tan_alpha - k(c.rby3)))
+                * k(c.lyka);
+            let cyk = k(c.rcy1);
+            let eyk = clip_e(k(c.rey1) + k(c.rey2) * b.dfz);
+            let shyk = k(c.rhy1) + k(c.rhy2) * b.dfz;
+            mf_cos(byk, cyk, eyk, inp.kappa + shyk) / mf_cos(byk, cyk, eyk, shyk)
+        };
+        let gyk = gyk_at(b.gs);
+        let dvyk = muy
+            * b.fz
+            * (k(c.rvy1) + k(c.rvy2) * b.dfz + k(c.rvy3) * b.gs)
+            * cos_atan(k(c.rvy4) * inp.tan_alpha);
+        let svyk = dvyk * (k(c.rvy5) * (k(c.rvy6) * inp.kappa).atan()).sin() * k(c.lvyka) * b.low;
+        let fy = gyk * fy0 + svyk;
+        let Some(tr) = tr else {
+            return TireForces { fx, fy, mz: S::zero() };
+        };
+        let Trail { gz, sht, kya_p, shf, br, dr0, r0, .. } = *tr;
         let at = inp.tan_alpha + sht;
         let ar = inp.tan_alpha + shf;
         let dr = dr0 * b.cos_a * b.low;
         // Et (4.E44) is the pure-slip trail's: its arctan keeps `alpha_t` also where the
         // trail is evaluated at the combined-slip `alpha_t,eq` (4.E73).
-        let et = clip_e(et_a * (S::one() + et_q * (bt * ct * at).atan()));
-        // Trail as a function of the (equivalent) trail slip `a` (4.E33, 4.E73).
-        let trail = |a: S| {
-            let bta = bt * a;
-            dt * (ct * (bta - et * (bta - bta.atan())).atan()).cos() * b.cos_a
+        let et = trail_e(tr, at);
+        let trail = |a: S| trail_at(tr, et, b.cos_a, a);
+        // Mz (4.E71-4.E78): equivalent slips, then trail, residual torque and Fx arm.
+        let ratio = kxk / kya_p;
+        let rk2 = ratio.sq() * inp.kappa.sq();
+        let at_eq = (at.tan().sq() + rk2).sqrt().atan() * at.sgn();
+        let ar_eq = (ar.tan().sq() + rk2).sqrt().atan() * ar.sgn();
+        let t = trail(at_eq);
+        let mzr = dr * cos_atan(br * ar_eq);
+        let s = r0
+            * (k(c.ssz1) + k(c.ssz2) * (fy / b.fz0p) + (k(c.ssz3) + k(c.ssz4) * b.dfz) * gz)
+            * k(c.ls);
+        let fy_trail = if mf6 {
+            let gyk0 = if b.gs != S::zero() { gyk_at(S::zero()) } else { gyk };
+            gyk0 * fy_trail_pure
+        } else {
+            fy - svyk
         };
-        // The lateral force the trail acts on: MF 6.x evaluates it at zero camber. The shortcut
-        // needs `gamma*` to be zero with zero derivative: `Fy0(gamma = 0)` does not depend on
-        // `gamma`, a dual camber seeded at 0 must not bring `dFy0/dgamma` in.
-        let fy_trail_pure =
-            if mf6 && b.gs != S::zero() { self.fy0(&b, inp.tan_alpha, S::zero()).0 } else { fy0 };
-        match mode {
-            SlipMode::Pure => {
-                let t0 = trail(at);
-                let mzr0 = dr * cos_atan(br * ar); // Cr = 1 (4.E36)
-                TireForces { fx: fx0, fy: fy0, mz: -t0 * fy_trail_pure + mzr0 }
-            }
-            SlipMode::Combined => {
-                // Fx (4.E50-4.E57)
-                let bxa = (k(c.rbx1) + k(c.rbx3) * b.gs.sq())
-                    * cos_atan(k(c.rbx2) * inp.kappa)
-                    * k(c.lxal);
-                let cxa = k(c.rcx1);
-                let exa = clip_e(k(c.rex1) + k(c.rex2) * b.dfz);
-                let shxa = k(c.rhx1);
-                let gxa = mf_cos(bxa, cxa, exa, inp.tan_alpha + shxa) / mf_cos(bxa, cxa, exa, shxa);
-                let fx = gxa * fx0;
-                // Fy (4.E58-4.E67)
-                let gyk_at = |gs: S| {
-                    let byk = (k(c.rby1) + k(c.rby4) * gs.sq())
-                        * cos_atan(k(c.rby2) * (inp.tan_alpha - k(c.rby3)))
-                        * k(c.lyka);
-                    let cyk = k(c.rcy1);
-                    let eyk = clip_e(k(c.rey1) + k(c.rey2) * b.dfz);
-                    let shyk = k(c.rhy1) + k(c.rhy2) * b.dfz;
-                    mf_cos(byk, cyk, eyk, inp.kappa + shyk) / mf_cos(byk, cyk, eyk, shyk)
-                };
-                let gyk = gyk_at(b.gs);
-                let dvyk = lat.muy
-                    * b.fz
-                    * (k(c.rvy1) + k(c.rvy2) * b.dfz + k(c.rvy3) * b.gs)
-                    * cos_atan(k(c.rvy4) * inp.tan_alpha);
-                let svyk =
-                    dvyk * (k(c.rvy5) * (k(c.rvy6) * inp.kappa).atan()).sin() * k(c.lvyka) * b.low;
-                let fy = gyk * fy0 + svyk;
-                // Mz (4.E71-4.E78): equivalent slips, then trail, residual torque and Fx arm.
-                let ratio = kxk / kya_p;
-                let rk2 = ratio.sq() * inp.kappa.sq();
-                let at_eq = (at.tan().sq() + rk2).sqrt().atan() * at.sgn();
-                let ar_eq = (ar.tan().sq() + rk2).sqrt().atan() * ar.sgn();
-                let t = trail(at_eq);
-                let mzr = dr * cos_atan(br * ar_eq);
-                let s = r0
-                    * (k(c.ssz1)
-                        + k(c.ssz2) * (fy / b.fz0p)
-                        + (k(c.ssz3) + k(c.ssz4) * b.dfz) * gz)
-                    * k(c.ls);
-                let fy_trail = if mf6 {
-                    let gyk0 = if b.gs != S::zero() { gyk_at(S::zero()) } else { gyk };
-                    gyk0 * fy_trail_pure
-                } else {
-                    fy - svyk
-                };
-                TireForces { fx, fy, mz: -t * fy_trail + mzr + s * fx }
-            }
+        TireForces { fx, fy, mz: -t * fy_trail + mzr + s * fx }
+    }
+
+    /// The combined-slip forces where nothing depends on the speed ([`Self::speed_free`]) with
+    /// their derivatives in `(kappa, tan_alpha, Fz)` (`eps` in that order); `None` for a
+    /// lifted wheel (zero forces). The camber is taken as a constant.
+    ///
+    /// The coefficients that depend on the load alone carry one direction, `d / d Fz`, as in
+    /// [`Self::pure_grad`]; `Fx0` and `Fy0` come from the hand-differentiated kernels
+    /// ([`mf_sin_grad`]); the combined-slip weights and the aligning torque
+    /// ([`Self::combined`]) then run on three directions. The values are computed by the same
+    /// operations as [`Self::eval_direct`], bit for bit; the derivatives agree to rounding.
+    #[inline(never)]
+    fn combined_grad(&self, inp: &TireInput<T>, with_mz: bool) -> Option<TireForces<Dual<T, 3>>> {
+        let fz = inp.fz;
+        if fz.partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
+            return None;
         }
+        let k = Dz::<T>::constant;
+        let inp1 = TireInput {
+            kappa: k(inp.kappa),
+            tan_alpha: k(inp.tan_alpha),
+            gamma: k(inp.gamma),
+            fz: Dz::variable(fz, 0),
+            vcx: k(inp.vcx),
+        };
+        let b = self.basic(&inp1);
+        let lon = self.fx0_coeffs(&b, inp1.kappa);
+        let fx0 = mf_sin_grad(lon.bx, lon.cx, lon.dx, lon.ex, lon.kx, lon.svx);
+        let lat = self.fy0_coeffs(&b, inp1.tan_alpha, b.gs);
+        let fy0 = mf_sin_grad(lat.by, lat.cy, lat.dy, lat.ey, lat.ay, lat.svy);
+        let fy_trail_pure = if with_mz && self.version == MfVersion::Mf6x && b.gs != Dz::zero() {
+            let l0 = self.fy0_coeffs(&b, inp1.tan_alpha, Dz::zero());
+            mf_sin_grad(l0.by, l0.cy, l0.dy, l0.ey, l0.ay, l0.svy)
+        } else {
+            fy0
+        };
+        // Into the three directions: kappa 0, tan_alpha 1, Fz 2.
+        let z = |d: Dz<T>| Dual { re: d.re, eps: [T::ZERO, T::ZERO, d.eps[0]] };
+        let of_kappa = |g: Grad<T>| Dual { re: g.v, eps: [g.s, T::ZERO, g.z] };
+        let of_alpha = |g: Grad<T>| Dual { re: g.v, eps: [T::ZERO, g.s, g.z] };
+        let inp3 = TireInput {
+            kappa: Dual::variable(inp.kappa, 0),
+            tan_alpha: Dual::variable(inp.tan_alpha, 1),
+            gamma: Dual::constant(inp.gamma),
+            fz: Dual::variable(fz, 2),
+            vcx: Dual::constant(inp.vcx),
+        };
+        let ta = inp3.tan_alpha;
+        let b3 = Basic {
+            fz: inp3.fz,
+            fz0p: z(b.fz0p),
+            dfz: z(b.dfz),
+            dpi: b.dpi,
+            gs: z(b.gs),
+            lmuy: z(b.lmuy),
+            lmux: z(b.lmux),
+            // As `basic` computes it (the same value bit for bit), with its slip derivative.
+            cos_a: Dual::one() / (Dual::one() + ta.sq()).sqrt(),
+            low: z(b.low),
+            sgn_vcx: b.sgn_vcx,
+        };
+        let tr3 = with_mz.then(|| {
+            let tr = self.trail_coeffs(&b, &lat);
+            Trail {
+                gz: z(tr.gz),
+                sht: z(tr.sht),
+                kya_p: z(tr.kya_p),
+                shf: z(tr.shf),
+                bt: z(tr.bt),
+                ct: z(tr.ct),
+                dt: z(tr.dt),
+                br: z(tr.br),
+                dr0: z(tr.dr0),
+                et_a: z(tr.et_a),
+                et_q: z(tr.et_q),
+                r0: z(tr.r0),
+            }
+        });
+        let pure = PureForces {
+            fx0: of_kappa(fx0),
+            kxk: z(lon.kxk),
+            fy0: of_alpha(fy0),
+            muy: z(lat.muy),
+            fy_trail_pure: of_alpha(fy_trail_pure),
+        };
+        Some(self.combined(&inp3, &b3, &pure, tr3.as_ref()))
     }
 
     /// The slip-angle-free coefficients of the pure aligning torque (4.E31-4.E49), from the

@@ -331,7 +331,9 @@ impl<T: Float> FourDof<T> {
             TireSide::Left => i == wheel::FR || i == wheel::RR,
             TireSide::Right => i == wheel::FL || i == wheel::RL,
         };
-        let tyres = |fz: &[S; NW]| -> TyreSet<S> {
+        // The tyres at loads `fz`; with the aligning torques only for the last pass (`mz`), the
+        // load-transfer passes need only the forces.
+        let tyres = |fz: &[S; NW], mz: bool| -> TyreSet<S> {
             let z = [S::zero(); NW];
             let mut set = TyreSet { fx_body: z, fy_body: z, mz: z };
             for i in 0..NW {
@@ -343,7 +345,11 @@ impl<T: Float> FourDof<T> {
                     fz: fz[i],
                     vcx: vcx[i],
                 };
-                let f = self.tire.eval(&inp, v.slip_mode);
+                let f = if mz {
+                    self.tire.eval(&inp, v.slip_mode)
+                } else {
+                    self.tire.eval_forces(&inp, v.slip_mode)
+                };
                 let fy = f.fy * sign;
                 (set.fx_body[i], set.fy_body[i]) = match steer_sc[i] {
                     Some((s, co)) => (f.fx * co - fy * s, f.fx * s + fy * co),
@@ -400,11 +406,12 @@ impl<T: Float> FourDof<T> {
         // Kinematic first guess: no longitudinal force, lateral forces of a steady turn.
         let ay_guess = vx * r;
         let mut fz = loads(S::zero(), m * ay_guess * c / l, m * ay_guess * b / l);
-        let mut set = tyres(&fz);
-        for _ in 0..v.load_transfer_iterations {
+        let passes = v.load_transfer_iterations;
+        let mut set = tyres(&fz, passes == 0);
+        for pass in 1..=passes {
             let (fx, _, fy_f, fy_r) = sums(&set);
             fz = loads(fx, fy_f, fy_r);
-            set = tyres(&fz);
+            set = tyres(&fz, pass == passes);
         }
         let (fx_sum, fy_sum, _, _) = sums(&set);
         let drag = match v.form {
