@@ -44,9 +44,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     {
         model.vehicle.slip_mode = m;
     }
+    if let Some(n) = std::env::var("LTI").ok().and_then(|v| v.parse().ok()) {
+        model.vehicle.load_transfer_iterations = n;
+    }
     let p = run.truth_params.to_array();
-    let mut acc = [[0.0f64; 3]; 6]; // per quantity: sum err, sum err^2, sum truth^2
-    let names = ["ay_sensor", "ax", "vy_dot", "r_dot", "p_dot", "fz_fl"];
+    // per quantity: sum err, sum err^2, sum truth^2, sum model * truth
+    let mut acc = [[0.0f64; 4]; 7];
+    let names = ["ay_sensor", "ax", "vy_dot", "r_dot", "p_dot", "fz_fl", "vx_dot"];
     let mut prev: Option<dekf_core::sim::SimRecord> = None;
     // LAG=sigma [m]: the steering angle through a first-order lag of sigma / vx (experiment).
     let lag = env_f64("LAG");
@@ -68,11 +72,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         delta_f = Some(d);
         let u = [d, t.wheel_speeds[0], t.wheel_speeds[1], t.wheel_speeds[2], t.wheel_speeds[3]];
         let out = model.eval(&x, &u, &p);
-        if let Some(pr) = prev {
-            let dt = r.t - pr.t;
-            let vyd = (t.vy - pr.truth.vy) / dt;
-            let rd = (t.yaw_rate - pr.truth.yaw_rate) / dt;
-            let pd = (t.roll_rate - pr.truth.roll_rate) / dt;
+        if let (Some(pr), Some(nx)) = (prev, run.records.get(k + 1)) {
+            // The truth's derivatives by central differences (second order, centred on `t`).
+            let dt = nx.t - pr.t;
+            let vyd = (nx.truth.vy - pr.truth.vy) / dt;
+            let vxd = (nx.truth.vx - pr.truth.vx) / dt;
+            let rd = (nx.truth.yaw_rate - pr.truth.yaw_rate) / dt;
+            let pd = (nx.truth.roll_rate - pr.truth.roll_rate) / dt;
             let pairs = [
                 (out.ay_sensor, t.ay_sensor),
                 (out.ax_sensor, t.ax_sensor),
@@ -80,6 +86,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 (out.xdot[2], rd),
                 (out.xdot[4], pd),
                 (out.fz[0], t.fz[0]),
+                (out.xdot[0], vxd),
             ];
             // VXMIN=v: only samples at or above that speed (the parameter gate's 5 m/s, say).
             if env_f64("VXMIN").is_some_and(|v| t.vx.abs() < v)
@@ -92,9 +99,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 acc[i][0] += m - s;
                 acc[i][1] += (m - s).powi(2);
                 acc[i][2] += s * s;
+                acc[i][3] += m * s;
             }
             n += 1.0;
-            if env_set("TRACE3") && k % 20 == 0 && r.t > 3.5 && r.t < 4.6 {
+            let t3 = std::env::var("T3").ok().map_or((3.5, 4.6), |w| {
+                let v: Vec<f64> = w.split(':').filter_map(|x| x.parse().ok()).collect();
+                (v[0], v[1])
+            });
+            if env_set("TRACE3") && k % 20 == 0 && r.t > t3.0 && r.t < t3.1 {
                 println!(
                     "t {:.2} alpha model {:+.4} {:+.4} {:+.4} {:+.4} truth {:+.4} {:+.4} {:+.4} {:+.4} | fz model {:.0} {:.0} {:.0} {:.0} truth {:.0} {:.0} {:.0} {:.0} | fy truth {:.0} {:.0} {:.0} {:.0} model_body {:.0} {:.0} {:.0} {:.0}",
                     r.t, out.alpha[0], out.alpha[1], out.alpha[2], out.alpha[3], t.alpha[0], t.alpha[1], t.alpha[2], t.alpha[3],
@@ -131,13 +143,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         prev = Some(*r);
     }
-    for i in 0..6 {
+    for i in 0..names.len() {
         println!(
-            "{:10} mean err {:+.4} rms err {:.4} rms truth {:.4}",
+            "{:10} mean err {:+.4} rms err {:.4} rms truth {:.4} slope model/truth {:.4}",
             names[i],
             acc[i][0] / n,
             (acc[i][1] / n).sqrt(),
-            (acc[i][2] / n).sqrt()
+            (acc[i][2] / n).sqrt(),
+            acc[i][3] / acc[i][2]
         );
     }
     Ok(())

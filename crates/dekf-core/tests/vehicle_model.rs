@@ -474,7 +474,7 @@ fn steady_state_left_turn_roll_gradient_and_load_transfer_thesis_form() {
     let h = inertial.hs + 0.35;
     let ltr = -2.0 * out.ay * h / (9.81 * 1.54);
     assert!(out.ltr < 0.0);
-    // One fixed-point iteration of the load-transfer loop (the default) leaves the loads a
+    // Two fixed-point iterations of the load-transfer loop (the default) leave the loads a
     // step behind the final accelerations: within 0.1 %. More iterations converge.
     assert!((out.ltr - ltr).abs() < 1e-3 * ltr.abs(), "LTR {} vs {}", out.ltr, ltr);
     let mut model4 = model.clone();
@@ -519,7 +519,7 @@ fn steady_state_left_turn_roll_balance_and_load_transfer_coupled_form() {
     let elastic = 58_000.0 * phi + 8_000.0 * x[sx::ROLL_RATE];
     let ltr = -2.0 * (elastic + 0.35 * m * out4.ay) / (1.54 * m * 9.81);
     assert!((out4.ltr - ltr).abs() < 1e-9, "LTR {} vs {}", out4.ltr, ltr);
-    assert!((out.ltr - ltr).abs() < 1e-3 * ltr.abs(), "one iteration: {} vs {}", out.ltr, ltr);
+    assert!((out.ltr - ltr).abs() < 1e-3 * ltr.abs(), "two iterations: {} vs {}", out.ltr, ltr);
     // The accelerometer at the sprung CoG reads more than the CoG's ay (gravity component).
     assert!(out.ay_sensor > out.ay);
 }

@@ -22,6 +22,7 @@ pub fn env_set(name: &str) -> bool {
 /// - `P_FRS`: the plant's front roll-stiffness share;
 /// - `RELAX=k`: the tyre relaxation lengths times `k` (`RELAX_LAT_ONLY`: the lateral one only);
 /// - `NOLAG`: no steering lag and a 1 ms load-transfer lag (`NOSTEERLAG`: no steering lag);
+/// - `DLCV`: the double lane change's entry speed [km/h] (default 70);
 /// - `NOBIAS`: no IMU biases (`NOBIAS_ACC`: no accelerometer biases, `NOBIAS_GYRO`: no
 ///   gyroscope biases).
 pub fn apply_truth_knobs(cfg: &mut SimConfig) {
@@ -50,6 +51,11 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
     }
     if env_set("NOBIAS") || env_set("NOBIAS_ACC") {
         cfg.sensors.accel_bias = 0.0;
+    }
+    if let (Some(v), dekf_core::sim::Maneuver::DoubleLaneChange(spec)) =
+        (env_f64("DLCV"), &mut cfg.maneuver)
+    {
+        spec.entry_speed = v / 3.6;
     }
     if env_set("NOTORQUEGAIN") {
         cfg.sensors.drive_torque_gain = 0.0;
@@ -90,6 +96,9 @@ pub fn estimator_model() -> FourDof<f64> {
     if env_set("THESISFORM") {
         model.vehicle.form = dekf_core::vehicle::ModelForm::Thesis;
     }
+    if let Some(n) = std::env::var("LTI").ok().and_then(|v| v.parse().ok()) {
+        model.vehicle.load_transfer_iterations = n;
+    }
     model
 }
 
@@ -119,6 +128,12 @@ pub fn estimator_settings() -> VehicleSettings<f64> {
     }
     if let Some(v) = env_f64("PRS") {
         settings.param_r_scale = v;
+    }
+    if let Some(v) = env_f64("KROLL") {
+        settings.load_shape.k_roll_sq = v;
+    }
+    if let Some(v) = env_f64("KYAW") {
+        settings.load_shape.k_yaw_sq = v;
     }
     if env_set("NOSHARE") {
         settings.roll_share = None;

@@ -35,7 +35,23 @@
 //!   `Fz_r{l,r} = m g b / (2 l) + m ax h / (2 l) -+ m ay h b / (l tr)`
 //!   (left wheels lose load when `ay > 0`). The accelerations depend on the tyre forces and
 //!   these on the loads: the algebraic loop is solved by fixed-point iteration from the
-//!   kinematic guess `ax = 0`, `ay = vx r`, [`VehicleParams::load_transfer_iterations`] times.
+//!   kinematic guess `ax = 0`, `ay = vx r`, [`VehicleParams::load_transfer_iterations`] times
+//!   (default 2: the guess is far off in a fast transient, where one iteration left the
+//!   geometric transfer a pass behind). Only the last pass evaluates the aligning torques
+//!   ([`crate::tire::MagicFormula::eval_forces`]).
+//! - roll-yaw coupling (coupled form; not in the thesis): the rolled body's CoG sits
+//!   `e sin(phi)` to the side of the base's reference point, so the base's yaw and
+//!   longitudinal accelerations are those of a two-body system. With the sprung mass `ms`
+//!   and its CoG `e` above the roll axis (`ms e = m hs`), the x-yaw block of the equations of
+//!   motion (the truth simulator's, [`crate::sim`]) `[m, ms e sin(phi); ms e sin(phi), iz +
+//!   ms e^2 sin^2(phi)] [vx'; r'] = [...]` reduces, to first order in the unsprung mass
+//!   fraction `(m - ms) / m`, to `iz r' = sum M - m hs sin(phi) ax` and `vx' = ax + vy r -
+//!   hs (sin(phi) r' + 2 cos(phi) r p)`, with `ax` the slip forces' acceleration. In the
+//!   double lane change with load 1 (roll up to 0.29 rad) the first term is 4 % of the yaw
+//!   moment: without it the model's yaw acceleration on the true states is 6.7 % short
+//!   (regression slope 0.934, 0.976 with it), and its `vx'` 43 % (slope 0.57, 0.955 with the
+//!   second); `examples/model_vs_truth.rs`, docs/diagnosis.md section 14. The thesis form keeps
+//!   eq. 4.3 and 4.5.
 //! - outputs: sideslip `beta = atan2(vy, |vx|)` (4.13), `LTR = (Fz_left - Fz_right) /
 //!   sum Fz` (4.23, positive when the left wheels carry more), and the accelerometer's lateral
 //!   specific force `ay_sensor = ay cos(phi) + g sin(phi)` (the sensor rolls with the body).
@@ -482,6 +498,12 @@ impl<T: Float> FourDof<T> {
                 // unsprung mass at the axle height, ms e = m hs (hs: total CoG).
                 let e = m * hs / ms;
                 let (sp, cp) = phi.sin_cos();
+                // Yaw and longitudinal motion of the base with the rolled body (module docs,
+                // "Roll-yaw coupling"): the sprung CoG sits `e sin(phi)` to the side.
+                let r_dot = (yaw_moment - m * hs * sp * ax) / iz;
+                xdot[sx::YAW_RATE] = r_dot;
+                xdot[sx::VX] =
+                    ax + vy * r - hs * (sp * r_dot + (r * roll_rate * cp).scale(T::of(2.0)));
                 let c1 = m * hs * cp;
                 let i_roll = ix + ms * e.sq();
                 let f_lat = fy_sum - m * hs * sp * (roll_rate.sq() + r.sq());

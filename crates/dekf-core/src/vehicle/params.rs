@@ -59,7 +59,14 @@ pub struct VehicleParams<T> {
     /// `(Vcx^4 + v0^4)^(1/4)` instead of `|Vcx|` (see [`super::four_dof`]). Default 1.0.
     pub low_speed: T,
     /// Fixed-point iterations of the load-transfer loop `Fz(ax, ay)` (0: kinematic guess only).
-    /// Default 1.
+    /// Default 2 (since session 10; 1 before). Each iteration adds one evaluation of the
+    /// four tyres' forces. The kinematic guess `ay = vx r` is far off in a fast lane change
+    /// (the lateral velocity's own rate is as large as `ay`), and one iteration left the
+    /// geometric load transfer a pass behind: against the truth simulator's double lane
+    /// change with load 1 (true states and parameters, `examples/model_vs_truth.rs`), the
+    /// roll acceleration's RMS error is 0.102 / 0.033 / 0.008 rad/s^2 with 1 / 2 / 3
+    /// iterations (RMS 0.93), a front load's 131 / 41 / 26 N, and the estimator's mass error
+    /// on that manoeuvre -3.5 / -1.0 / -1.3 % (3 seeds; docs/diagnosis.md section 14).
     pub load_transfer_iterations: u8,
     /// Pure or combined slip in the tyre. Default combined (since session 9; the thesis uses
     /// pure slip). With the roll-stiffness share estimated
@@ -147,7 +154,7 @@ impl<T: Float> Default for VehicleParams<T> {
             steering_lag: T::of(0.02),
             gravity: T::of(9.81),
             low_speed: T::of(1.0),
-            load_transfer_iterations: 1,
+            load_transfer_iterations: 2,
             slip_mode: SlipMode::Combined,
             form: ModelForm::Coupled,
             front_roll_share: T::of(0.5),
