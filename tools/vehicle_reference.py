@@ -5,9 +5,10 @@ Two uses:
 1. A second implementation of the estimator's model, written from the equations in the module
    docs of `crates/dekf-core/src/vehicle/four_dof.rs` (coupled form: Ackermann steering,
    elastic and geometric lateral load transfer, aerodynamic drag, the roll-coupled lateral
-   dynamics and the quasi-static pitch) and from `shared/tires/MF_EQUATIONS.md` (the pure-slip
-   Magic Formula, Pacejka 2012 4.E1-4.E49), NOT from dekf's Rust code. It reads the tyre from
-   the `.tir` file with `mf_reference.read_tir`. `python/tests/test_vehicle_reference.py`
+   dynamics, the rolled body's yaw and longitudinal coupling and the quasi-static pitch) and
+   from `shared/tires/MF_EQUATIONS.md` (the pure-slip Magic Formula, Pacejka 2012
+   4.E1-4.E49), NOT from dekf's Rust code. It reads the tyre from the `.tir` file with
+   `mf_reference.read_tir`. `python/tests/test_vehicle_reference.py`
    checks that it and `dekf.linearize` agree on f, h and all their Jacobians.
 2. The realistic peer of dekf in `python/bench/speed.py`: what a vehicle-dynamics engineer who
    picks filterpy writes, a NumPy model whose Jacobians come from complex-step
@@ -50,7 +51,7 @@ STEP = 1e-20  # complex step; any tiny value works (no subtractive cancellation)
 MODEL_CONSTANTS = {
     "gravity": 9.81,  # m/s^2
     "low_speed": 1.0,  # v0 of the slip denominator (Vcx^4 + v0^4)^(1/4), m/s
-    "load_transfer_iterations": 1,
+    "load_transfer_iterations": 2,  # exposed by dekf.VehicleParams since session 10
     "drag_area": 1.0,  # Cd A, m^2
     "air_density": 1.2,  # kg/m^3
     "ackermann": 1.0,  # Ackermann fraction (1: full Ackermann)
@@ -291,8 +292,12 @@ class FourDof:
         ay_sensor = a_sy * cp + vert * sp
         ax_sensor = ax * ct - (g + a_sz) * st
 
-        xdot = np.concatenate([ax + vy * r, a_y - vx * r, yaw / iz, rr, p_dot, *slip_dot],
-                              axis=1)
+        # the rolled body's CoG sits e sin(phi) to the side: yaw and longitudinal coupling
+        # (four_dof.rs, "roll-yaw coupling"): iz r' = M - m hs sin(phi) ax,
+        # vx' = ax + vy r - hs (sin(phi) r' + 2 cos(phi) r p)
+        r_dot = (yaw - m * hs * sp * ax) / iz
+        vx_dot = ax + vy * r - hs * (sp * r_dot + 2.0 * cp * r * rr)
+        xdot = np.concatenate([vx_dot, a_y - vx * r, r_dot, rr, p_dot, *slip_dot], axis=1)
         y = np.concatenate([r, ay_sensor, rr, ax_sensor], axis=1)
         return xdot, y
 

@@ -60,6 +60,7 @@ class VehicleParams:
     wheel_inertia: float
     rolling_resistance: float
     steering_lag: float
+    load_transfer_iterations: int
     mass: float
     b: float
     hs: float
@@ -81,6 +82,7 @@ class VehicleParams:
         wheel_inertia: Optional[float] = None,
         rolling_resistance: Optional[float] = None,
         steering_lag: Optional[float] = None,
+        load_transfer_iterations: Optional[int] = None,
         mass: Optional[float] = None,
         b: Optional[float] = None,
         hs: Optional[float] = None,

@@ -12,7 +12,8 @@ import dekf
 VEHICLE_KEYS = [
     "wheelbase", "track_front", "track_rear", "wheel_radius", "unsprung_mass",
     "roll_stiffness", "roll_damping", "steering_ratio", "pitch_stiffness", "front_roll_share",
-    "wheel_inertia", "rolling_resistance", "steering_lag", "mass", "b", "hs", "iz", "ix",
+    "wheel_inertia", "rolling_resistance", "steering_lag", "load_transfer_iterations", "mass", "b",
+    "hs", "iz", "ix",
 ]
 
 
@@ -24,6 +25,7 @@ def test_vehicle_defaults_are_the_thesis_van() -> None:
     assert v.front_roll_share == 0.5
     assert (v.wheel_inertia, v.rolling_resistance) == (1.136, 0.010)
     assert v.steering_lag == 0.02
+    assert v.load_transfer_iterations == 2
     assert list(v.to_dict()) == VEHICLE_KEYS
     assert math.isinf(dekf.VehicleParams(pitch_stiffness=math.inf).pitch_stiffness)
     assert "wheelbase=2.7" in repr(v)
@@ -54,6 +56,44 @@ def test_vehicle_invalid_values() -> None:
         v.validate()
     with pytest.raises(dekf.InvalidParameterError):
         dekf.DualEkf(vehicle=v)
+
+
+def test_vehicle_load_transfer_iterations(tmp_path: pathlib.Path) -> None:
+    for n in (1, 3):
+        v = dekf.VehicleParams(load_transfer_iterations=n)
+        assert v.load_transfer_iterations == n and v != dekf.VehicleParams()
+        d = v.to_dict()
+        assert d["load_transfer_iterations"] == n and type(d["load_transfer_iterations"]) is int
+        assert dekf.VehicleParams.from_dict(d) == v
+        assert f"load_transfer_iterations={n}," in repr(v)
+        text = v.to_toml()
+        assert f"load_transfer_iterations = {n}\n" in text
+        p = tmp_path / f"lti{n}.toml"
+        p.write_text(text)
+        assert dekf.VehicleParams.from_toml(p) == v
+        assert dekf.DualEkf.from_config(p, vx0=10.0).vehicle == v
+        w = dekf.VehicleParams()
+        w.load_transfer_iterations = n
+        assert w == v
+    # It reaches the model: the tyre loads of a transient point depend on it.
+    x, u = [15.0, 0.5, 0.3, 0.03, 0.2], [0.04, 43.0, 43.0, 43.0, 43.0]
+    fz = [dekf.linearize(x, u, vehicle=dekf.VehicleParams(load_transfer_iterations=n))["fz"]
+          for n in (1, 3)]
+    assert any(abs(a - b) > 1e-3 for a, b in zip(*fz))
+    w = dekf.VehicleParams(load_transfer_iterations=3)
+    for bad in (-1, 9, 300):
+        with pytest.raises(ValueError, match="load_transfer_iterations"):
+            dekf.VehicleParams(load_transfer_iterations=bad)
+        with pytest.raises(ValueError, match="load_transfer_iterations"):
+            w.load_transfer_iterations = bad
+    assert w.load_transfer_iterations == 3
+    with pytest.raises(TypeError):
+        dekf.VehicleParams(load_transfer_iterations=1.5)
+    bad = tmp_path / "bad.toml"
+    bad.write_text(dekf.VehicleParams().to_toml().replace("load_transfer_iterations = 2",
+                                                          "load_transfer_iterations = 9"))
+    with pytest.raises(dekf.ConfigError, match=r"\[vehicle\] load_transfer_iterations"):
+        dekf.VehicleParams.from_toml(bad)
 
 
 def test_vehicle_toml_round_trip(tmp_path: pathlib.Path) -> None:

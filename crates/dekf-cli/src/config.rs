@@ -75,8 +75,36 @@ pub struct VehicleSection {
     /// first-order lag ([`VehicleParams::steering_lag`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub steering_lag: Option<f64>,
+    /// Fixed-point iterations of the load-transfer loop (optional; default: the core's, 2;
+    /// an integer from 0 to [`LOAD_TRANSFER_ITERATIONS_MAX`]): more give more accurate tyre
+    /// loads in fast transients, each costs one more evaluation of the four tyres' forces
+    /// ([`VehicleParams::load_transfer_iterations`]).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "load_transfer_iterations_integer"
+    )]
+    pub load_transfer_iterations: Option<i64>,
     /// The empty vehicle.
     pub empty: InertialSection,
+}
+
+/// The largest `[vehicle] load_transfer_iterations` accepted.
+pub const LOAD_TRANSFER_ITERATIONS_MAX: u8 = 8;
+
+/// `[vehicle] load_transfer_iterations` as read: an integer, anything else (`1.5`, `"2"`) an
+/// error naming the key. The range is checked in [`ConfigFile::build`].
+fn load_transfer_iterations_integer<'de, D>(d: D) -> std::result::Result<Option<i64>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    match toml::Value::deserialize(d)? {
+        toml::Value::Integer(n) => Ok(Some(n)),
+        other => Err(serde::de::Error::custom(format!(
+            "[vehicle] load_transfer_iterations = {other}: must be an integer from 0 to \
+             {LOAD_TRANSFER_ITERATIONS_MAX}"
+        ))),
+    }
 }
 
 /// Mass, CoG and inertias.
@@ -249,6 +277,12 @@ impl VehicleSection {
             wheel_inertia: self.wheel_inertia.unwrap_or(defaults.wheel_inertia),
             rolling_resistance: self.rolling_resistance.unwrap_or(defaults.rolling_resistance),
             steering_lag: self.steering_lag.unwrap_or(defaults.steering_lag),
+            // Out of range (refused by `build`) it saturates at 0 or 255.
+            load_transfer_iterations: self
+                .load_transfer_iterations
+                .map_or(defaults.load_transfer_iterations, |n| {
+                    u8::try_from(n).unwrap_or(if n < 0 { 0 } else { u8::MAX })
+                }),
             ..defaults
         }
     }
@@ -275,6 +309,7 @@ impl ConfigFile {
                 wheel_inertia: Some(v.wheel_inertia),
                 rolling_resistance: Some(v.rolling_resistance),
                 steering_lag: Some(v.steering_lag),
+                load_transfer_iterations: Some(i64::from(v.load_transfer_iterations)),
                 empty: sect,
             },
             initial: Some(sect),
@@ -317,6 +352,14 @@ impl ConfigFile {
         }
         if let Some(t) = v.steering_lag {
             check_range("vehicle", "steering_lag", t, 0.0, 0.5, "s")?;
+        }
+        if let Some(n) = v.load_transfer_iterations {
+            let max = LOAD_TRANSFER_ITERATIONS_MAX;
+            if !(0..=i64::from(max)).contains(&n) {
+                bail!(
+                    "[vehicle] load_transfer_iterations = {n}: must be an integer from 0 to {max}"
+                );
+            }
         }
         check_inertial("vehicle.empty", &v.empty, v.wheelbase)?;
         let initial = self.initial.unwrap_or(v.empty);
@@ -510,7 +553,8 @@ pub fn default_toml() -> String {
     format!(
         r#"# dekf vehicle configuration. SI units throughout. Defaults: the thesis van
 # (thesis Appendix B and Table 5-1). Every key of [vehicle] and [vehicle.empty] is required,
-# except pitch_stiffness, front_roll_share, wheel_inertia, rolling_resistance and steering_lag.
+# except pitch_stiffness, front_roll_share, wheel_inertia, rolling_resistance, steering_lag and
+# load_transfer_iterations.
 
 [vehicle]
 wheelbase = {wb:?}          # m, front to rear axle
@@ -524,6 +568,7 @@ steering_ratio = {sr:?}     # steering-wheel angle / road-wheel angle
 pitch_stiffness = {kt:?} # N m/rad, about the axle plane (optional; inf: no pitch)
 front_roll_share = {frs:?}   # front axle's share of roll stiffness and damping (optional; the filter's start when [filter] roll_share)
 steering_lag = {sl:?}      # s, time constant of the steering system: road wheels lag the steering wheel (optional; 0: none)
+load_transfer_iterations = {lti} # fixed-point iterations of the load-transfer loop (optional; more: more accurate loads in fast transients, each costs one more tyre evaluation)
 wheel_inertia = {iw:?}     # kg m^2, spin inertia of one wheel (optional; used with the wheel torques)
 rolling_resistance = {fr:?}  # rolling-resistance coefficient at zero speed, doubling at 44.7 m/s (optional; used with the wheel torques)
 
@@ -589,6 +634,7 @@ truth = "/truth"
         kt = core.pitch_stiffness,
         frs = core.front_roll_share,
         sl = core.steering_lag,
+        lti = core.load_transfer_iterations,
         rsh = VehicleSettings::<f64>::thesis_van().roll_share.is_some(),
         rss = RollShare::<f64>::default().std0,
         iw = core.wheel_inertia,
@@ -643,6 +689,7 @@ mod tests {
                 wheel_inertia: None,
                 rolling_resistance: None,
                 steering_lag: None,
+                load_transfer_iterations: None,
                 ..bare.vehicle
             },
             ..bare
@@ -699,6 +746,36 @@ mod tests {
         for bad in ["steering_lag = -0.01", "steering_lag = 2.0"] {
             let e = build_err(&with(&lag, bad));
             assert!(e.contains("[vehicle] steering_lag"), "{e}");
+        }
+    }
+
+    #[test]
+    fn load_transfer_iterations_key() {
+        let build = |text: &str| ConfigFile::parse(text, "v").unwrap().build(Path::new("."), None);
+        let default = VehicleParams::<f64>::default().load_transfer_iterations;
+        let c = build(&default_toml()).unwrap();
+        assert_eq!(c.model.vehicle.load_transfer_iterations, default);
+        let key = format!("load_transfer_iterations = {default}");
+        let absent = build(&with(&key, "")).unwrap();
+        assert_eq!(absent.model.vehicle.load_transfer_iterations, default);
+        for n in [0, 3, LOAD_TRANSFER_ITERATIONS_MAX] {
+            let c = build(&with(&key, &format!("load_transfer_iterations = {n}"))).unwrap();
+            assert_eq!(c.model.vehicle.load_transfer_iterations, n);
+            assert_eq!(c.file.vehicle.load_transfer_iterations, Some(i64::from(n)));
+        }
+        for bad in [
+            "load_transfer_iterations = -1",
+            "load_transfer_iterations = 9",
+            "load_transfer_iterations = 256",
+            "load_transfer_iterations = 1.5",
+            "load_transfer_iterations = 2.0",
+            "load_transfer_iterations = \"2\"",
+        ] {
+            let e = build_err(&with(&key, bad));
+            assert!(
+                e.contains("[vehicle] load_transfer_iterations") && e.contains("from 0 to 8"),
+                "{bad}: {e}"
+            );
         }
     }
 

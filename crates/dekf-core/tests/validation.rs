@@ -150,13 +150,12 @@ fn double_lane_change_b_hs_iz_ix_within_targets() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 10 seeds, mass with load 1 over 3 % on most seeds \
-            (the CI run prints them), load 2 single seeds; 20 seeds: mean (worst) \
-            -0.4 (2.7) / -3.8 (4.3) / -2.3 (3.3) %, every bound holding. Since session 9 \
-            the model has combined slip, the steering lag and the roll-stiffness share \
-            estimated; before, -0.1 (3.1) / -1.9 (2.5) / -2.3 (3.4) %, with the share's error \
-            hidden in b. Load 1's rest wants more steering lag than the simulator's \
-            (docs/diagnosis.md section 13)"]
+#[ignore = "target not met (issue 4): 10 seeds, load 2 seeds 7 and 10 at -3.05 and -3.31 % \
+            (load 2's mass std is 5 % after the DLC: m hs is learnt to 0.7 %, the split less); \
+            unladen and load 1 within (worst 2.72, 1.55 %); 20 seeds: mean (worst) \
+            -0.4 (2.7) / -1.3 (1.7) / -2.2 (3.3) %, every bound holding. Load 1 met since \
+            session 10 (two load-transfer iterations and the roll-yaw coupling; it was \
+            -3.8 (4.3) %, docs/diagnosis.md section 14)"]
 fn double_lane_change_mass_within_3_percent() {
     check_params("DLC", dlc(), &[0], DLC_LIMITS);
 }
@@ -171,7 +170,8 @@ fn double_lane_change_update_never_worsens_a_state_loaded() {
 
 #[test]
 #[ignore = "ill-posed unladen (without update = the true parameters); measured: roll rate \
-            RMS 0.00122 with vs 0.00121 without, the others better with the update"]
+            RMS 0.00122 with vs 0.00121 without, roll 0.00052 vs 0.00039, sideslip 0.00024 \
+            vs 0.00017, the others better with the update"]
 fn double_lane_change_update_never_worsens_a_state_unladen() {
     check_update_not_worse("DLC", dlc(), &["unladen"]);
 }
@@ -182,16 +182,17 @@ fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, mass -2.24 % unladen seed 2 (limit 2 %), \
-            every other parameter within its target (worst b 0.9 %, ix 4.1 %); 20 seeds reach \
-            mass 6.0 / 4.4 / 5.4 % (a per-seed mass-hs trade, docs/diagnosis.md section 13); \
-            before the share was estimated (session 9), b -3.1 to -3.3 % with load 1"]
+#[ignore = "target not met (issue 4): 3 seeds, mass -2.36 % unladen seed 2 (limit 2 %), ix \
+            +5.50 % load 1 seed 2 (limit 5 %; the load-shape prior's k_roll^2 0.12 against \
+            load 1's 0.083 is +3.9 % of ix by itself), every other parameter within its target \
+            (worst b 0.96 %, hs 2.9 %); 20 seeds reach mass 6.1 / 3.2 / 5.4 % (a per-seed \
+            mass-hs trade, docs/diagnosis.md sections 13-14)"]
 fn route_parameters_within_targets() {
     check_params("route", route(), &[0, 1, 2, 3, 4], ROUTE_LIMITS);
 }
 
 #[test]
-#[ignore = "target not met (issue 4): load 2 yaw rate RMS 0.00152 with vs 0.00145 without; \
+#[ignore = "target not met (issue 4): load 2 yaw rate RMS 0.00151 with vs 0.00145 without; \
             load 1 and every other state better with the update"]
 fn route_update_never_worsens_a_state() {
     check_update_not_worse("route", route(), &["load 1", "load 2"]);

@@ -727,3 +727,52 @@ fn relaxation_delays_the_steer_response_and_keeps_the_steady_state() {
     let r = end_plain[sx::YAW_RATE];
     assert!((end_relax[sx::YAW_RATE] - r).abs() < 1e-3 * r.abs(), "{end_relax:?} {end_plain:?}");
 }
+
+/// The coupled form's yaw and longitudinal equations with the rolled body (module docs,
+/// "roll-yaw coupling"; the truth simulator's x-yaw block to first order in the unsprung mass
+/// fraction): `iz r' = sum (x_i Fy_i - y_i Fx_i + Mz_i) - m hs sin(phi) ax` and
+/// `vx' = ax + vy r - hs (sin(phi) r' + 2 cos(phi) r p)`, from the model's own forces, at
+/// random rolled and braking or driving points; the thesis form keeps eq. 4.3 and 4.5
+/// (`vx' = ax + vy r`, `iz r' = sum M`). Tolerance: rounding (1e-12 relative).
+#[test]
+fn coupled_form_yaw_and_longitudinal_equations_carry_the_rolled_body() {
+    let mut rng = Rng(11);
+    for form in [ModelForm::Coupled, ModelForm::Thesis] {
+        let mut model = FourDof::<f64>::thesis_van();
+        model.vehicle.form = form;
+        let v = &model.vehicle;
+        for _ in 0..20 {
+            let (mut x, mut u, p) = random_point(&mut rng);
+            x[sx::ROLL] = rng.range(-0.3, 0.3);
+            x[sx::ROLL_RATE] = rng.range(-1.0, 1.0);
+            // Wheel slip of up to 10 % driving or braking: a longitudinal force.
+            let slip = rng.range(-0.1, 0.1);
+            for w in u.iter_mut().skip(1) {
+                *w *= 1.0 + slip;
+            }
+            let out = model.eval(&x, &u, &p);
+            let (b, hs, iz, m) = (p[px::B], p[px::HS], p[px::IZ], p[px::MASS]);
+            let xs = [b, b, b - v.wheelbase, b - v.wheelbase];
+            let ys = [
+                v.track_front / 2.0,
+                -v.track_front / 2.0,
+                v.track_rear / 2.0,
+                -v.track_rear / 2.0,
+            ];
+            let moment: f64 =
+                (0..4).map(|i| xs[i] * out.fy_body[i] - ys[i] * out.fx_body[i] + out.mz[i]).sum();
+            let (phi, pr, r, vy) = (x[sx::ROLL], x[sx::ROLL_RATE], x[sx::YAW_RATE], x[sx::VY]);
+            let (r_dot, vx_dot) = match form {
+                ModelForm::Coupled => {
+                    let r_dot = (moment - m * hs * phi.sin() * out.ax) / iz;
+                    (r_dot, out.ax + vy * r - hs * (phi.sin() * r_dot + 2.0 * phi.cos() * r * pr))
+                }
+                ModelForm::Thesis => (moment / iz, out.ax + vy * r),
+            };
+            let tol = |a: f64| 1e-12 * a.abs().max(1.0);
+            assert!(out.ax.abs() > 0.1, "a longitudinal force: ax {}", out.ax);
+            assert!((out.xdot[sx::YAW_RATE] - r_dot).abs() < tol(r_dot), "{form:?} r'");
+            assert!((out.xdot[sx::VX] - vx_dot).abs() < tol(vx_dot), "{form:?} vx'");
+        }
+    }
+}

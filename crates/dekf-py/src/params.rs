@@ -2,7 +2,7 @@
 //! `Settings` (the estimator's `VehicleSettings`).
 
 use crate::error::{BindError, BindResult};
-use dekf_cli::config::{ConfigFile, InertialSection, VehicleSection};
+use dekf_cli::config::{ConfigFile, InertialSection, VehicleSection, LOAD_TRANSFER_ITERATIONS_MAX};
 use dekf_core::filter::{
     Coupling, ParamInnovation, ParamJacobian, StepLinearization, VehicleSettings,
 };
@@ -58,6 +58,9 @@ pub struct PyVehicleParams {
     /// angle over the ratio through a first-order lag (0: none).
     #[pyo3(get, set)]
     pub steering_lag: f64,
+    /// Fixed-point iterations of the load-transfer loop, 0 to 8 (Python: the property of the
+    /// same name, whose setter checks the range).
+    pub load_transfer_iterations: u8,
     /// Empty-vehicle mass [kg].
     #[pyo3(get, set)]
     pub mass: f64,
@@ -75,7 +78,7 @@ pub struct PyVehicleParams {
     pub ix: f64,
 }
 
-const VEHICLE_KEYS: [&str; 18] = [
+const VEHICLE_KEYS: [&str; 19] = [
     "wheelbase",
     "track_front",
     "track_rear",
@@ -89,6 +92,7 @@ const VEHICLE_KEYS: [&str; 18] = [
     "wheel_inertia",
     "rolling_resistance",
     "steering_lag",
+    "load_transfer_iterations",
     "mass",
     "b",
     "hs",
@@ -114,6 +118,7 @@ impl PyVehicleParams {
             wheel_inertia: core.wheel_inertia,
             rolling_resistance: core.rolling_resistance,
             steering_lag: core.steering_lag,
+            load_transfer_iterations: core.load_transfer_iterations,
             mass: v.empty.mass,
             b: v.empty.b,
             hs: v.empty.hs,
@@ -137,6 +142,7 @@ impl PyVehicleParams {
             wheel_inertia: Some(self.wheel_inertia),
             rolling_resistance: Some(self.rolling_resistance),
             steering_lag: Some(self.steering_lag),
+            load_transfer_iterations: Some(i64::from(self.load_transfer_iterations)),
             empty: InertialSection {
                 mass: self.mass,
                 b: self.b,
@@ -176,28 +182,56 @@ impl PyVehicleParams {
         Ok(())
     }
 
-    fn values(&self) -> [f64; 18] {
+    fn values(&self) -> [Value; 19] {
+        let r = Value::Real;
         [
-            self.wheelbase,
-            self.track_front,
-            self.track_rear,
-            self.wheel_radius,
-            self.unsprung_mass,
-            self.roll_stiffness,
-            self.roll_damping,
-            self.steering_ratio,
-            self.pitch_stiffness,
-            self.front_roll_share,
-            self.wheel_inertia,
-            self.rolling_resistance,
-            self.steering_lag,
-            self.mass,
-            self.b,
-            self.hs,
-            self.iz,
-            self.ix,
+            r(self.wheelbase),
+            r(self.track_front),
+            r(self.track_rear),
+            r(self.wheel_radius),
+            r(self.unsprung_mass),
+            r(self.roll_stiffness),
+            r(self.roll_damping),
+            r(self.steering_ratio),
+            r(self.pitch_stiffness),
+            r(self.front_roll_share),
+            r(self.wheel_inertia),
+            r(self.rolling_resistance),
+            r(self.steering_lag),
+            Value::Count(self.load_transfer_iterations),
+            r(self.mass),
+            r(self.b),
+            r(self.hs),
+            r(self.iz),
+            r(self.ix),
         ]
     }
+}
+
+/// A field of [`PyVehicleParams`]: the vehicle data are floats, the iteration count an int.
+#[derive(Clone, Copy, Debug)]
+enum Value {
+    Real(f64),
+    Count(u8),
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Real(x) => write!(f, "{x:?}"),
+            Value::Count(n) => write!(f, "{n}"),
+        }
+    }
+}
+
+/// `load_transfer_iterations` checked: an integer from 0 to 8 (ValueError otherwise).
+fn check_load_transfer_iterations(n: i64) -> BindResult<u8> {
+    let max = LOAD_TRANSFER_ITERATIONS_MAX;
+    u8::try_from(n).ok().filter(|n| *n <= max).ok_or_else(|| {
+        BindError::Value(format!(
+            "load_transfer_iterations = {n}: must be an integer from 0 to {max}"
+        ))
+    })
 }
 
 #[pymethods]
@@ -207,7 +241,8 @@ impl PyVehicleParams {
     #[pyo3(signature = (*, wheelbase=None, track_front=None, track_rear=None, wheel_radius=None,
         unsprung_mass=None, roll_stiffness=None, roll_damping=None, steering_ratio=None,
         pitch_stiffness=None, front_roll_share=None, wheel_inertia=None, rolling_resistance=None,
-        steering_lag=None, mass=None, b=None, hs=None, iz=None, ix=None))]
+        steering_lag=None, load_transfer_iterations=None, mass=None, b=None, hs=None, iz=None,
+        ix=None))]
     fn new(
         wheelbase: Option<f64>,
         track_front: Option<f64>,
@@ -222,6 +257,7 @@ impl PyVehicleParams {
         wheel_inertia: Option<f64>,
         rolling_resistance: Option<f64>,
         steering_lag: Option<f64>,
+        load_transfer_iterations: Option<i64>,
         mass: Option<f64>,
         b: Option<f64>,
         hs: Option<f64>,
@@ -243,6 +279,10 @@ impl PyVehicleParams {
             wheel_inertia: wheel_inertia.unwrap_or(d.wheel_inertia),
             rolling_resistance: rolling_resistance.unwrap_or(d.rolling_resistance),
             steering_lag: steering_lag.unwrap_or(d.steering_lag),
+            load_transfer_iterations: match load_transfer_iterations {
+                None => d.load_transfer_iterations,
+                Some(n) => check_load_transfer_iterations(n)?,
+            },
             mass: mass.unwrap_or(d.mass),
             b: b.unwrap_or(d.b),
             hs: hs.unwrap_or(d.hs),
@@ -257,7 +297,10 @@ impl PyVehicleParams {
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         for (k, v) in VEHICLE_KEYS.iter().zip(self.values()) {
-            d.set_item(k, v)?;
+            match v {
+                Value::Real(x) => d.set_item(k, x)?,
+                Value::Count(n) => d.set_item(k, n)?,
+            }
         }
         Ok(d)
     }
@@ -293,6 +336,21 @@ impl PyVehicleParams {
             .map_err(|e| BindError::Config(anyhow::anyhow!("cannot write TOML: {e}")).into())
     }
 
+    /// Fixed-point iterations of the load-transfer loop `Fz(ax, ay)`, 0 to 8 (0: the
+    /// kinematic guess only; default 2): more give more accurate tyre loads in fast
+    /// transients, each costs one more evaluation of the four tyres' forces. Setting a value
+    /// outside 0..=8 raises ValueError.
+    #[getter(load_transfer_iterations)]
+    fn get_load_transfer_iterations(&self) -> u8 {
+        self.load_transfer_iterations
+    }
+
+    #[setter(load_transfer_iterations)]
+    fn set_load_transfer_iterations(&mut self, n: i64) -> PyResult<()> {
+        self.load_transfer_iterations = check_load_transfer_iterations(n)?;
+        Ok(())
+    }
+
     /// Raises InvalidParameterError when a value is outside its physical range.
     fn validate(&self) -> PyResult<()> {
         Ok(self.check()?)
@@ -304,7 +362,7 @@ impl PyVehicleParams {
 
     fn __repr__(&self) -> String {
         let parts: Vec<String> =
-            VEHICLE_KEYS.iter().zip(self.values()).map(|(k, v)| format!("{k}={v:?}")).collect();
+            VEHICLE_KEYS.iter().zip(self.values()).map(|(k, v)| format!("{k}={v}")).collect();
         format!("VehicleParams({})", parts.join(", "))
     }
 }

@@ -376,7 +376,7 @@ impl<T: Float> MagicFormula<T> {
             return TireForces {
                 fx: S::chain_grad(f.fx.re, &f.fx.eps, &v),
                 fy: S::chain_grad(f.fy.re, &f.fy.eps, &v),
-                mz: S::chain_grad(f.mz.re, &f.mz.eps, &v),
+                mz: if mz { S::chain_grad(f.mz.re, &f.mz.eps, &v) } else { S::zero() },
             };
         }
         if mode == SlipMode::Combined || !speed_free {
@@ -399,14 +399,14 @@ impl<T: Float> MagicFormula<T> {
             fz: inp.fz.val(),
             vcx: inp.vcx.val(),
         };
-        let Some([fx, fy, mz]) = self.pure_grad(&values, mz) else {
+        let Some([fx, fy, mz_g]) = self.pure_grad(&values, mz) else {
             return TireForces { fx: S::zero(), fy: S::zero(), mz: S::zero() };
         };
         let (vx, vy) = ([inp.kappa, inp.fz], [inp.tan_alpha, inp.fz]);
         TireForces {
             fx: S::chain_grad(fx.v, &[fx.s, fx.z], &vx),
             fy: S::chain_grad(fy.v, &[fy.s, fy.z], &vy),
-            mz: S::chain_grad(mz.v, &[mz.s, mz.z], &vy),
+            mz: if mz { S::chain_grad(mz_g.v, &[mz_g.s, mz_g.z], &vy) } else { S::zero() },
         }
     }
 

@@ -181,6 +181,8 @@ pub struct Outputs<S> {
     pub fx_body: [S; NW],
     /// Tyre lateral forces in body axes [N].
     pub fy_body: [S; NW],
+    /// Tyre aligning moments [N m] (about the vertical axis, positive to the left).
+    pub mz: [S; NW],
 }
 
 /// Forces of the four tyres for given loads.
@@ -371,7 +373,9 @@ impl<T: Float> FourDof<T> {
                     Some((s, co)) => (f.fx * co - fy * s, f.fx * s + fy * co),
                     None => (f.fx, fy),
                 };
-                set.mz[i] = f.mz * sign;
+                if mz {
+                    set.mz[i] = f.mz * sign;
+                }
             }
             set
         };
@@ -572,6 +576,7 @@ impl<T: Float> FourDof<T> {
             alpha,
             fx_body: set.fx_body,
             fy_body: set.fy_body,
+            mz: set.mz,
         }
     }
 }
