@@ -203,7 +203,8 @@ w("| --- | --- | --- | --- | --- | --- |")
 rows = [
     ("tire/pure", "tire_pure", "tyre, pure slip (thesis tyre)"),
     ("tire/combined", "tire_combined", "tyre, combined slip"),
-    ("model/eval", "model_eval", "4-DOF model `f` (plain, 4 tyres x 2 load passes)"),
+    ("model/eval", "model_eval",
+     "4-DOF model `f` (plain, 4 tyres x 3 load-transfer passes, the default 2 iterations)"),
     ("model/linearize", "linearize", "model + Jacobians, `linearize` (Dual<T, 17>)"),
     ("model/step_linearized", "step_linearized", "Euler step + `F`, `G`, `step_linearized`"),
     ("state_step/estimator_frozen", "estimator_frozen", "state EKF: `VehicleEstimator`, `freeze(true)`"),
