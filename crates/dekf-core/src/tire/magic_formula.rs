@@ -124,18 +124,41 @@ fn mf_sin<S: Real>(b: S, c: S, d: S, e: S, x: S) -> S {
     d * (c * (bx - e * (bx - bx.atan())).atan()).sin()
 }
 
-/// `cos(C atan(B x - E (B x - atan(B x))))`, the combined-slip weighting shape (4.E54).
-#[inline]
 /// `cos(atan(x)) = 1 / sqrt(1 + x^2)`: the weighting factors' `cos(arctan(.))` of Pacejka
 /// 2012 (4.E36, 4.E54, 4.E62, 4.E67, 4.E77), by the identity (exact to rounding) with one square
 /// root instead of an arctangent and a cosine.
+#[inline]
 fn cos_atan<S: Real>(x: S) -> S {
     S::one() / (S::one() + x.sq()).sqrt()
 }
 
+/// `cos(C atan(B x - E (B x - atan(B x))))`, the combined-slip weighting shape (4.E54, 4.E62)
+/// and the pneumatic trail's (4.E33).
+///
+/// For dual numbers the derivatives are formed by hand and applied once
+/// ([`Real::chain_grad`]): with `t = B x`, `w = t - atan(t)`, `u = t - E w`, `phi = C atan(u)`,
+/// `d cos(phi) = -sin(phi) (atan(u) dC + C / (1 + u^2) du)`, `du = (1 - E t^2 / (1 + t^2))
+/// (x dB + B dx) - w dE`. The value is computed by the same operations as on plain floats
+/// through the dual arithmetic, bit for bit; the tyre tests check the derivatives against
+/// finite differences.
+#[inline(always)]
 fn mf_cos<S: Real>(b: S, c: S, e: S, x: S) -> S {
-    let bx = b * x;
-    (c * (bx - e * (bx - bx.atan())).atan()).cos()
+    if S::DIRECTIONS == 0 {
+        let bx = b * x;
+        return (c * (bx - e * (bx - bx.atan())).atan()).cos();
+    }
+    let one = S::Prim::ONE;
+    let (bv, cv, ev, xv) = (b.val(), c.val(), e.val(), x.val());
+    let t = bv * xv;
+    let w = t - Real::atan(t);
+    let u = t - ev * w;
+    let a = Real::atan(u);
+    let (sn, cs) = Real::sin_cos(cv * a);
+    let t2 = t * t;
+    // d cos(phi) / du, and through t.
+    let g = -sn * cv / (one + u * u);
+    let gt = g * (one - ev * (t2 / (one + t2)));
+    S::chain_grad(cs, &[gt * xv, -sn * a, -g * w, gt * bv], &[b, c, e, x])
 }
 
 /// A guarded denominator `x + eps sgn(x)` (`sgn(0) = 1`, `eps = 1e-6`): moves `x` away from
@@ -255,8 +278,7 @@ fn trail_e<S: Real>(tr: &Trail<S>, at: S) -> S {
 /// function of the (equivalent) trail slip `a` (4.E33, 4.E73).
 #[inline(always)]
 fn trail_at<S: Real>(tr: &Trail<S>, et: S, cos_a: S, a: S) -> S {
-    let bta = tr.bt * a;
-    tr.dt * (tr.ct * (bta - et * (bta - bta.atan())).atan()).cos() * cos_a
+    tr.dt * mf_cos(tr.bt, tr.ct, et, a) * cos_a
 }
 
 /// A value with its partial derivatives in a slip (`kappa` or `alpha*`) and in `Fz`: the
