@@ -185,8 +185,9 @@ fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
 #[ignore = "target not met (issue 4): 3 seeds, mass -2.36 % unladen seed 2 (limit 2 %), ix \
             +5.50 % load 1 seed 2 (limit 5 %; the load-shape prior's k_roll^2 0.12 against \
             load 1's 0.083 is +3.9 % of ix by itself), every other parameter within its target \
-            (worst b 0.96 %, hs 2.9 %); 20 seeds reach mass 6.1 / 3.2 / 5.4 % (a per-seed \
-            mass-hs trade, docs/diagnosis.md sections 13-14)"]
+            (worst b 0.96 %, hs 2.9 %); 20 seeds reach mass 6.1 / 3.2 / 5.4 %, the torque \
+            sensor's gain errors (without them 1.5 / 0.7 / 0.7 %, docs/diagnosis.md \
+            section 14)"]
 fn route_parameters_within_targets() {
     check_params("route", route(), &[0, 1, 2, 3, 4], ROUTE_LIMITS);
 }

@@ -20,7 +20,8 @@ pub fn env_set(name: &str) -> bool {
 
 /// The truth simulator's knobs:
 /// - `P_FRS`: the plant's front roll-stiffness share;
-/// - `RELAX=k`: the tyre relaxation lengths times `k` (`RELAX_LAT_ONLY`: the lateral one only);
+/// - `RELAX=k`: the tyre relaxation lengths times `k` (`RELAX_LAT_ONLY`: the lateral one only,
+///   `RELAX_LON_ONLY`: the longitudinal one only);
 /// - `NOLAG`: no steering lag and a 1 ms load-transfer lag (`NOSTEERLAG`: no steering lag);
 /// - `DLCV`: the double lane change's entry speed [km/h] (default 70);
 /// - `NOBIAS`: no IMU biases (`NOBIAS_ACC`: no accelerometer biases, `NOBIAS_GYRO`: no
@@ -35,7 +36,9 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
         if !env_set("RELAX_LAT_ONLY") {
             v.tire.coeffs.longitudinal_stiffness /= k;
         }
-        v.tire.coeffs.lateral_stiffness /= k;
+        if !env_set("RELAX_LON_ONLY") {
+            v.tire.coeffs.lateral_stiffness /= k;
+        }
         v.relaxation_fallback = v.relaxation_fallback.map(|l| l * k);
         v.min_relaxation_length = v.min_relaxation_length.min(0.05 * k);
     }
