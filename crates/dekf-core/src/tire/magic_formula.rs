@@ -173,6 +173,12 @@ fn guard<S: Real>(x: S) -> S {
     }
 }
 
+/// Whether a wheel carries load: `fz > 0` (a lifted wheel, and a NaN load, carry no force).
+#[inline(always)]
+fn carries_load<T: Float>(fz: T) -> bool {
+    fz.partial_cmp(&T::ZERO) == Some(core::cmp::Ordering::Greater)
+}
+
 /// Clips a curvature factor to `E <= 1` (4.E14, 4.E24).
 #[inline]
 fn clip_e<S: Real>(e: S) -> S {
@@ -294,6 +300,21 @@ struct Grad<T> {
 
 /// A function of the load alone, with its derivative `d / d Fz`.
 type Dz<T> = Dual<T, 1>;
+
+/// The pure-slip start of the hand-differentiated paths ([`MagicFormula::pure_start`]).
+#[derive(Clone, Copy, Debug)]
+struct PureGrad<T: Float> {
+    b: Basic<Dz<T>>,
+    /// `Kxk` (4.E15).
+    kxk: Dz<T>,
+    lat: Lateral<Dz<T>>,
+    /// `alpha* = tan(alpha)` as a constant of the load direction.
+    alpha: Dz<T>,
+    /// `Fx0` in `(kappa, Fz)`.
+    fx: Grad<T>,
+    /// `Fy0` in `(alpha*, Fz)`.
+    fy: Grad<T>,
+}
 
 /// `phi = C atan(B x - E (B x - atan(B x)))`, the argument of the magic formula's sine or
 /// cosine (in 4.E9, 4.E19 and 4.E33), with its derivatives by the chain rule, for
@@ -432,6 +453,41 @@ impl<T: Float> MagicFormula<T> {
         }
     }
 
+    /// The start shared by [`Self::pure_grad`] and [`Self::combined_grad`]: the shared
+    /// quantities and the pure-slip coefficients as functions of the load (one direction,
+    /// `d / d Fz`), and `Fx0` in `(kappa, Fz)`, `Fy0` in `(alpha*, Fz)` from the
+    /// hand-differentiated kernels (4.E9-4.E30). For a loaded wheel ([`carries_load`]).
+    #[inline(always)]
+    fn pure_start(&self, inp: &TireInput<T>) -> PureGrad<T> {
+        let fz = inp.fz;
+        let k = Dz::<T>::constant;
+        let inp1 = TireInput {
+            kappa: k(inp.kappa),
+            tan_alpha: k(inp.tan_alpha),
+            gamma: k(inp.gamma),
+            fz: Dz::variable(fz, 0),
+            vcx: k(inp.vcx),
+        };
+        let b = self.basic(&inp1);
+        let lon = self.fx0_coeffs(&b, inp1.kappa);
+        let fx = mf_sin_grad(lon.bx, lon.cx, lon.dx, lon.ex, lon.kx, lon.svx);
+        let lat = self.fy0_coeffs(&b, inp1.tan_alpha, b.gs);
+        let fy = mf_sin_grad(lat.by, lat.cy, lat.dy, lat.ey, lat.ay, lat.svy);
+        PureGrad { b, kxk: lon.kxk, lat, alpha: inp1.tan_alpha, fx, fy }
+    }
+
+    /// The pure lateral force the trail acts on, from [`Self::pure_start`]'s: MF 6.x at zero
+    /// camber (as in [`Self::eval_parts`]), else `fy` itself.
+    #[inline(always)]
+    fn fy_trail_grad(&self, b: &Basic<Dz<T>>, alpha: Dz<T>, fy: Grad<T>) -> Grad<T> {
+        if self.version == MfVersion::Mf6x && b.gs != Dz::zero() {
+            let l0 = self.fy0_coeffs(b, alpha, Dz::zero());
+            mf_sin_grad(l0.by, l0.cy, l0.dy, l0.ey, l0.ay, l0.svy)
+        } else {
+            fy
+        }
+    }
+
     /// The pure-slip forces where nothing depends on the speed ([`Self::speed_free`]), with
     /// hand-derived derivatives: `Fx0` in `(kappa, Fz)`, `Fy0` and `Mz0` in `(alpha*, Fz)`;
     /// `None` for a lifted wheel (zero forces). The camber is taken as a constant.
@@ -447,27 +503,11 @@ impl<T: Float> MagicFormula<T> {
     /// number of directions (code size).
     #[inline(never)]
     fn pure_grad(&self, inp: &TireInput<T>, with_mz: bool) -> Option<[Grad<T>; 3]> {
-        let fz = inp.fz;
-        // A lifted wheel (and a NaN load) carries no force, as in `eval_parts`.
-        if fz.partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
+        if !carries_load(inp.fz) {
             return None;
         }
-        let k = Dz::<T>::constant;
+        let PureGrad { b, lat, alpha, fx, fy, .. } = self.pure_start(inp);
         let ta = inp.tan_alpha;
-        let inp1 = TireInput {
-            kappa: k(inp.kappa),
-            tan_alpha: k(ta),
-            gamma: k(inp.gamma),
-            fz: Dz::variable(fz, 0),
-            vcx: k(inp.vcx),
-        };
-        let b = self.basic(&inp1);
-        // Fx0 (4.E9-4.E18).
-        let lon = self.fx0_coeffs(&b, inp1.kappa);
-        let fx = mf_sin_grad(lon.bx, lon.cx, lon.dx, lon.ex, lon.kx, lon.svx);
-        // Fy0 (4.E19-4.E30).
-        let lat = self.fy0_coeffs(&b, inp1.tan_alpha, b.gs);
-        let fy = mf_sin_grad(lat.by, lat.cy, lat.dy, lat.ey, lat.ay, lat.svy);
         if !with_mz {
             return Some([fx, fy, Grad { v: T::ZERO, s: T::ZERO, z: T::ZERO }]);
         }
@@ -476,7 +516,7 @@ impl<T: Float> MagicFormula<T> {
         // cos'(alpha) = (1 + alpha*^2)^(-1/2) (4.E6): d / d alpha* = -alpha* cos'^3.
         let cos_a = b.cos_a.re;
         let cos_a_s = -ta * cos_a * cos_a * cos_a;
-        let at = inp1.tan_alpha + tr.sht;
+        let at = alpha + tr.sht;
         // Et (4.E44): clip(et_a (1 + et_q atan(q))), q = Bt Ct alpha_t, dq / d alpha* = Bt Ct.
         let btct = tr.bt * tr.ct;
         let q = btct * at;
@@ -503,7 +543,7 @@ impl<T: Float> MagicFormula<T> {
         let low = b.low.re;
         let (dr0, dr_v) = (tr.dr0, tr.dr0.re * cos_a * low);
         let (dr_s, dr_z) = (dr0.re * cos_a_s * low, dr0.eps[0] * cos_a * low);
-        let ar = inp1.tan_alpha + tr.shf;
+        let ar = alpha + tr.shf;
         let r = tr.br * ar;
         // cos(atan(r)) = (1 + r^2)^(-1/2) as `cos_atan` computes it (the same value bit for
         // bit), and its derivative -r (1 + r^2)^(-3/2).
@@ -514,13 +554,7 @@ impl<T: Float> MagicFormula<T> {
             s: dr_s * cr + dr_v * h * tr.br.re,
             z: dr_z * cr + dr_v * h * r.eps[0],
         };
-        // The lateral force the trail acts on: MF 6.x at zero camber (as in `eval_parts`).
-        let fyt = if self.version == MfVersion::Mf6x && b.gs != Dz::zero() {
-            let l0 = self.fy0_coeffs(&b, inp1.tan_alpha, Dz::zero());
-            mf_sin_grad(l0.by, l0.cy, l0.dy, l0.ey, l0.ay, l0.svy)
-        } else {
-            fy
-        };
+        let fyt = self.fy_trail_grad(&b, alpha, fy);
         let mz = Grad {
             v: -t0.v * fyt.v + mzr.v,
             s: -(t0.s * fyt.v + t0.v * fyt.s) + mzr.s,
@@ -572,7 +606,7 @@ impl<T: Float> MagicFormula<T> {
         with_mz: bool,
     ) -> TireForces<S> {
         // A lifted wheel (and a NaN load) carries no force.
-        if inp.fz.val().partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
+        if !carries_load(inp.fz.val()) {
             return TireForces { fx: S::zero(), fy: S::zero(), mz: S::zero() };
         }
         let b = self.basic(inp);
@@ -685,29 +719,11 @@ impl<T: Float> MagicFormula<T> {
     /// operations as [`Self::eval_direct`], bit for bit; the derivatives agree to rounding.
     #[inline(never)]
     fn combined_grad(&self, inp: &TireInput<T>, with_mz: bool) -> Option<TireForces<Dual<T, 3>>> {
-        let fz = inp.fz;
-        if fz.partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
+        if !carries_load(inp.fz) {
             return None;
         }
-        let k = Dz::<T>::constant;
-        let inp1 = TireInput {
-            kappa: k(inp.kappa),
-            tan_alpha: k(inp.tan_alpha),
-            gamma: k(inp.gamma),
-            fz: Dz::variable(fz, 0),
-            vcx: k(inp.vcx),
-        };
-        let b = self.basic(&inp1);
-        let lon = self.fx0_coeffs(&b, inp1.kappa);
-        let fx0 = mf_sin_grad(lon.bx, lon.cx, lon.dx, lon.ex, lon.kx, lon.svx);
-        let lat = self.fy0_coeffs(&b, inp1.tan_alpha, b.gs);
-        let fy0 = mf_sin_grad(lat.by, lat.cy, lat.dy, lat.ey, lat.ay, lat.svy);
-        let fy_trail_pure = if with_mz && self.version == MfVersion::Mf6x && b.gs != Dz::zero() {
-            let l0 = self.fy0_coeffs(&b, inp1.tan_alpha, Dz::zero());
-            mf_sin_grad(l0.by, l0.cy, l0.dy, l0.ey, l0.ay, l0.svy)
-        } else {
-            fy0
-        };
+        let PureGrad { b, kxk, lat, alpha, fx: fx0, fy: fy0 } = self.pure_start(inp);
+        let fy_trail_pure = if with_mz { self.fy_trail_grad(&b, alpha, fy0) } else { fy0 };
         // Into the three directions: kappa 0, tan_alpha 1, Fz 2.
         let z = |d: Dz<T>| Dual { re: d.re, eps: [T::ZERO, T::ZERO, d.eps[0]] };
         let of_kappa = |g: Grad<T>| Dual { re: g.v, eps: [g.s, T::ZERO, g.z] };
@@ -716,7 +732,7 @@ impl<T: Float> MagicFormula<T> {
             kappa: Dual::variable(inp.kappa, 0),
             tan_alpha: Dual::variable(inp.tan_alpha, 1),
             gamma: Dual::constant(inp.gamma),
-            fz: Dual::variable(fz, 2),
+            fz: Dual::variable(inp.fz, 2),
             vcx: Dual::constant(inp.vcx),
         };
         let ta = inp3.tan_alpha;
@@ -752,7 +768,7 @@ impl<T: Float> MagicFormula<T> {
         });
         let pure = PureForces {
             fx0: of_kappa(fx0),
-            kxk: z(lon.kxk),
+            kxk: z(kxk),
             fy0: of_alpha(fy0),
             muy: z(lat.muy),
             fy_trail_pure: of_alpha(fy_trail_pure),
