@@ -109,9 +109,9 @@ pub enum FilterKind {
     /// dekf's Dual EKF, five independent parameters, parameter filter on.
     DualIndependent,
     /// dekf's Dual EKF as [`Self::DualCoupled`] on the model the filterpy peer's NumPy model
-    /// implements (`tools/vehicle_reference.py`: pure slip, no steering lag), so that the
-    /// filterpy ratio compares the same model (the default model has combined slip since
-    /// session 9, which costs about 40 % more per evaluation).
+    /// implements (`tools/vehicle_reference.py`: pure slip, no steering lag, no longitudinal
+    /// tyre relaxation), so that the filterpy ratio compares the same model (the default model
+    /// has combined slip since session 9, which costs about 40 % more per evaluation).
     DualCoupledPure,
     /// dekf's `VehicleEstimator` (coupled) with `freeze(true)`: the state filter alone.
     EstimatorFrozen,
@@ -197,6 +197,7 @@ impl<T: Float> FilterCase<T> {
                 if kind == FilterKind::DualCoupledPure {
                     model.vehicle.slip_mode = SlipMode::Pure;
                     model.vehicle.steering_lag = T::ZERO;
+                    model.vehicle.longitudinal_relaxation = false;
                 }
                 let mut e = VehicleEstimator::new(model, &settings, vx0)?;
                 if kind == FilterKind::EstimatorFrozen {

@@ -131,6 +131,7 @@ class Settings:
     linearization: str
     slip: str
     relaxation: bool
+    longitudinal_relaxation: bool
     initial: Optional[list[float]]
     qs: list[float]
     state_std0: list[float]

@@ -28,9 +28,12 @@ def test_state_ekf_matches_filterpy(maneuver: str, relaxation: bool, dlc: dict) 
     n = min(len(sim["t"]), 3000)
     t, u, z = sim["t"][:n], sim["u"][:n], sim["z"][:n]
     # The peer is the textbook vehicle-state EKF: two linearisations per step, no accelerometer
-    # bias states, and no consider term (the frozen parameters taken as exact).
+    # bias states, no consider term (the frozen parameters taken as exact), and the measured
+    # wheel speeds fed to the model as they are (no longitudinal tyre relaxation, which dekf
+    # applies to the inputs between steps).
     settings = dekf.Settings(freeze=True, gate=float("inf"), relaxation=relaxation,
-                             accel_bias_std=0.0, consider_params=False, linearization="separate")
+                             accel_bias_std=0.0, consider_params=False, linearization="separate",
+                             longitudinal_relaxation=False)
     vx0 = vx0_of(sim)
     # The peer feeds the road-wheel angle to the model as measured (no steering lag).
     f = dekf.DualEkf(vehicle=dekf.VehicleParams(steering_lag=0.0), settings=settings, vx0=vx0)

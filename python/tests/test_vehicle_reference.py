@@ -102,10 +102,11 @@ def test_filterpy_on_the_reference_model_matches_dekf(model: ref.FourDof, dlc: d
     # dekf's default model (tyre relaxation on); the peer has no accelerometer bias states.
     # The plain state EKF that filterpy runs: two linearisations per step, no consider term
     # (frozen parameters taken as exact).
-    # The reference tyre is pure slip, and the peer feeds the road-wheel angle to the model as
-    # measured (no steering lag).
+    # The reference tyre is pure slip, and the peer feeds the road-wheel angle and the wheel
+    # speeds to the model as measured (no steering lag, no longitudinal tyre relaxation).
     settings = dekf.Settings(freeze=True, gate=float("inf"), accel_bias_std=0.0,
-                             consider_params=False, linearization="separate", slip="pure")
+                             consider_params=False, linearization="separate", slip="pure",
+                             longitudinal_relaxation=False)
     assert settings.relaxation
     model = ref.FourDof(dekf.VehicleParams().to_dict(), model.tyre, dekf.Tire.thesis().side,
                         relaxation=True)

@@ -135,6 +135,10 @@ pub struct TireSection {
     /// ([`VehicleParams::lateral_relaxation`]; default: the core's). Needs the `.tir`'s
     /// `LATERAL_STIFFNESS`.
     pub relaxation: Option<bool>,
+    /// Longitudinal tyre relaxation in the estimator
+    /// ([`VehicleParams::longitudinal_relaxation`]; default: the core's). Needs the `.tir`'s
+    /// `LONGITUDINAL_STIFFNESS`.
+    pub longitudinal_relaxation: Option<bool>,
 }
 
 /// `[filter]`.
@@ -394,7 +398,22 @@ impl ConfigFile {
                  which sets the relaxation length; set relaxation = false or use a .tir with it"
             );
         }
-        let vehicle = VehicleParams { slip_mode, lateral_relaxation, ..v.vehicle_params() };
+        let longitudinal_relaxation = tire_sect
+            .longitudinal_relaxation
+            .unwrap_or(VehicleParams::<f64>::default().longitudinal_relaxation);
+        if longitudinal_relaxation && !(tire.coeffs.longitudinal_stiffness > 0.0) {
+            bail!(
+                "[tire] longitudinal_relaxation = true: the tyre ({tire_source}) has no \
+                 LONGITUDINAL_STIFFNESS, which sets the relaxation length; set \
+                 longitudinal_relaxation = false or use a .tir with it"
+            );
+        }
+        let vehicle = VehicleParams {
+            slip_mode,
+            lateral_relaxation,
+            longitudinal_relaxation,
+            ..v.vehicle_params()
+        };
         vehicle.validate().map_err(|e| anyhow::anyhow!("[vehicle] {e}"))?;
         let to_inertial =
             |i: &InertialSection| Inertial { mass: i.mass, b: i.b, hs: i.hs, iz: i.iz, ix: i.ix };
@@ -590,6 +609,7 @@ ix = {ix:?}
 # tir = "path/to/tyre.tir" # optional, relative to this file; default: the built-in thesis tyre
 slip = "{slip}"          # "combined" (default) or "pure" (the thesis)
 relaxation = {relax}          # lateral tyre relaxation, length |K_ya(Fz)| / LATERAL_STIFFNESS of the .tir
+longitudinal_relaxation = {lrelax} # longitudinal tyre relaxation, length |K_xk(Fz)| / LONGITUDINAL_STIFFNESS
 
 [filter]
 coupling = "parallel-axis" # "parallel-axis": estimate mass, b, hs and derive iz, ix; or "independent"
@@ -650,6 +670,7 @@ truth = "/truth"
         sax = VehicleSettings::<f64>::thesis_van().slip_ax_params,
         slip = core.slip_mode.name(),
         relax = core.lateral_relaxation,
+        lrelax = core.longitudinal_relaxation,
         nyr = noise.yaw_rate,
         nay = noise.ay,
         nrr = noise.roll_rate,
@@ -884,6 +905,42 @@ mod tests {
             .replace(&format!("relaxation = {default}"), "relaxation = true");
         let e = ConfigFile::parse(&text, "v").unwrap().build(&dir, None).unwrap_err().to_string();
         assert!(e.contains("LATERAL_STIFFNESS") && e.contains("no_cy.tir"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn longitudinal_relaxation_key_and_its_tyre_data() {
+        let default = VehicleParams::<f64>::default().longitudinal_relaxation;
+        let key = format!("longitudinal_relaxation = {default}");
+        for on in [false, true] {
+            let text = with(&key, &format!("longitudinal_relaxation = {on}"));
+            let c = ConfigFile::parse(&text, "v").unwrap().build(Path::new("."), None).unwrap();
+            assert_eq!(c.model.vehicle.longitudinal_relaxation, on);
+            assert_eq!(c.model.relaxes_longitudinally(), on);
+        }
+        let e = build_err(&with(&key, "longitudinal_relaxation = 1"));
+        assert!(e.contains("longitudinal_relaxation"), "{e}");
+        // A tyre without LONGITUDINAL_STIFFNESS: an error naming the tyre, unless it is off.
+        let dir = std::env::temp_dir().join(format!("dekf-lrelax-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let tir = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../data/tires/thesis_van_205_60R15_MF62.tir"
+        ))
+        .unwrap();
+        let stripped: String = tir
+            .lines()
+            .filter(|l| !l.trim_start().starts_with("LONGITUDINAL_STIFFNESS"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        std::fs::write(dir.join("no_cx.tir"), stripped).unwrap();
+        let text = with("# tir = \"path/to/tyre.tir\"", "tir = \"no_cx.tir\"")
+            .replace(&key, "longitudinal_relaxation = true");
+        let e = ConfigFile::parse(&text, "v").unwrap().build(&dir, None).unwrap_err().to_string();
+        assert!(e.contains("LONGITUDINAL_STIFFNESS") && e.contains("no_cx.tir"), "{e}");
+        let off = text.replace("longitudinal_relaxation = true", "longitudinal_relaxation = false");
+        let c = ConfigFile::parse(&off, "v").unwrap().build(&dir, None).unwrap();
+        assert!(!c.model.relaxes_longitudinally());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

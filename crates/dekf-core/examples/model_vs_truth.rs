@@ -3,8 +3,11 @@
 //!
 //! `cargo run --release -p dekf-core --features sim --example model_vs_truth -- dlc load1`
 //!
-//! Model knobs: `SLIP`, `FRS` (the model's front roll share), `RELAXMODEL` / `NORELAX` (the
-//! model's lateral tyre relaxation on / off; its relaxed slips at the simulator's), `LAG=sigma` (the steering
+//! Model knobs: `SLIP`, `FRS` (the model's front roll share; the estimator estimates it: 0.55
+//! is the simulator's), `RELAXMODEL` / `NORELAX` (the
+//! model's lateral tyre relaxation on / off; its relaxed slips at the simulator's),
+//! `NOLONRELAX` (the model's longitudinal relaxation off), `LONORACLE` (its longitudinal
+//! slips the simulator's), `LAG=sigma` (the steering
 //! through a lag of sigma / vx: a steering-only stand-in for tyre relaxation). Truth knobs:
 //! those of `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`,
 //! `NOBIAS`). Output: `TRACE`, `TRACE2`, `TRACE3`, `AXERR` (samples with an ax error
@@ -56,6 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let lag = env_f64("LAG");
     let mut delta_f: Option<f64> = None;
     let mut n = 0.0;
+    let mut relaxed: Option<[f64; 4]> = None;
     for (k, r) in run.records.iter().enumerate() {
         let t = &r.truth;
         // The relaxed slips: each axle's mean effective slip in the simulator (the left
@@ -70,7 +74,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             _ => t.road_wheel_angle,
         };
         delta_f = Some(d);
-        let u = [d, t.wheel_speeds[0], t.wheel_speeds[1], t.wheel_speeds[2], t.wheel_speeds[3]];
+        let mut u = [d, t.wheel_speeds[0], t.wheel_speeds[1], t.wheel_speeds[2], t.wheel_speeds[3]];
+        // The estimator's longitudinal tyre relaxation (FourDof::relax_longitudinal) on the true
+        // states, as the filter runs it (NOLONRELAX: off, kinematic slips); LONORACLE: the
+        // model's longitudinal slips set to the simulator's effective ones instead.
+        let dt = prev.map_or(0.0, |pr| r.t - pr.t);
+        let kappa = if env_set("LONORACLE") {
+            Some(t.kappa)
+        } else if env_set("NOLONRELAX") {
+            None
+        } else {
+            Some(model.relax_longitudinal(&x, &u, &p, relaxed.as_ref(), dt))
+        };
+        relaxed = kappa;
+        if let Some(kappa) = kappa {
+            u = model.input_with_slips(&x, &u, &p, &kappa);
+        }
         let out = model.eval(&x, &u, &p);
         if let (Some(pr), Some(nx)) = (prev, run.records.get(k + 1)) {
             // The truth's derivatives by central differences (second order, centred on `t`).

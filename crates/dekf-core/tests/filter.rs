@@ -1437,6 +1437,7 @@ fn vehicle_model<C>(model: &FourDof<f64>, map: C) -> dekf_core::filter::VehicleM
         drive_noise: None,
         roll_share: true,
         steer_lagged: None,
+        kappa_relaxed: None,
     }
 }
 
@@ -1484,4 +1485,63 @@ fn the_steering_lag_follows_a_step_exactly_and_only_on_successful_steps() {
     g.step(dt, &SVector::from([d0, w, w, w, w]), &z).unwrap();
     g.step(dt, &u1, &z).unwrap();
     assert_eq!(g.steer_lagged(), Some(d1));
+}
+
+/// The longitudinal tyre relaxation in the filter (`FourDof::relax_longitudinal`): the first
+/// step starts settled at the kinematic slips, a step in the wheel speeds is followed at the
+/// model's rate, a failed step leaves the relaxed slips as they were, the outputs see them, and
+/// a reset or a restart settles them again. Off, the filter holds none.
+#[test]
+fn the_longitudinal_relaxation_advances_only_on_successful_steps() {
+    use dekf_core::vehicle::state::ux;
+    let model = FourDof::<f64>::thesis_van();
+    assert!(model.relaxes_longitudinally());
+    let s = VehicleSettings::<f64>::thesis_van();
+    let vx = 20.0;
+    let mut f = VehicleEstimator::new(model.clone(), &s, vx).unwrap();
+    let w = vx / model.vehicle.wheel_radius;
+    let z = SVector::from([0.0, 0.0, 0.0, 0.0]);
+    let dt = 0.01;
+    let u0 = SVector::from([0.0, w, w, w, w]);
+    assert_eq!(f.kappa_relaxed(), None);
+    f.step(dt, &u0, &z).unwrap();
+    let settled = f.kappa_relaxed().unwrap();
+    assert_eq!(settled, f.outputs(&u0, None, f64::NAN).kappa, "the first step starts settled");
+    // The rear wheels spin up by 2 %: their relaxed slips follow by 1 - exp(-dt D / sigma) of
+    // the 0.02 (the rate at 20 m/s is about 80 1/s).
+    let mut u1 = u0;
+    u1[ux::OMEGA_RL] *= 1.02;
+    u1[ux::OMEGA_RR] *= 1.02;
+    f.step(dt, &u1, &z).unwrap();
+    let one = f.kappa_relaxed().unwrap();
+    for i in [2, 3] {
+        let moved = one[i] - settled[i];
+        assert!(moved > 0.005 && moved < 0.017, "wheel {i} moved {moved}");
+    }
+    for i in [0, 1] {
+        assert!((one[i] - settled[i]).abs() < 1e-3, "front wheel {i}");
+    }
+    let before = f.kappa_relaxed();
+    assert!(f.step(f64::NAN, &u1, &z).is_err());
+    assert_eq!(f.kappa_relaxed(), before, "a failed step does not move the relaxation");
+    // The outputs see the relaxed slips, not the kinematic ones of the measured speeds.
+    let out = f.outputs(&u1, None, f64::NAN).kappa;
+    for i in 0..4 {
+        assert!((out[i] - one[i]).abs() < 1e-12, "output slip {i}: {} vs {}", out[i], one[i]);
+    }
+    let mut restarted = f.clone();
+    restarted.reset_state(vx).unwrap();
+    assert_eq!(restarted.kappa_relaxed(), None);
+    f.reset();
+    assert_eq!(f.kappa_relaxed(), None);
+    // Off: nothing is held, and the outputs are the kinematic slips of the measured speeds.
+    let mut off = model;
+    off.vehicle.longitudinal_relaxation = false;
+    let mut g = VehicleEstimator::new(off, &s, vx).unwrap();
+    g.step(dt, &u0, &z).unwrap();
+    g.step(dt, &u1, &z).unwrap();
+    assert_eq!(g.kappa_relaxed(), None);
+    let kin = g.outputs(&u1, None, f64::NAN).kappa;
+    // About the 2 % of the wheel speeds (the filter has moved its speed a little since).
+    assert!(kin[2] > 0.015 && kin[2] < 0.021, "kinematic rear slip {}", kin[2]);
 }

@@ -372,3 +372,51 @@ fn wheel_torques_predict_the_longitudinal_specific_force() {
     assert!(rms_drive < 0.06, "torques: {rms_drive}");
     assert!(rms_drive < 0.5 * rms_slip, "torques {rms_drive} against slips {rms_slip}");
 }
+
+/// The estimator's longitudinal tyre relaxation (`FourDof::relax_longitudinal`) against the
+/// simulator's (first-order relaxation per wheel with its own relaxation lengths, carcass
+/// damping and wheel-spin dynamics): on the true states and wheel speeds of the straight
+/// acceleration and braking run with load 1, the model's `ax` from the slips is closer to the
+/// truth with the relaxation than with the kinematic slips, by more than half above 5 m/s
+/// (measured: RMS error 0.027 against 0.131 m/s^2; docs/diagnosis.md section 15 has the other
+/// manoeuvres').
+#[test]
+fn the_longitudinal_relaxation_brings_the_slip_forces_to_the_simulator_s() {
+    use dekf_core::vehicle::state::{sx, ux, NX};
+    use dekf_core::vehicle::FourDof;
+    let r = run(Maneuver::from_name("accel-brake").unwrap(), LoadCase::Load1, |c| {
+        c.sensors = SensorSpec::ideal();
+    });
+    let mut model = FourDof::<f64>::thesis_van();
+    model.vehicle.lateral_relaxation = false;
+    let p = r.truth_params.to_array();
+    let state = |t: &dekf_core::sim::TruthSample| {
+        let mut x = [0.0; NX];
+        (x[sx::VX], x[sx::VY], x[sx::YAW_RATE]) = (t.vx, t.vy, t.yaw_rate);
+        (x[sx::ROLL], x[sx::ROLL_RATE]) = (t.roll, t.roll_rate);
+        x
+    };
+    let (mut sq_relaxed, mut sq_kinematic, mut n) = (0.0, 0.0, 0.0);
+    let mut relaxed: Option<[f64; 4]> = None;
+    let mut t_prev = r.records[0].t;
+    for rec in &r.records {
+        let now = &rec.truth;
+        let w = now.wheel_speeds;
+        let u = [now.road_wheel_angle, w[0], w[1], w[2], w[3]];
+        let x = state(now);
+        let kappa = model.relax_longitudinal(&x, &u, &p, relaxed.as_ref(), rec.t - t_prev);
+        (relaxed, t_prev) = (Some(kappa), rec.t);
+        let seen = model.input_with_slips(&x, &u, &p, &kappa);
+        assert_eq!(seen[ux::STEER], u[ux::STEER]);
+        if now.vx < 5.0 {
+            continue;
+        }
+        sq_relaxed += (model.eval(&x, &seen, &p).ax - now.ax).powi(2);
+        sq_kinematic += (model.eval(&x, &u, &p).ax - now.ax).powi(2);
+        n += 1.0;
+    }
+    let (relaxed, kinematic) = ((sq_relaxed / n).sqrt(), (sq_kinematic / n).sqrt());
+    eprintln!("ax RMS error above 5 m/s: relaxed {relaxed:.4}, kinematic {kinematic:.4} m/s^2 ({n} samples)");
+    assert!(n > 500.0);
+    assert!(relaxed < 0.5 * kinematic, "relaxed {relaxed} against kinematic {kinematic}");
+}

@@ -261,6 +261,46 @@ fn slip_stiffness_at_nominal_load() {
 }
 
 /// The largest `f(x)` over `x = lo + i (hi - lo) / n`, `i = 0..=n`.
+/// `MagicFormula::slip_stiffness` (the estimator's longitudinal relaxation length uses it) is
+/// `Kxk` of 4.E15 at every load: against the formula by hand from the `.tir` keys,
+/// `Fz (PKX1 + PKX2 dfz) exp(PKX3 dfz) LKX` (both tyres have no inflation-pressure terms at
+/// their nominal pressure, `dpi = 0`), and, with the shifts zeroed, against the pure-slip
+/// curve's slope at `kappa = 0` by dual numbers (as [`slip_stiffness_at_nominal_load`]). The
+/// van at nominal load: `4000 * 21.69` = 86 760 N.
+#[test]
+fn slip_stiffness_follows_4e15_at_every_load() {
+    for m in [van(), sedan()] {
+        let fz0 = fz0p(&m);
+        let bare = without_shifts(m.clone());
+        for fz in [500.0, 2000.0, 4000.0, 6500.0, 9000.0] {
+            let dfz = (fz - fz0) / fz0;
+            let by_hand = fz
+                * (coeff(&m, "PKX1") + coeff(&m, "PKX2") * dfz)
+                * (coeff(&m, "PKX3") * dfz).exp()
+                * coeff(&m, "LKX");
+            let got = m.slip_stiffness(fz);
+            assert!(rel_err(got, by_hand) < 1e-12, "Fz {fz}: {got} vs 4.E15 {by_hand}");
+            let slope = m_slope(&bare, fz);
+            // 1e-8: the guard `eps / (Cx Dx)` of 4.E16, largest at the smallest load.
+            assert!(rel_err(slope, got) < 1e-8, "Fz {fz}: slope {slope} vs {got}");
+        }
+    }
+    assert!((van().slip_stiffness(4000.0) - 86_760.0).abs() < 1e-6);
+}
+
+/// `dFx/dkappa` at `kappa = 0` in pure slip, `alpha = 0`, load `fz`, by dual numbers.
+fn m_slope(m: &MagicFormula<f64>, fz: f64) -> f64 {
+    let c = D1::constant;
+    let inp = TireInput {
+        kappa: D1::variable(0.0, 0),
+        tan_alpha: c(0.0),
+        gamma: c(0.0),
+        fz: c(fz),
+        vcx: c(20.0),
+    };
+    m.eval(&inp, SlipMode::Pure).fx.eps[0]
+}
+
 fn grid_max(f: impl Fn(f64) -> f64, lo: f64, hi: f64, n: u32) -> f64 {
     (0..=n).map(|i| f(lo + (hi - lo) * f64::from(i) / f64::from(n))).fold(f64::MIN, f64::max)
 }

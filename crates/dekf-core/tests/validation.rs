@@ -150,12 +150,12 @@ fn double_lane_change_b_hs_iz_ix_within_targets() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 10 seeds, load 2 seeds 7 and 10 at -3.05 and -3.31 % \
-            (load 2's mass std is 5 % after the DLC: m hs is learnt to 0.7 %, the split less); \
-            unladen and load 1 within (worst 2.72, 1.55 %); 20 seeds: mean (worst) \
-            -0.4 (2.7) / -1.3 (1.7) / -2.2 (3.3) %, every bound holding. Load 1 met since \
-            session 10 (two load-transfer iterations and the roll-yaw coupling; it was \
-            -3.8 (4.3) %, docs/diagnosis.md section 14)"]
+#[ignore = "target not met (issue 4): 10 seeds, load 2 seed 10 at -3.18 % (load 2's mass \
+            std is 5 % after the DLC: m hs is learnt to 0.7 %, the split less); unladen and \
+            load 1 within (worst 2.42, 1.41 %); 20 seeds: mean (worst) -0.3 (2.4) / \
+            -1.1 (1.5) / -2.2 (3.2) %, every bound holding. Load 1 met since session 10 (it \
+            was -3.8 (4.3) %), load 2 seed 7 since session 11's longitudinal tyre relaxation \
+            (docs/diagnosis.md sections 14, 15)"]
 fn double_lane_change_mass_within_3_percent() {
     check_params("DLC", dlc(), &[0], DLC_LIMITS);
 }
@@ -182,19 +182,20 @@ fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, mass -2.36 % unladen seed 2 (limit 2 %), ix \
-            +5.50 % load 1 seed 2 (limit 5 %; the load-shape prior's k_roll^2 0.12 against \
-            load 1's 0.083 is +3.9 % of ix by itself), every other parameter within its target \
-            (worst b 0.96 %, hs 2.9 %); 20 seeds reach mass 6.1 / 3.2 / 5.4 %, the torque \
-            sensor's gain errors (without them 1.5 / 0.7 / 0.7 %, docs/diagnosis.md \
-            section 14)"]
+#[ignore = "target not met (issue 4): 3 seeds, ix +5.44 % load 1 seed 2 (limit 5 %; the \
+            load-shape prior's k_roll^2 0.12 against load 1's 0.083 is +3.9 % of ix by \
+            itself), every other parameter within its target (worst mass 1.14 %, b 1.08 %, hs \
+            1.74 %; the unladen seed 2's mass, -2.36 % in session 10, met since the \
+            longitudinal tyre relaxation); 20 seeds reach mass 6.4 / 3.0 / 5.8 %, the torque \
+            sensor's gain errors (docs/diagnosis.md sections 14, 15)"]
 fn route_parameters_within_targets() {
     check_params("route", route(), &[0, 1, 2, 3, 4], ROUTE_LIMITS);
 }
 
 #[test]
-#[ignore = "target not met (issue 4): load 2 yaw rate RMS 0.00151 with vs 0.00145 without; \
-            load 1 and every other state better with the update"]
+#[ignore = "target not met (issue 4): load 2 yaw rate RMS 0.00133 with vs 0.00131 without \
+            (0.00151 vs 0.00145 in session 10); load 1 and every other state better with the \
+            update"]
 fn route_update_never_worsens_a_state() {
     check_update_not_worse("route", route(), &["load 1", "load 2"]);
 }

@@ -776,3 +776,104 @@ fn coupled_form_yaw_and_longitudinal_equations_carry_the_rolled_body() {
         }
     }
 }
+
+/// Longitudinal tyre relaxation (`FourDof::relax_longitudinal`, module docs of `four_dof`):
+/// each wheel's relaxed slip moves towards its kinematic slip as `exp(-dt D / sigma_k)`, with
+/// `sigma_k = |K_xk(Fz)| / C_x` (Pacejka 2012 sec. 7.2) at the axle's static load. Here `K_xk`
+/// is taken independently, by a central difference of the tyre's pure-slip `Fx` beside its
+/// shift (`kappa = -SHx`, where 4.E15 defines it: `SHx = (PHX1 + PHX2 dfz) LHX`, 4.E17),
+/// `C_x` from the thesis `.tir` (LONGITUDINAL_STIFFNESS = 381913.4 N/m), `D` by hand.
+/// `input_with_slips` gives the wheel speeds whose kinematic slips are the relaxed ones. Below
+/// the fade-in speed, off, or without a previous step the slips are kinematic.
+#[test]
+fn longitudinal_relaxation_moves_each_slip_at_the_rate_of_its_relaxation_length() {
+    use dekf_core::vehicle::four_dof::LONGITUDINAL_RELAXATION_FADE;
+    let model = FourDof::<f64>::thesis_van();
+    assert!(model.relaxes_longitudinally());
+    let c_x = 381_913.4;
+    assert_eq!(model.tire.coeffs.longitudinal_stiffness, c_x);
+    let p = Inertial::<f64>::unladen().to_array();
+    let rw = model.vehicle.wheel_radius;
+    let (vx, dt) = (15.0, 0.01);
+    let (x, mut u) = rolling(vx, 0.0);
+    // Braked front wheels, driven rear wheels (straight, so `Vcx = vx` on every wheel).
+    let slips = [-0.01, -0.012, 0.02, 0.025];
+    for (i, slip) in slips.into_iter().enumerate() {
+        u[ux::OMEGA[i]] = vx * (1.0 + slip) / rw;
+    }
+    let d = (vx.powi(4) + 1.0).powf(0.25);
+    let kx = |fz: f64| {
+        let c = &model.tire.coeffs;
+        let fz0 = c.fnomin * c.lfzo;
+        let shx = (c.phx1 + c.phx2 * (fz - fz0) / fz0) * c.lhx;
+        let at = |k: f64| {
+            let inp = TireInput { kappa: k - shx, tan_alpha: 0.0, gamma: 0.0, fz, vcx: vx };
+            model.tire.eval(&inp, SlipMode::Pure).fx
+        };
+        (at(1e-6) - at(-1e-6)) / 2e-6
+    };
+    let l = model.vehicle.wheelbase;
+    let w = p[px::MASS] * model.vehicle.gravity;
+    let prev = [0.0, 0.001, -0.004, 0.03];
+    let relaxed = model.relax_longitudinal(&x, &u, &p, Some(&prev), dt);
+    for i in 0..4 {
+        let fz = if i < 2 { w * (l - p[px::B]) / l / 2.0 } else { w * p[px::B] / l / 2.0 };
+        let sigma = kx(fz).abs() / c_x;
+        // About 0.31 m (rear) and 0.34 m (front) for the unladen van.
+        assert!((0.25..0.4).contains(&sigma), "sigma {sigma}");
+        // `D kappa = omega r - vx`: the kinematic slip is `slip vx / D`.
+        let kin = slips[i] * vx / d;
+        let want = kin + (prev[i] - kin) * (-dt * d / sigma).exp();
+        // 1e-9: the difference quotient's truncation and rounding.
+        let err = (relaxed[i] - want).abs();
+        assert!(err < 1e-9 * kin.abs(), "wheel {i}: {} vs {want}", relaxed[i]);
+    }
+    let seen = model.input_with_slips(&x, &u, &p, &relaxed);
+    assert_eq!(seen[ux::STEER], u[ux::STEER]);
+    assert_eq!(model.relaxed_input(&x, &u, &p, Some(&prev), dt), seen, "the fused form");
+    let at_seen = model.eval(&x, &seen, &p).kappa;
+    for i in 0..4 {
+        assert!((at_seen[i] - relaxed[i]).abs() < 1e-14, "wheel {i}: model slip {}", at_seen[i]);
+    }
+    // Settled at the kinematic slips it stays there.
+    let kin = model.eval(&x, &u, &p).kappa;
+    let again = model.relax_longitudinal(&x, &u, &p, Some(&kin), dt);
+    for i in 0..4 {
+        assert!((again[i] - kin[i]).abs() < 1e-15);
+    }
+    assert_eq!(model.input_with_slips(&x, &u, &p, &kin), u);
+    // No previous step, off, no C_x, the thesis form, or slow: the kinematic slips.
+    assert_eq!(model.relax_longitudinal(&x, &u, &p, None, dt), kin);
+    let mut off = model.clone();
+    off.vehicle.longitudinal_relaxation = false;
+    assert_eq!(off.relax_longitudinal(&x, &u, &p, Some(&prev), dt), kin);
+    let mut no_cx = model.clone();
+    no_cx.tire.coeffs.longitudinal_stiffness = 0.0;
+    assert!(!no_cx.relaxes_longitudinally());
+    assert_eq!(no_cx.relax_longitudinal(&x, &u, &p, Some(&prev), dt), kin);
+    let mut thesis = model.clone();
+    thesis.vehicle.form = ModelForm::Thesis;
+    assert!(!thesis.relaxes_longitudinally());
+    let slow = LONGITUDINAL_RELAXATION_FADE[0] - 0.1;
+    let (xs, mut us) = rolling(slow, 0.0);
+    for i in 0..4 {
+        us[ux::OMEGA[i]] = slow * (1.0 + slips[i]) / rw;
+    }
+    let kin_slow = model.eval(&xs, &us, &p).kappa;
+    assert_eq!(model.relax_longitudinal(&xs, &us, &p, Some(&prev), dt), kin_slow);
+    // Halfway through the fade-in the lag is (3 - 2 / 2) / 4 = 1 / 2 of the full one.
+    let mid = 0.5 * (LONGITUDINAL_RELAXATION_FADE[0] + LONGITUDINAL_RELAXATION_FADE[1]);
+    let (xm, mut um) = rolling(mid, 0.0);
+    for i in 0..4 {
+        um[ux::OMEGA[i]] = mid * (1.0 + slips[i]) / rw;
+    }
+    let kin_mid = model.eval(&xm, &um, &p).kappa;
+    let full = {
+        let dm = (mid.powi(4) + 1.0).powf(0.25);
+        let fz = w * p[px::B] / l / 2.0;
+        (-dt * dm / (kx(fz).abs() / c_x)).exp()
+    };
+    let half = model.relax_longitudinal(&xm, &um, &p, Some(&prev), dt);
+    let got = (half[3] - kin_mid[3]) / (prev[3] - kin_mid[3]);
+    assert!((got - 0.5 * full).abs() < 1e-6, "fade at {mid} m/s: {got} vs {}", 0.5 * full);
+}

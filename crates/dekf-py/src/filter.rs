@@ -51,10 +51,18 @@ pub fn model_and_settings(
     let mut v = vehicle.core();
     v.slip_mode = slip_mode(&settings.slip)?;
     v.lateral_relaxation = settings.relaxation;
+    v.longitudinal_relaxation = settings.longitudinal_relaxation;
     let model = FourDof { vehicle: v, tire: tire.mf.clone() };
     if settings.relaxation && !model.relaxes() {
         return Err(BindError::Value(
             "relaxation=True needs the tyre's LATERAL_STIFFNESS (the .tir file has none)".into(),
+        ));
+    }
+    if settings.longitudinal_relaxation && !model.relaxes_longitudinally() {
+        return Err(BindError::Value(
+            "longitudinal_relaxation=True needs the tyre's LONGITUDINAL_STIFFNESS (the .tir file \
+             has none)"
+                .into(),
         ));
     }
     Ok((model, settings.core(vehicle)?))
@@ -417,6 +425,7 @@ impl PyDualEkf {
         let vehicle = PyVehicleParams::from_config(&cfg);
         let mut settings = PySettings::from_core(&cfg.settings, cfg.model.vehicle.slip_mode);
         settings.relaxation = cfg.model.vehicle.lateral_relaxation;
+        settings.longitudinal_relaxation = cfg.model.vehicle.longitudinal_relaxation;
         let tire = PyTire::from_model(cfg.model.tire.clone(), cfg.tire_source.clone());
         Ok(Self { est, vehicle, tire, freeze_on_reset: false, settings, last_t: None })
     }

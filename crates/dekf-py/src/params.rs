@@ -468,6 +468,10 @@ pub struct PySettings {
     /// `LATERAL_STIFFNESS`).
     #[pyo3(get, set)]
     pub relaxation: bool,
+    /// Longitudinal tyre relaxation in the estimator (needs the tyre's
+    /// `LONGITUDINAL_STIFFNESS`).
+    #[pyo3(get, set)]
+    pub longitudinal_relaxation: bool,
     /// Initial parameter guess `[mass, b, hs, iz, ix]`; None: the empty vehicle.
     #[pyo3(get, set)]
     pub initial: Option<[f64; NP]>,
@@ -498,7 +502,7 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 38] = [
+const SETTINGS_KEYS: [&str; 39] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
@@ -528,6 +532,7 @@ const SETTINGS_KEYS: [&str; 38] = [
     "linearization",
     "slip",
     "relaxation",
+    "longitudinal_relaxation",
     "initial",
     "qs",
     "state_std0",
@@ -621,6 +626,8 @@ impl PySettings {
             linearization: s.linearization.name().into(),
             slip: slip.name().into(),
             relaxation: dekf_core::vehicle::VehicleParams::<f64>::default().lateral_relaxation,
+            longitudinal_relaxation: dekf_core::vehicle::VehicleParams::<f64>::default()
+                .longitudinal_relaxation,
             initial: Some(s.initial.to_array()),
             qs: s.qs,
             state_std0: s.state_std0,
@@ -773,6 +780,9 @@ impl PySettings {
             "linearization" => self.linearization.clone().into_pyobject(py)?.into_any(),
             "slip" => self.slip.clone().into_pyobject(py)?.into_any(),
             "relaxation" => self.relaxation.into_pyobject(py)?.to_owned().into_any(),
+            "longitudinal_relaxation" => {
+                self.longitudinal_relaxation.into_pyobject(py)?.to_owned().into_any()
+            }
             "initial" => self.initial.into_pyobject(py)?.into_any(),
             "qs" => self.qs.into_pyobject(py)?.into_any(),
             "state_std0" => self.state_std0.into_pyobject(py)?.into_any(),

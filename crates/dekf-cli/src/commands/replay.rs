@@ -376,9 +376,10 @@ fn config_metadata(cfg: &Config, args: &ReplayArgs) -> BTreeMap<String, String> 
         (
             "model".into(),
             format!(
-                "slip={} lateral_relaxation={} front_roll_share={}",
+                "slip={} lateral_relaxation={} longitudinal_relaxation={} front_roll_share={}",
                 cfg.model.vehicle.slip_mode.name(),
                 cfg.model.relaxes(),
+                cfg.model.relaxes_longitudinally(),
                 cfg.model.vehicle.front_roll_share
             ),
         ),

@@ -87,6 +87,14 @@ pub fn estimator_model() -> FourDof<f64> {
         // The estimator's relaxation lengths times k (sigma = |K_ya| / LATERAL_STIFFNESS).
         model.tire.coeffs.lateral_stiffness /= k;
     }
+    // NOLONRELAX: the estimator's longitudinal tyre relaxation off; LONRELAXEST=k: its
+    // relaxation lengths times k.
+    if env_set("NOLONRELAX") {
+        model.vehicle.longitudinal_relaxation = false;
+    }
+    if let Some(k) = env_f64("LONRELAXEST") {
+        model.tire.coeffs.longitudinal_stiffness /= k;
+    }
     if let Some(v) = env_f64("STEERLAG") {
         model.vehicle.steering_lag = v;
     }

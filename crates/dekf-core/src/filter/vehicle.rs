@@ -518,9 +518,21 @@ pub struct VehicleModel<T: Float, C> {
     /// ([`crate::vehicle::VehicleParams::steering_lag`]) at the last successful step [rad];
     /// `None` before the first (the lag then starts settled at the measured angle).
     pub steer_lagged: Option<T>,
+    /// The wheels' relaxed longitudinal slips at the last successful step, at its estimate
+    /// [-] (layout [`crate::vehicle::state::wheel`]; [`FourDof::relax_longitudinal`]); `None`
+    /// before the first (the relaxation then starts settled at the kinematic slips) and when
+    /// the relaxation is off.
+    pub kappa_relaxed: Option<[T; NW]>,
 }
 
 impl<T: Float, C> VehicleModel<T, C> {
+    /// Restarts the steering lag and the longitudinal tyre relaxation: both start settled at
+    /// the next step's measured input.
+    pub fn restart_lags(&mut self) {
+        self.steer_lagged = None;
+        self.kappa_relaxed = None;
+    }
+
     /// The road-wheel angle the model sees for the measured `steer` [rad] after a step of
     /// `dt` [s]: the first-order lag with time constant `tau` =
     /// [`crate::vehicle::VehicleParams::steering_lag`] discretised exactly for an input held
@@ -713,14 +725,18 @@ impl<T: Float> JointVehicle<T> {
             self.state()[sx::VX],
             z[yx::AX],
         );
-        step_through_model(self, JointEkf::model_mut, drive, dt, u, |f, u| f.step(dt, u, z))
+        let estimate = |f: &Self| (vehicle_state(f.state()), f.params5().0);
+        let inputs = (drive, z[yx::AX]);
+        step_through_model(self, JointEkf::model_mut, estimate, inputs, dt, u, |f, u| {
+            f.step(dt, u, z)
+        })
     }
 
     /// Restarts the state at speed `vx` [m/s], keeping the accelerometer biases' values and
     /// the parameters (as [`VehicleEstimator::reset_state`]).
     pub fn reset_vehicle_state(&mut self, vx: T) -> Result<(), Error> {
         self.reset_state(restart_state(vx, self.state()))?;
-        self.model_mut().steer_lagged = None;
+        self.model_mut().restart_lags();
         Ok(())
     }
 
@@ -755,8 +771,8 @@ fn usable_drive<T: Float>(
 }
 
 /// One step of `f` with the wheel torques `drive` handed to its model for this step only,
-/// and the measured steer angle through the steering lag ([`VehicleModel::lagged_steer`]; its
-/// state advances only when the step succeeds).
+/// and the measured inputs through the steering lag and the longitudinal tyre relaxation
+/// ([`step_through_model`]).
 fn step_with_drive<T: Float, C: ParamMap<T, NPF>, const NPF: usize>(
     f: &mut DualEkf<T, VehicleModel<T, C>, NXA, NU, NY, NPF>,
     drive: Option<[T; NW]>,
@@ -764,29 +780,56 @@ fn step_with_drive<T: Float, C: ParamMap<T, NPF>, const NPF: usize>(
     u: &SVector<T, NU>,
     z: &SVector<T, NY>,
 ) -> Result<StepReport<T, NY, NPF>, Error> {
-    step_through_model(f, DualEkf::model_mut, drive, dt, u, |f, u| f.step(dt, u, z))
+    let estimate = |f: &DualEkf<T, VehicleModel<T, C>, NXA, NU, NY, NPF>| {
+        (vehicle_state(f.state()), f.model().map.to_model(f.params()).0)
+    };
+    let inputs = (drive, z[yx::AX]);
+    step_through_model(f, DualEkf::model_mut, estimate, inputs, dt, u, |f, u| f.step(dt, u, z))
 }
 
 /// The one way a filter over a [`VehicleModel`] (dual or joint) takes a step: `model` is its
-/// model accessor, `step` its step with the input the model is to see. The model gets the
-/// wheel torques `drive` for this step only and the measured steer angle through the steering
-/// lag; the lag's state advances only when the step succeeds.
+/// model accessor, `estimate` its vehicle state and model parameters, `step` its step with the
+/// input the model is to see. The model gets the wheel torques `drive` for this step only, the
+/// measured steer angle through the steering lag ([`VehicleModel::lagged_steer`]), and the
+/// wheel speeds that give the wheels' relaxed longitudinal slips ([`FourDof::relax_longitudinal`])
+/// predicted from the last estimate, carried to this step by the measured longitudinal
+/// acceleration `ax` [m/s^2] (`vx' = ax + vy r`; NaN: not carried). After a successful step
+/// the relaxed slips are taken at the new estimate; the lags' states advance only then.
 fn step_through_model<F, T: Float, C, R>(
     f: &mut F,
     model: fn(&mut F) -> &mut VehicleModel<T, C>,
-    drive: Option<[T; NW]>,
+    estimate: fn(&F) -> ([T; NX], [T; NP]),
+    (drive, ax): (Option<[T; NW]>, T),
     dt: T,
     u: &SVector<T, NU>,
     step: impl FnOnce(&mut F, &SVector<T, NU>) -> Result<R, Error>,
 ) -> Result<R, Error> {
-    let mut u = *u;
-    u[ux::STEER] = model(f).lagged_steer(u[ux::STEER], dt);
-    model(f).drive = drive;
-    let r = step(f, &u);
+    let (x, p) = estimate(f);
+    let m = model(f);
+    let mut u = arr(u);
+    u[ux::STEER] = m.lagged_steer(u[ux::STEER], dt);
+    let seen = match &m.kappa_relaxed {
+        Some(prev) => {
+            let mut at = x;
+            if ax.is_finite() {
+                at[sx::VX] += (ax + x[sx::VY] * x[sx::YAW_RATE]) * dt;
+            }
+            m.model.relaxed_input(&at, &u, &p, Some(prev), dt)
+        }
+        None => u,
+    };
+    m.drive = drive;
+    let r = step(f, &SVector::from(seen));
+    let (x, p) = estimate(f);
     let m = model(f);
     m.drive = None;
     if r.is_ok() {
         m.steer_lagged = Some(u[ux::STEER]);
+        m.kappa_relaxed = if m.model.relaxes_longitudinally() {
+            Some(m.model.relax_longitudinal(&x, &u, &p, m.kappa_relaxed.as_ref(), dt))
+        } else {
+            None
+        };
     }
     r
 }
@@ -1612,6 +1655,7 @@ impl<T: Float> VehicleEstimator<T> {
                     slip_ax_params: settings.slip_ax_params,
                     roll_share,
                     steer_lagged: None,
+                    kappa_relaxed: None,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS], relaxes);
                 let i = &settings.initial;
@@ -1632,6 +1676,7 @@ impl<T: Float> VehicleEstimator<T> {
                     slip_ax_params: settings.slip_ax_params,
                     roll_share,
                     steer_lagged: None,
+                    kappa_relaxed: None,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS, px::IZ, px::IX], relaxes);
                 let a = settings.initial.to_array();
@@ -1703,8 +1748,9 @@ impl<T: Float> VehicleEstimator<T> {
     /// estimate with input `u`, and the wheel torques `torque` as [`Self::step_driven`] would
     /// use them at the current speed with the measured longitudinal acceleration `ax_measured`
     /// [m/s^2] (NaN: not measured, the torques are not used). The steer angle is the last
-    /// step's after the steering lag (`u`'s before the first step): called after a step with
-    /// that step's `u`, the outputs are those the step's model saw.
+    /// step's after the steering lag (`u`'s before the first step), and the wheels' slips the
+    /// last step's relaxed ones ([`Self::kappa_relaxed`]): called after a step with that
+    /// step's `u`, the outputs are those of the step's model at the new estimate.
     pub fn outputs(
         &self,
         u: &SVector<T, NU>,
@@ -1718,7 +1764,21 @@ impl<T: Float> VehicleEstimator<T> {
         let share = self.roll_share().0;
         let mut u = arr(u);
         u[ux::STEER] = self.steer_lagged().unwrap_or(u[ux::STEER]);
-        self.model().eval_with_share(&vehicle_state(x), &u, &self.params5(), share, seen.as_ref())
+        let (x, p) = (vehicle_state(x), self.params5());
+        if let Some(kappa) = self.kappa_relaxed() {
+            u = self.model().input_with_slips(&x, &u, &p, &kappa);
+        }
+        self.model().eval_with_share(&x, &u, &p, share, seen.as_ref())
+    }
+
+    /// The wheels' relaxed longitudinal slips at the last step, at its estimate [-] (layout
+    /// [`crate::vehicle::state::wheel`], [`FourDof::relax_longitudinal`]; `None` before the
+    /// first and when the relaxation is off).
+    pub fn kappa_relaxed(&self) -> Option<[T; NW]> {
+        match self {
+            VehicleEstimator::Coupled(f) => f.model().kappa_relaxed,
+            VehicleEstimator::Independent(f) => f.model().kappa_relaxed,
+        }
     }
 
     /// The road-wheel angle after the steering lag at the last step [rad]
@@ -1857,11 +1917,11 @@ impl<T: Float> VehicleEstimator<T> {
         match self {
             VehicleEstimator::Coupled(f) => {
                 f.reset();
-                f.model_mut().steer_lagged = None;
+                f.model_mut().restart_lags();
             }
             VehicleEstimator::Independent(f) => {
                 f.reset();
-                f.model_mut().steer_lagged = None;
+                f.model_mut().restart_lags();
             }
         }
     }
@@ -1874,11 +1934,11 @@ impl<T: Float> VehicleEstimator<T> {
         match self {
             VehicleEstimator::Coupled(f) => {
                 f.reset_state(x)?;
-                f.model_mut().steer_lagged = None;
+                f.model_mut().restart_lags();
             }
             VehicleEstimator::Independent(f) => {
                 f.reset_state(x)?;
-                f.model_mut().steer_lagged = None;
+                f.model_mut().restart_lags();
             }
         }
         Ok(())

@@ -973,6 +973,20 @@ impl<T: Float> MagicFormula<T> {
         S::chain_local(self.cornering_stiffness_direct(l[0]), &v)
     }
 
+    /// The longitudinal slip stiffness `K_xk` at zero camber and load `fz` [N per unit slip]:
+    /// the slope of the pure-slip `Fx0` at the centre of its curve (`kappa = -SHx`; Pacejka 2012
+    /// 4.E15, with MF 6.x's inflation-pressure factor). The tyre's longitudinal relaxation
+    /// length is `|K_xk| / C_x` with `C_x` the `.tir`'s `LONGITUDINAL_STIFFNESS` (Pacejka 2012
+    /// sec. 7.2). Values only: the estimator uses it outside its Jacobians
+    /// ([`crate::vehicle::FourDof::relax_longitudinal`]).
+    pub fn slip_stiffness(&self, fz: T) -> T {
+        // Above VXLOW (no low-speed reduction), so the value is the tyre's own.
+        let vcx = Real::abs(self.coeffs.vxlow) + T::ONE;
+        let inp = TireInput { kappa: T::ZERO, tan_alpha: T::ZERO, gamma: T::ZERO, fz, vcx };
+        let b = self.basic(&inp);
+        self.fx0_coeffs(&b, T::ZERO).kxk
+    }
+
     /// [`Self::cornering_stiffness`] in the scalar's own directions.
     fn cornering_stiffness_direct<S: Real<Prim = T>>(&self, fz: S) -> S {
         // Above VXLOW (no low-speed reduction), so the value is the tyre's own.

@@ -83,6 +83,32 @@
 //! 60 1/s at 80 km/h: forward Euler is stable for `dt D / sigma < 2`, at 100 Hz up to about
 //! 270 km/h, at 50 Hz up to about 135 km/h. Off, `s_a' = 0` and the slips are kinematic.
 //!
+//! # Longitudinal tyre relaxation (coupled form, [`VehicleParams::longitudinal_relaxation`]; not in the thesis)
+//! The longitudinal slip a tyre transmits lags the kinematic one of the measured wheel speed
+//! the same way: `kappa' = D (kappa - kappa') / sigma_k` (Pacejka 2012 eq. 7.10 in the
+//! slip-velocity form, the regularised `D` of the slips) with `sigma_k = |K_xk(Fz)| / C_x`
+//! (Pacejka 2012 sec. 7.2: slip stiffness 4.E15 over the carcass' longitudinal stiffness, the
+//! `.tir`'s `LONGITUDINAL_STIFFNESS`; for the thesis tyre about 0.32 m at the unladen van's
+//! static loads and 0.55 m with load 1, time constants of 17 and 28 ms at 70 km/h), at each
+//! axle's static load. It acts per wheel and is
+//! not a filter state: the filter carries each wheel's relaxed slip from step to step as
+//! data, exactly discretised for a kinematic slip held over the step,
+//! `kappa'_k = kappa_k + (kappa'_{k-1} - kappa_k) exp(-dt D / sigma_k)`, with `kappa_k` at the
+//! new estimate ([`FourDof::relax_longitudinal`]), and hands the model the wheel speeds whose
+//! kinematic slips are the relaxed ones ([`FourDof::input_with_slips`]): the model's slips then
+//! keep the kinematic slips' derivatives with respect to the state, and their values are the
+//! relaxed ones. Why: a wheel's spin inertia and its carcass spring form an oscillatory mode
+//! (about `sqrt(C_x r^2 / I_w)`, 30 Hz for the thesis van) that the wheel speeds show and the
+//! transmitted force smooths; on the
+//! truth simulator's route with load 1 above 5 m/s, on the true states, the model's `ax` RMS
+//! error is 0.229 m/s^2 with kinematic slips and 0.028 with the relaxation, the yaw
+//! acceleration's 0.0139 and 0.0083 rad/s^2 (docs/diagnosis.md section 15). Four more states
+//! would have given the filter the relaxed slips' correlation with `vx` and exact Jacobians
+//! through the lag, at the cost of a 13-state covariance. Below [`LONGITUDINAL_RELAXATION_FADE`]
+//! the lag fades out (smoothstep in `|vx|`): at walking speed the estimate's `vx` error is a
+//! large slip (`D` is about 1 m/s), and a lag of it, which no correction reaches, pulled the
+//! estimated speed away when the van started from rest.
+//!
 //! # Drive torque (optional input; not in the thesis)
 //! The slip forces scale with the loads, and the loads with the mass: with the thesis tyre's
 //! nearly constant slip stiffness per unit load, the model's `ax = sum Fx / m` from the wheel
@@ -128,6 +154,10 @@ use crate::tire::{MagicFormula, TireInput, TireSide};
 
 /// Lower bound of the tyres' lateral relaxation length [m] (module docs).
 pub const MIN_RELAXATION_LENGTH: f64 = 0.05;
+
+/// The speeds [m/s] between which the estimator's longitudinal tyre relaxation fades in
+/// (module docs, "Longitudinal tyre relaxation"): kinematic slips below the first.
+pub const LONGITUDINAL_RELAXATION_FADE: [f64; 2] = [2.0, 5.0];
 
 /// The 4-DOF vehicle model: fixed vehicle data and one tyre model for all four wheels.
 #[derive(Clone, Debug, PartialEq)]
@@ -185,6 +215,25 @@ pub struct Outputs<S> {
     pub mz: [S; NW],
 }
 
+/// The wheels' positions, steer angles and kinematic slips at one point (they do not depend
+/// on the loads), layout [`wheel`].
+struct Kinematics<S> {
+    /// Wheel positions `x_i` (forward of the CoG) [m].
+    xs: [S; NW],
+    /// Wheel positions `y_i` (left of the CoG) [m].
+    ys: [S; NW],
+    /// Steer angle of each wheel as `(sin, cos)`; `None`: not steered.
+    steer_sc: [Option<(S, S)>; NW],
+    /// Longitudinal slips `kappa = (omega r - Vcx) / D`.
+    kappa: [S; NW],
+    /// Lateral slips `tan(alpha) = Vcy / D`.
+    tan_alpha: [S; NW],
+    /// Wheel-centre speeds along each wheel's heading `Vcx` [m/s].
+    vcx: [S; NW],
+    /// The regularised slip denominators `D` [m/s].
+    den: [S; NW],
+}
+
 /// Forces of the four tyres for given loads.
 struct TyreSet<S> {
     fx_body: [S; NW],
@@ -205,6 +254,179 @@ impl<T: Float> FourDof<T> {
         self.vehicle.form == ModelForm::Coupled
             && self.vehicle.lateral_relaxation
             && self.tire.coeffs.lateral_stiffness > T::ZERO
+    }
+
+    /// Whether the tyres' longitudinal relaxation is on: the coupled form with
+    /// [`VehicleParams::longitudinal_relaxation`] and a `.tir` `LONGITUDINAL_STIFFNESS`
+    /// (module docs, "Longitudinal tyre relaxation").
+    pub fn relaxes_longitudinally(&self) -> bool {
+        self.vehicle.form == ModelForm::Coupled
+            && self.vehicle.longitudinal_relaxation
+            && self.tire.coeffs.longitudinal_stiffness > T::ZERO
+    }
+
+    /// Longitudinal tyre relaxation over one step of `dt` [s] (module docs, "Longitudinal tyre
+    /// relaxation"): the wheels' relaxed slips at `(x, u, p)` given `prev`, theirs one step
+    /// earlier (`None`: settled), `kappa' = kappa + (prev - kappa) exp(-dt D / sigma_k) w(vx)`
+    /// with the kinematic slips `kappa` and denominators `D` at `(x, u, p)`, and the fade-in
+    /// `w` ([`LONGITUDINAL_RELAXATION_FADE`]). Off ([`Self::relaxes_longitudinally`]), for a
+    /// `dt` that is not positive, or without `prev`: the kinematic slips. The model sees them
+    /// through [`Self::input_with_slips`].
+    pub fn relax_longitudinal(
+        &self,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &[T; NP],
+        prev: Option<&[T; NW]>,
+        dt: T,
+    ) -> [T; NW] {
+        self.relaxed_slips(&self.kinematics(x, u, p[px::B]), x, p, prev, dt)
+    }
+
+    /// The input `u` with each wheel speed replaced by the one whose kinematic slip at
+    /// `(x, p)` is `kappa` [-]: `omega + (kappa - kappa_kin) D / r`, the wheel speeds the tyres
+    /// "see" with the relaxed slips of [`Self::relax_longitudinal`]. Evaluated near `x`, the
+    /// model then sees those slips, with the kinematic slips' derivatives.
+    pub fn input_with_slips(
+        &self,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &[T; NP],
+        kappa: &[T; NW],
+    ) -> [T; NU] {
+        self.seen_input(&self.kinematics(x, u, p[px::B]), u, kappa)
+    }
+
+    /// [`Self::input_with_slips`] of [`Self::relax_longitudinal`]'s slips at the same point,
+    /// with one evaluation of the kinematics.
+    pub fn relaxed_input(
+        &self,
+        x: &[T; NX],
+        u: &[T; NU],
+        p: &[T; NP],
+        prev: Option<&[T; NW]>,
+        dt: T,
+    ) -> [T; NU] {
+        let kin = self.kinematics(x, u, p[px::B]);
+        let kappa = self.relaxed_slips(&kin, x, p, prev, dt);
+        self.seen_input(&kin, u, &kappa)
+    }
+
+    fn relaxed_slips(
+        &self,
+        kin: &Kinematics<T>,
+        x: &[T; NX],
+        p: &[T; NP],
+        prev: Option<&[T; NW]>,
+        dt: T,
+    ) -> [T; NW] {
+        let prev = match prev {
+            Some(prev) if self.relaxes_longitudinally() && dt > T::ZERO => prev,
+            _ => return kin.kappa,
+        };
+        let b = p[px::B];
+        let v = &self.vehicle;
+        let l = v.wheelbase;
+        let mg = p[px::MASS] * v.gravity;
+        let c_x = self.tire.coeffs.longitudinal_stiffness;
+        // Relaxation length per axle at its static wheel load (as the lateral relaxation).
+        let sigma = |fz: T| {
+            let s = Real::abs(self.tire.slip_stiffness(fz)) / c_x;
+            if s >= T::of(MIN_RELAXATION_LENGTH) {
+                s
+            } else {
+                T::of(MIN_RELAXATION_LENGTH)
+            }
+        };
+        let sigma_front = sigma(mg * (l - b) / (l + l));
+        let sigma_rear = sigma(mg * b / (l + l));
+        // Faded out at low speed (module docs): 0 below the first speed, 1 above the second.
+        let [lo, hi] = LONGITUDINAL_RELAXATION_FADE.map(T::of);
+        let speed = Real::abs(x[sx::VX]);
+        let fade = if speed <= lo {
+            T::ZERO
+        } else if speed >= hi {
+            T::ONE
+        } else {
+            let t = (speed - lo) / (hi - lo);
+            t * t * (T::of(3.0) - t - t)
+        };
+        let mut relaxed = kin.kappa;
+        for i in 0..NW {
+            let s = if i == wheel::FL || i == wheel::FR { sigma_front } else { sigma_rear };
+            let decay = Real::exp(-dt * kin.den[i] / s) * fade;
+            relaxed[i] = kin.kappa[i] + (prev[i] - kin.kappa[i]) * decay;
+        }
+        relaxed
+    }
+
+    fn seen_input(&self, kin: &Kinematics<T>, u: &[T; NU], kappa: &[T; NW]) -> [T; NU] {
+        let mut seen = *u;
+        for i in 0..NW {
+            let shift = (kappa[i] - kin.kappa[i]) * kin.den[i];
+            seen[ux::OMEGA[i]] += shift / self.vehicle.wheel_radius;
+        }
+        seen
+    }
+
+    /// The wheels' geometry and kinematic slips at `(x, u)` with the CoG `b` behind the front
+    /// axle (module docs: wheel velocities, slips, steering).
+    fn kinematics<S: Real<Prim = T>>(&self, x: &[S; NX], u: &[S; NU], b: S) -> Kinematics<S> {
+        let v = &self.vehicle;
+        let k = |c: T| S::cst(c);
+        let half = T::of(0.5);
+        let (vx, vy, r) = (x[sx::VX], x[sx::VY], x[sx::YAW_RATE]);
+        let l = k(v.wheelbase);
+        let c = l - b;
+        // Wheel positions (x_i, y_i) and steer angles, layout `wheel`.
+        let xs = [b, b, -c, -c];
+        let ys = [
+            k(v.track_front * half),
+            k(-v.track_front * half),
+            k(v.track_rear * half),
+            k(-v.track_rear * half),
+        ];
+        let delta = u[ux::STEER];
+        // Steer angle of each wheel (the rear wheels are not steered): `Some((sin, cos))`.
+        let steer_sc = match v.form {
+            ModelForm::Thesis => {
+                let sc = delta.sin_cos();
+                [Some(sc), Some(sc), None, None]
+            }
+            ModelForm::Coupled => {
+                // Ackermann geometry (Gillespie 1992 ch. 6): `tan(delta_L) = l tan(delta) /
+                // (l - A t/2 tan(delta))`, `tan(delta_R) = l tan(delta) / (l + A t/2
+                // tan(delta))`, `delta` the bicycle (mean) angle, `A` the Ackermann fraction.
+                let lt = l * delta.tan();
+                let at = delta.tan().scale(v.ackermann * v.track_front * half);
+                let angle = |den: S| -> (S, S) { (lt / den).atan().sin_cos() };
+                [Some(angle(l - at)), Some(angle(l + at)), None, None]
+            }
+        };
+        let omegas = ux::OMEGA.map(|j| u[j]);
+        let v0_4 = k(v.low_speed * v.low_speed * v.low_speed * v.low_speed);
+
+        // Slips in each wheel's own axes (they do not depend on the loads).
+        let mut kappa = [S::zero(); NW];
+        let mut tan_alpha = [S::zero(); NW];
+        let mut vcx = [S::zero(); NW];
+        // The regularised slip denominators `D`.
+        let mut den = [S::zero(); NW];
+        for i in 0..NW {
+            let vxb = vx - r * ys[i];
+            let vyb = vy + r * xs[i];
+            let (vxw, vyw) = match steer_sc[i] {
+                Some((s, co)) => (vxb * co + vyb * s, vyb * co - vxb * s),
+                None => (vxb, vyb),
+            };
+            den[i] = (vxw.sq().sq() + v0_4).sqrt().sqrt();
+            let inv_d = S::one() / den[i];
+            kappa[i] = (omegas[i].scale(v.wheel_radius) - vxw) * inv_d;
+            tan_alpha[i] = vyw * inv_d;
+            vcx[i] = vxw;
+        }
+
+        Kinematics { xs, ys, steer_sc, kappa, tan_alpha, vcx, den }
     }
 
     /// Evaluates the model at `(x, u, p)`. Generic over the state and parameter scalar, so
@@ -268,53 +490,8 @@ impl<T: Float> FourDof<T> {
         let h = hs + k(v.wheel_radius);
         let g = k(v.gravity);
 
-        // Wheel positions (x_i, y_i) and steer angles, layout `wheel`.
-        let xs = [b, b, -c, -c];
-        let ys = [
-            k(v.track_front * half),
-            k(-v.track_front * half),
-            k(v.track_rear * half),
-            k(-v.track_rear * half),
-        ];
-        let delta = u[ux::STEER];
-        // Steer angle of each wheel (the rear wheels are not steered): `Some((sin, cos))`.
-        let steer_sc = match v.form {
-            ModelForm::Thesis => {
-                let sc = delta.sin_cos();
-                [Some(sc), Some(sc), None, None]
-            }
-            ModelForm::Coupled => {
-                // Ackermann geometry (Gillespie 1992 ch. 6): `tan(delta_L) = l tan(delta) /
-                // (l - A t/2 tan(delta))`, `tan(delta_R) = l tan(delta) / (l + A t/2
-                // tan(delta))`, `delta` the bicycle (mean) angle, `A` the Ackermann fraction.
-                let lt = l * delta.tan();
-                let at = delta.tan().scale(v.ackermann * v.track_front * half);
-                let angle = |den: S| -> (S, S) { (lt / den).atan().sin_cos() };
-                [Some(angle(l - at)), Some(angle(l + at)), None, None]
-            }
-        };
-        let omegas = [u[ux::OMEGA_FL], u[ux::OMEGA_FR], u[ux::OMEGA_RL], u[ux::OMEGA_RR]];
-        let v0_4 = k(v.low_speed * v.low_speed * v.low_speed * v.low_speed);
-
-        // Slips in each wheel's own axes (they do not depend on the loads).
-        let mut kappa = [S::zero(); NW];
-        let mut tan_alpha = [S::zero(); NW];
-        let mut vcx = [S::zero(); NW];
-        // The regularised slip denominators `D`.
-        let mut den = [S::zero(); NW];
-        for i in 0..NW {
-            let vxb = vx - r * ys[i];
-            let vyb = vy + r * xs[i];
-            let (vxw, vyw) = match steer_sc[i] {
-                Some((s, co)) => (vxb * co + vyb * s, vyb * co - vxb * s),
-                None => (vxb, vyb),
-            };
-            den[i] = (vxw.sq().sq() + v0_4).sqrt().sqrt();
-            let inv_d = S::one() / den[i];
-            kappa[i] = (omegas[i].scale(v.wheel_radius) - vxw) * inv_d;
-            tan_alpha[i] = vyw * inv_d;
-            vcx[i] = vxw;
-        }
+        let Kinematics { xs, ys, steer_sc, kappa, mut tan_alpha, vcx, den } =
+            self.kinematics(x, u, b);
 
         let front_static = m * g * c / (l + l);
         let rear_static = m * g * b / (l + l);

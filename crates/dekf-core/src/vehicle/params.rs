@@ -126,6 +126,14 @@ pub struct VehicleParams<T> {
     /// the default estimator's configuration (measurements at
     /// [`crate::filter::VehicleSettings::accel_bias`]).
     pub lateral_relaxation: bool,
+    /// Longitudinal tyre relaxation (coupled form, estimator side): the longitudinal slip each
+    /// wheel's tyre sees lags the kinematic one from the measured wheel speed by the relaxation
+    /// length `sigma_k = |K_xk(Fz)| / C_x` ([`super::FourDof::relax_longitudinal`]). Needs the
+    /// `.tir`'s `LONGITUDINAL_STIFFNESS` `C_x`: without it (0) the relaxation is off whatever
+    /// this says. Default on: on the truth simulator it cuts the model's error at the true
+    /// states on the route with load 1 above 5 m/s (RMS error of `ax` 0.229 -> 0.028 m/s^2, of
+    /// the yaw acceleration 0.0139 -> 0.0083 rad/s^2; docs/diagnosis.md section 15).
+    pub longitudinal_relaxation: bool,
     /// Spin inertia of one wheel `I_w` about its axle [kg m^2]: tyre, rim, hub, brake disc and
     /// half shaft. Used only with the drive-torque input (module docs of [`super::four_dof`],
     /// "Drive torque"), where the four wheels' spin adds `4 I_w / r^2` to the mass that the
@@ -163,6 +171,7 @@ impl<T: Float> Default for VehicleParams<T> {
             pitch_stiffness: T::of(350_000.0),
             ackermann: T::ONE,
             lateral_relaxation: true,
+            longitudinal_relaxation: true,
             wheel_inertia: T::of(1.136),
             rolling_resistance: T::of(0.010),
             rolling_resistance_speed: T::of(44.7),
@@ -259,6 +268,7 @@ impl<T: Float> VehicleParams<T> {
             drag_area: U::of(self.drag_area.as_f64()),
             air_density: U::of(self.air_density.as_f64()),
             lateral_relaxation: self.lateral_relaxation,
+            longitudinal_relaxation: self.longitudinal_relaxation,
             wheel_inertia: U::of(self.wheel_inertia.as_f64()),
             rolling_resistance: U::of(self.rolling_resistance.as_f64()),
             rolling_resistance_speed: U::of(self.rolling_resistance_speed.as_f64()),

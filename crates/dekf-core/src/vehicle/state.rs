@@ -53,6 +53,8 @@ pub mod ux {
     pub const OMEGA_RL: usize = 3;
     /// Angular speed of the rear-right wheel [rad/s].
     pub const OMEGA_RR: usize = 4;
+    /// The wheel speeds' indices in wheel order ([`super::wheel`]).
+    pub const OMEGA: [usize; super::NW] = [OMEGA_FL, OMEGA_FR, OMEGA_RL, OMEGA_RR];
     /// Names in index order.
     pub const NAMES: [&str; super::NU] = ["steer", "omega_fl", "omega_fr", "omega_rl", "omega_rr"];
 }

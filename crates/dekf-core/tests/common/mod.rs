@@ -42,11 +42,12 @@ pub fn dlc_4dof(truth: &Inertial<f64>, v: f64, amp: f64, seed: u64) -> Vec<Sampl
 }
 
 /// The estimator's model for the data of [`dlc_4dof`]: the thesis van without the steering
-/// lag, which those data do not have (they are the model's own, driven by the road-wheel
-/// angle directly).
+/// lag and the longitudinal tyre relaxation, which those data do not have (they are the
+/// model's own, driven by the road-wheel angle and the wheel speeds directly).
 pub fn smoke_model() -> FourDof<f64> {
     let mut m = FourDof::<f64>::thesis_van();
     m.vehicle.steering_lag = 0.0;
+    m.vehicle.longitudinal_relaxation = false;
     m
 }
 
