@@ -23,7 +23,8 @@ non-analytic pieces (|x|, sgn, min) act on the real part, so the complex step st
 Lateral tyre relaxation (`relaxation=True`, four_dof.rs module docs): per axle a relaxed
 slip s_a, s_a' = D_a (tan(alpha_a) - s_a) / sigma_a with sigma_a = |K_ya(Fz_static)| / C_y
 (Pacejka 2012 sec. 7.2; C_y the .tir's LATERAL_STIFFNESS), each wheel seeing its kinematic
-slip shifted by s_a - tan(alpha_a).
+slip shifted by (s_a - tan(alpha_a)) (1 - tau_c D_a / sigma_a): the carcass damper (Kelvin-Voigt,
+the tyre transmits s + tau_c s'), no shift once tau_c D_a / sigma_a reaches 1.
 
 Layouts (ISO 8855, SI): x = [vx, vy, yaw_rate, roll, roll_rate, slip_front, slip_rear],
 u = [delta (road wheel, rad),
@@ -55,6 +56,7 @@ MODEL_CONSTANTS = {
     "drag_area": 1.0,  # Cd A, m^2
     "air_density": 1.2,  # kg/m^3
     "ackermann": 1.0,  # Ackermann fraction (1: full Ackermann)
+    "carcass_damping_time": 0.003,  # tau_c of the tyres' carcass damper, s (since session 11)
 }
 
 
@@ -234,7 +236,10 @@ class FourDof:
                 dd = den[:, cols].mean(axis=1, keepdims=True)
                 sigma = _abs(self.tyre.cornering_stiffness(fz_static)) / self.tyre.c_y
                 slip_dot.append(dd * (kin - s_ax) / sigma)
-                shifted.append(slip[:, cols] + (s_ax - kin))
+                # the carcass damper: the share 1 - tau_c D / sigma of the lag reaches the tyre
+                lead = v["carcass_damping_time"] * dd / sigma
+                keep = np.where(np.real(lead) < 1.0, 1.0 - lead, 0.0 * lead)
+                shifted.append(slip[:, cols] + (s_ax - kin) * keep)
             slip = np.concatenate(shifted, axis=1)
         else:
             slip_dot = [0.0 * s_f, 0.0 * s_r]

@@ -132,6 +132,7 @@ class Settings:
     slip: str
     relaxation: bool
     longitudinal_relaxation: bool
+    carcass_damping_time: float
     initial: Optional[list[float]]
     qs: list[float]
     state_std0: list[float]

@@ -139,6 +139,9 @@ pub struct TireSection {
     /// ([`VehicleParams::longitudinal_relaxation`]; default: the core's). Needs the `.tir`'s
     /// `LONGITUDINAL_STIFFNESS`.
     pub longitudinal_relaxation: Option<bool>,
+    /// The tyres' carcass damping time [s] ([`VehicleParams::carcass_damping_time`]; default:
+    /// the core's).
+    pub carcass_damping_time: Option<f64>,
 }
 
 /// `[filter]`.
@@ -408,10 +411,19 @@ impl ConfigFile {
                  longitudinal_relaxation = false or use a .tir with it"
             );
         }
+        let carcass_damping_time = tire_sect
+            .carcass_damping_time
+            .unwrap_or(VehicleParams::<f64>::default().carcass_damping_time);
+        if !(carcass_damping_time.is_finite() && carcass_damping_time >= 0.0) {
+            bail!(
+                "[tire] carcass_damping_time = {carcass_damping_time}: must be finite and >= 0 (s)"
+            );
+        }
         let vehicle = VehicleParams {
             slip_mode,
             lateral_relaxation,
             longitudinal_relaxation,
+            carcass_damping_time,
             ..v.vehicle_params()
         };
         vehicle.validate().map_err(|e| anyhow::anyhow!("[vehicle] {e}"))?;
@@ -610,6 +622,7 @@ ix = {ix:?}
 slip = "{slip}"          # "combined" (default) or "pure" (the thesis)
 relaxation = {relax}          # lateral tyre relaxation, length |K_ya(Fz)| / LATERAL_STIFFNESS of the .tir
 longitudinal_relaxation = {lrelax} # longitudinal tyre relaxation, length |K_xk(Fz)| / LONGITUDINAL_STIFFNESS
+carcass_damping_time = {cdt:?} # s, the carcass damper in the lateral relaxation (not in .tir files); 0: none
 
 [filter]
 coupling = "parallel-axis" # "parallel-axis": estimate mass, b, hs and derive iz, ix; or "independent"
@@ -671,6 +684,7 @@ truth = "/truth"
         slip = core.slip_mode.name(),
         relax = core.lateral_relaxation,
         lrelax = core.longitudinal_relaxation,
+        cdt = core.carcass_damping_time,
         nyr = noise.yaw_rate,
         nay = noise.ay,
         nrr = noise.roll_rate,
@@ -906,6 +920,18 @@ mod tests {
         let e = ConfigFile::parse(&text, "v").unwrap().build(&dir, None).unwrap_err().to_string();
         assert!(e.contains("LATERAL_STIFFNESS") && e.contains("no_cy.tir"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn carcass_damping_key() {
+        let default = VehicleParams::<f64>::default().carcass_damping_time;
+        let key = format!("carcass_damping_time = {default:?}");
+        let c = ConfigFile::parse(&with(&key, "carcass_damping_time = 0.0"), "v").unwrap();
+        assert_eq!(c.build(Path::new("."), None).unwrap().model.vehicle.carcass_damping_time, 0.0);
+        for bad in ["-0.001", "nan", "inf"] {
+            let e = build_err(&with(&key, &format!("carcass_damping_time = {bad}")));
+            assert!(e.contains("[tire] carcass_damping_time"), "{bad}: {e}");
+        }
     }
 
     #[test]

@@ -47,10 +47,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     {
         model.vehicle.slip_mode = m;
     }
+    // RELAXEST=k: the model's lateral relaxation lengths times k.
+    if let Some(k) = env_f64("RELAXEST") {
+        model.tire.coeffs.lateral_stiffness /= k;
+    }
     if let Some(n) = std::env::var("LTI").ok().and_then(|v| v.parse().ok()) {
         model.vehicle.load_transfer_iterations = n;
     }
-    let p = run.truth_params.to_array();
+    let mut p = run.truth_params.to_array();
+    // BSCALE=k: the model's b times k (the parameters are otherwise the truth's).
+    if let Some(k) = env_f64("BSCALE") {
+        p[1] *= k;
+    }
+    // MSCALE, HSSCALE, IZSCALE, IXSCALE: likewise for m, hs, iz, ix.
+    for (i, name) in [(0, "MSCALE"), (2, "HSSCALE"), (3, "IZSCALE"), (4, "IXSCALE")] {
+        if let Some(k) = env_f64(name) {
+            p[i] *= k;
+        }
+    }
     // per quantity: sum err, sum err^2, sum truth^2, sum model * truth
     let mut acc = [[0.0f64; 4]; 7];
     let names = ["ay_sensor", "ax", "vy_dot", "r_dot", "p_dot", "fz_fl", "vx_dot"];
@@ -60,12 +74,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut delta_f: Option<f64> = None;
     let mut n = 0.0;
     let mut relaxed: Option<[f64; 4]> = None;
+    let mut own_slips: Option<(f64, f64)> = None;
     for (k, r) in run.records.iter().enumerate() {
         let t = &r.truth;
         // The relaxed slips: each axle's mean effective slip in the simulator (the left
         // wheel's ISO-W sign, as the model's `alpha`).
         let axle = |a: usize, b: usize| (t.alpha[a].tan() + t.alpha[b].tan()) / 2.0;
-        let x = [t.vx, t.vy, t.yaw_rate, t.roll, t.roll_rate, axle(0, 1), axle(2, 3)];
+        let mut x = [t.vx, t.vy, t.yaw_rate, t.roll, t.roll_rate, axle(0, 1), axle(2, 3)];
+        // OWNSLIPS: the axles' relaxed slips integrated by the model's own relaxation (Euler
+        // at the sample interval, as the filter predicts them) instead of the simulator's.
+        if env_set("OWNSLIPS") {
+            if let Some(s) = own_slips {
+                (x[5], x[6]) = s;
+            }
+        }
         let d = match (lag, delta_f) {
             (Some(sigma), Some(df)) => {
                 let tau = sigma / t.vx.abs().max(1.0);
@@ -91,6 +113,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             u = model.input_with_slips(&x, &u, &p, &kappa);
         }
         let out = model.eval(&x, &u, &p);
+        if let Some(nx) = run.records.get(k + 1) {
+            let h = nx.t - r.t;
+            own_slips = Some((x[5] + h * out.xdot[5], x[6] + h * out.xdot[6]));
+        }
         if let (Some(pr), Some(nx)) = (prev, run.records.get(k + 1)) {
             // The truth's derivatives by central differences (second order, centred on `t`).
             let dt = nx.t - pr.t;

@@ -101,7 +101,12 @@ fn run_one(
 ) -> Result<CaseResult, Box<dyn std::error::Error>> {
     let mut obs = tracer();
     NLL.with(|c| c.set((0.0, 0.0)));
-    let r = run_case(run, common::estimator_model(), settings, update, Some(&mut obs))?;
+    // INIT_TRUTH: the filter starts from the true parameters (a fixed-point test).
+    let mut settings = settings.clone();
+    if env_set("INIT_TRUTH") {
+        settings.initial = run.truth_params;
+    }
+    let r = run_case(run, common::estimator_model(), &settings, update, Some(&mut obs))?;
     if update && env_set("NLL") {
         let (sum, n) = NLL.with(std::cell::Cell::get);
         eprintln!(

@@ -664,10 +664,20 @@ fn relaxed_slip_moves_at_the_rate_of_the_relaxation_length() {
         (at(1e-5) - at(-1e-5)) / 2e-5
     };
     let d = (vx.powi(4) + 1.0).powf(0.25);
-    for (state, fz) in
-        [(sx::SLIP_FRONT, w * (l - p[px::B]) / l / 2.0), (sx::SLIP_REAR, w * p[px::B] / l / 2.0)]
-    {
+    let tau = model.vehicle.carcass_damping_time;
+    assert_eq!(tau, 0.003);
+    for (state, fz, wheels) in [
+        (sx::SLIP_FRONT, w * (l - p[px::B]) / l / 2.0, [wheel::FL, wheel::FR]),
+        (sx::SLIP_REAR, w * p[px::B] / l / 2.0, [wheel::RL, wheel::RR]),
+    ] {
         let sigma = ky(fz).abs() / c_y;
+        // With the relaxed slip at zero a tyre sees the carcass damper's share
+        // `tau_c D / sigma` of its kinematic slip (Kelvin-Voigt: `s + tau_c s'`).
+        for i in wheels {
+            let seen = out.alpha[i].tan();
+            let want = vy / d * (tau * d / sigma);
+            assert!((seen - want).abs() < 1e-4 * want, "wheel {i}: {seen} vs {want}");
+        }
         assert!((0.3..0.45).contains(&sigma), "sigma {sigma}");
         // Straight, no yaw: each wheel's kinematic slip is vy / D.
         let expect = d * (vy / d) / sigma;
@@ -676,8 +686,11 @@ fn relaxed_slip_moves_at_the_rate_of_the_relaxation_length() {
         let got = out.xdot[state];
         assert!((got - expect).abs() < 1e-4 * expect, "{state}: {got} vs {expect}");
     }
-    // With the relaxed slips at zero the tyres carry no side force yet: no lateral force.
-    assert!(out.ay.abs() < 0.05, "ay {}", out.ay);
+    // Without the damper, with the relaxed slips at zero the tyres carry no side force yet.
+    let mut undamped = model.clone();
+    undamped.vehicle.carcass_damping_time = 0.0;
+    let ay = undamped.eval(&x, &u, &p).ay;
+    assert!(ay.abs() < 0.05, "ay {ay}");
     // At the kinematic slips the model is the one without relaxation.
     x[sx::SLIP_FRONT] = vy / d;
     x[sx::SLIP_REAR] = vy / d;
@@ -697,7 +710,8 @@ fn relaxed_slip_moves_at_the_rate_of_the_relaxation_length() {
 }
 
 /// A steer step with relaxation: the yaw response builds up over the relaxation time instead
-/// of jumping, and settles at the same steady state as without relaxation.
+/// of jumping (without the carcass damper, which passes a share of the step at once: the
+/// relaxed-slip test above), and settles at the same steady state as without relaxation.
 #[test]
 fn relaxation_delays_the_steer_response_and_keeps_the_steady_state() {
     let p = Inertial::<f64>::unladen().to_array();
@@ -706,6 +720,7 @@ fn relaxation_delays_the_steer_response_and_keeps_the_steady_state() {
     let run = |relax: bool| {
         let mut model = FourDof::<f64>::thesis_van();
         model.vehicle.lateral_relaxation = relax;
+        model.vehicle.carcass_damping_time = 0.0;
         let first = model.eval(&x0, &u, &p).xdot[sx::YAW_RATE];
         let mut x = x0;
         // 30 ms: about one and a half relaxation time constants (sigma / vx, 19 ms).

@@ -52,6 +52,13 @@ pub fn model_and_settings(
     v.slip_mode = slip_mode(&settings.slip)?;
     v.lateral_relaxation = settings.relaxation;
     v.longitudinal_relaxation = settings.longitudinal_relaxation;
+    let cdt = settings.carcass_damping_time;
+    if !(cdt.is_finite() && cdt >= 0.0) {
+        return Err(BindError::Value(format!(
+            "carcass_damping_time = {cdt}: must be finite and >= 0 (s)"
+        )));
+    }
+    v.carcass_damping_time = cdt;
     let model = FourDof { vehicle: v, tire: tire.mf.clone() };
     if settings.relaxation && !model.relaxes() {
         return Err(BindError::Value(
@@ -426,6 +433,7 @@ impl PyDualEkf {
         let mut settings = PySettings::from_core(&cfg.settings, cfg.model.vehicle.slip_mode);
         settings.relaxation = cfg.model.vehicle.lateral_relaxation;
         settings.longitudinal_relaxation = cfg.model.vehicle.longitudinal_relaxation;
+        settings.carcass_damping_time = cfg.model.vehicle.carcass_damping_time;
         let tire = PyTire::from_model(cfg.model.tire.clone(), cfg.tire_source.clone());
         Ok(Self { est, vehicle, tire, freeze_on_reset: false, settings, last_t: None })
     }

@@ -472,6 +472,9 @@ pub struct PySettings {
     /// `LONGITUDINAL_STIFFNESS`).
     #[pyo3(get, set)]
     pub longitudinal_relaxation: bool,
+    /// The tyres' carcass damping time [s] in the lateral relaxation (0: none).
+    #[pyo3(get, set)]
+    pub carcass_damping_time: f64,
     /// Initial parameter guess `[mass, b, hs, iz, ix]`; None: the empty vehicle.
     #[pyo3(get, set)]
     pub initial: Option<[f64; NP]>,
@@ -502,7 +505,7 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 39] = [
+const SETTINGS_KEYS: [&str; 40] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
@@ -533,6 +536,7 @@ const SETTINGS_KEYS: [&str; 39] = [
     "slip",
     "relaxation",
     "longitudinal_relaxation",
+    "carcass_damping_time",
     "initial",
     "qs",
     "state_std0",
@@ -628,6 +632,8 @@ impl PySettings {
             relaxation: dekf_core::vehicle::VehicleParams::<f64>::default().lateral_relaxation,
             longitudinal_relaxation: dekf_core::vehicle::VehicleParams::<f64>::default()
                 .longitudinal_relaxation,
+            carcass_damping_time: dekf_core::vehicle::VehicleParams::<f64>::default()
+                .carcass_damping_time,
             initial: Some(s.initial.to_array()),
             qs: s.qs,
             state_std0: s.state_std0,
@@ -783,6 +789,7 @@ impl PySettings {
             "longitudinal_relaxation" => {
                 self.longitudinal_relaxation.into_pyobject(py)?.to_owned().into_any()
             }
+            "carcass_damping_time" => self.carcass_damping_time.into_pyobject(py)?.into_any(),
             "initial" => self.initial.into_pyobject(py)?.into_any(),
             "qs" => self.qs.into_pyobject(py)?.into_any(),
             "state_std0" => self.state_std0.into_pyobject(py)?.into_any(),

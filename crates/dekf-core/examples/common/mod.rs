@@ -25,7 +25,10 @@ pub fn env_set(name: &str) -> bool {
 /// - `NOLAG`: no steering lag and a 1 ms load-transfer lag (`NOSTEERLAG`: no steering lag);
 /// - `DLCV`: the double lane change's entry speed [km/h] (default 70);
 /// - `NOBIAS`: no IMU biases (`NOBIAS_ACC`: no accelerometer biases, `NOBIAS_GYRO`: no
-///   gyroscope biases).
+///   gyroscope biases);
+/// - `CDAMP=t`: the tyres' carcass damping time [s];
+/// - `IDEAL`: ideal sensors (no noise, bias, quantisation or torque-gain error);
+///   `NOWHEELNOISE`: noise-free wheel speeds; `NOQUANT`: no steering-angle quantisation.
 pub fn apply_truth_knobs(cfg: &mut SimConfig) {
     let v = &mut cfg.vehicle;
     if let Some(s) = env_f64("P_FRS") {
@@ -45,6 +48,10 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
     if env_set("NOSTEERLAG") {
         v.steering_lag = 0.0;
     }
+    // CDAMP=t: the carcass damping time [s] (default 0.003).
+    if let Some(t) = env_f64("CDAMP") {
+        v.carcass_damping_time = t;
+    }
     if env_set("NOLAG") {
         v.steering_lag = 0.0;
         v.load_transfer_lag = 0.001; // must be > 0; 1 ms is still stable with RK4 at 1 kHz
@@ -59,6 +66,18 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
         (env_f64("DLCV"), &mut cfg.maneuver)
     {
         spec.entry_speed = v / 3.6;
+    }
+    // IDEAL: noise-free, unbiased, unquantised sensors; NOWHEELNOISE: the wheel speeds only;
+    // NOQUANT: no steering-angle quantisation only.
+    if env_set("IDEAL") {
+        cfg.sensors = dekf_core::sim::SensorSpec::ideal();
+    }
+    if env_set("NOWHEELNOISE") {
+        cfg.sensors.wheel_speed_noise = 0.0;
+        cfg.sensors.wheel_speed_noise_rel = 0.0;
+    }
+    if env_set("NOQUANT") {
+        cfg.sensors.steering_resolution = 0.0;
     }
     if env_set("NOTORQUEGAIN") {
         cfg.sensors.drive_torque_gain = 0.0;
@@ -136,6 +155,24 @@ pub fn estimator_settings() -> VehicleSettings<f64> {
         for q in settings.qs.iter_mut() {
             *q *= v;
         }
+    }
+    // PSTD0=k: the parameters' prior standard deviations times k (PSTD0_M: the mass's only);
+    // PWALK0=k: their initial random walk times k.
+    if let Some(k) = env_f64("PSTD0") {
+        settings.param_std0 = settings.param_std0.map(|s| s * k);
+    }
+    if let Some(k) = env_f64("PSTD0_M") {
+        settings.param_std0[0] *= k;
+    }
+    if let Some(k) = env_f64("PWALK0") {
+        settings.param_walk0 = settings.param_walk0.map(|s| s * k);
+    }
+    // QSI=i:k: the state process noise's component i times k.
+    if let Some((i, k)) = std::env::var("QSI").ok().and_then(|w| {
+        let (i, k) = w.split_once(':')?;
+        Some((i.parse::<usize>().ok()?, k.parse::<f64>().ok()?))
+    }) {
+        settings.qs[i] *= k;
     }
     if let Some(v) = env_f64("PRS") {
         settings.param_r_scale = v;

@@ -76,8 +76,15 @@
 //! Pacejka 2012 eq. 7.10 with the regularised speed `D` of the slips:
 //! `s_a' = D_a (tan(alpha_a) - s_a) / sigma_a`, `sigma_a` at the axle's static load
 //! `m g c / (2 l)` (front) or `m g b / (2 l)` (rear). Each wheel's tyre then sees its own
-//! kinematic slip shifted by the axle's lag, `tan(alpha_i) + s_a - tan(alpha_a)`, so the
-//! left-right differences (track, Ackermann) stay kinematic. In steady state `s_a =
+//! kinematic slip shifted by the axle's lag, `tan(alpha_i) + (s_a - tan(alpha_a)) (1 - tau_c
+//! D_a / sigma_a)`, so the left-right differences (track, Ackermann) stay kinematic. The
+//! factor is the carcass damper ([`VehicleParams::carcass_damping_time`] `tau_c`, 3 ms): the
+//! carcass is a spring and a damper in parallel (Kelvin-Voigt), so the tyre transmits its
+//! deflection `s_a` plus `tau_c s_a'` (as the truth simulator's carcass), which at 70 km/h
+//! passes 15 % of a step in slip at once; none of the lag
+//! once `tau_c D / sigma` reaches 1. On the double lane change with load 2, with the model's
+//! own relaxed slips (not the simulator's) on the true states, it takes the `ay_sensor` RMS
+//! error from 0.0139 to 0.0038 m/s^2 (docs/diagnosis.md section 15). In steady state `s_a =
 //! tan(alpha_a)` and the model is the one without relaxation (`sigma` is bounded below by
 //! [`MIN_RELAXATION_LENGTH`]). The rate `D / sigma` is about
 //! 60 1/s at 80 km/h: forward Euler is stable for `dt D / sigma < 2`, at 100 Hz up to about
@@ -286,7 +293,12 @@ impl<T: Float> FourDof<T> {
     /// The input `u` with each wheel speed replaced by the one whose kinematic slip at
     /// `(x, p)` is `kappa` [-]: `omega + (kappa - kappa_kin) D / r`, the wheel speeds the tyres
     /// "see" with the relaxed slips of [`Self::relax_longitudinal`]. Evaluated near `x`, the
-    /// model then sees those slips, with the kinematic slips' derivatives.
+    /// model then sees those slips, with the kinematic slips' derivatives. Off
+    /// ([`Self::relaxes_longitudinally`]): `u` itself. (The carcass damper,
+    /// [`VehicleParams::carcass_damping_time`], acts on the lateral relaxation only: applied
+    /// here, `kappa_kin + (kappa - kappa_kin) (1 - tau_c D / sigma_k)`, it took the model's
+    /// `ax` error on the simulator's true states from 0.028 to 0.047 m/s^2, route with load 1,
+    /// docs/diagnosis.md section 15.)
     pub fn input_with_slips(
         &self,
         x: &[T; NX],
@@ -294,6 +306,9 @@ impl<T: Float> FourDof<T> {
         p: &[T; NP],
         kappa: &[T; NW],
     ) -> [T; NU] {
+        if !self.relaxes_longitudinally() {
+            return *u;
+        }
         self.seen_input(&self.kinematics(x, u, p[px::B]), u, kappa)
     }
 
@@ -307,9 +322,30 @@ impl<T: Float> FourDof<T> {
         prev: Option<&[T; NW]>,
         dt: T,
     ) -> [T; NU] {
+        if !self.relaxes_longitudinally() {
+            return *u;
+        }
         let kin = self.kinematics(x, u, p[px::B]);
         let kappa = self.relaxed_slips(&kin, x, p, prev, dt);
         self.seen_input(&kin, u, &kappa)
+    }
+
+    /// The longitudinal relaxation lengths `|K_xk(Fz)| / C_x` of the front and rear tyres at
+    /// their static loads [m] (module docs), bounded below by [`MIN_RELAXATION_LENGTH`].
+    fn longitudinal_relaxation_lengths(&self, p: &[T; NP]) -> [T; 2] {
+        let (b, v) = (p[px::B], &self.vehicle);
+        let l = v.wheelbase;
+        let mg = p[px::MASS] * v.gravity;
+        let c_x = self.tire.coeffs.longitudinal_stiffness;
+        let sigma = |fz: T| {
+            let s = Real::abs(self.tire.slip_stiffness(fz)) / c_x;
+            if s >= T::of(MIN_RELAXATION_LENGTH) {
+                s
+            } else {
+                T::of(MIN_RELAXATION_LENGTH)
+            }
+        };
+        [sigma(mg * (l - b) / (l + l)), sigma(mg * b / (l + l))]
     }
 
     fn relaxed_slips(
@@ -324,22 +360,7 @@ impl<T: Float> FourDof<T> {
             Some(prev) if self.relaxes_longitudinally() && dt > T::ZERO => prev,
             _ => return kin.kappa,
         };
-        let b = p[px::B];
-        let v = &self.vehicle;
-        let l = v.wheelbase;
-        let mg = p[px::MASS] * v.gravity;
-        let c_x = self.tire.coeffs.longitudinal_stiffness;
-        // Relaxation length per axle at its static wheel load (as the lateral relaxation).
-        let sigma = |fz: T| {
-            let s = Real::abs(self.tire.slip_stiffness(fz)) / c_x;
-            if s >= T::of(MIN_RELAXATION_LENGTH) {
-                s
-            } else {
-                T::of(MIN_RELAXATION_LENGTH)
-            }
-        };
-        let sigma_front = sigma(mg * (l - b) / (l + l));
-        let sigma_rear = sigma(mg * b / (l + l));
+        let [sigma_front, sigma_rear] = self.longitudinal_relaxation_lengths(p);
         // Faded out at low speed (module docs): 0 below the first speed, 1 above the second.
         let [lo, hi] = LONGITUDINAL_RELAXATION_FADE.map(T::of);
         let speed = Real::abs(x[sx::VX]);
@@ -498,6 +519,16 @@ impl<T: Float> FourDof<T> {
         // Lateral relaxation per axle (module docs): the lag states' derivatives, and each
         // wheel's slip shifted by its axle's lag.
         let mut slip_dot = [S::zero(); 2];
+        // The share `1 - tau_c rate` of a relaxation's lag (rate `D / sigma`) the tyre sees
+        // through its carcass damper, none once the damper would cancel it.
+        let damped = |rate: S| {
+            let lead = rate.scale(v.carcass_damping_time);
+            if lead.val() < T::ONE {
+                S::one() - lead
+            } else {
+                S::zero()
+            }
+        };
         if self.relaxes() {
             let c_y = self.tire.coeffs.lateral_stiffness;
             let axles = [
@@ -517,8 +548,10 @@ impl<T: Float> FourDof<T> {
                 };
                 let lag = x[state] - kinematic;
                 slip_dot[a] = -(d * lag) / sigma;
-                tan_alpha[il] += lag;
-                tan_alpha[ir] += lag;
+                // The carcass damper (module docs): the tyre sees `s + tau_c s'`.
+                let seen = lag * damped(d / sigma);
+                tan_alpha[il] += seen;
+                tan_alpha[ir] += seen;
             }
         }
 

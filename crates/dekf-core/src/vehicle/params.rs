@@ -134,6 +134,14 @@ pub struct VehicleParams<T> {
     /// states on the route with load 1 above 5 m/s (RMS error of `ax` 0.229 -> 0.028 m/s^2, of
     /// the yaw acceleration 0.0139 -> 0.0083 rad/s^2; docs/diagnosis.md section 15).
     pub longitudinal_relaxation: bool,
+    /// Carcass damping time of the tyres `tau_c` [s] (with the relaxations): the carcass is a
+    /// spring with a damper in parallel (Kelvin-Voigt), so a tyre's force follows its
+    /// deflection `s` plus `tau_c s'`, which takes `tau_c D / sigma` of each relaxation's lag
+    /// off the slip the tyre sees (module docs of [`super::four_dof`]). Default 0.003: tyre
+    /// data the `.tir` format does not carry (MF-Swift's `DAMP_*` are the belt modes'); the
+    /// truth simulator's default, set from the in-plane wheel-tyre mode's damping
+    /// (`sim::PlantParams::carcass_damping_time`). 0: none.
+    pub carcass_damping_time: T,
     /// Spin inertia of one wheel `I_w` about its axle [kg m^2]: tyre, rim, hub, brake disc and
     /// half shaft. Used only with the drive-torque input (module docs of [`super::four_dof`],
     /// "Drive torque"), where the four wheels' spin adds `4 I_w / r^2` to the mass that the
@@ -172,6 +180,7 @@ impl<T: Float> Default for VehicleParams<T> {
             ackermann: T::ONE,
             lateral_relaxation: true,
             longitudinal_relaxation: true,
+            carcass_damping_time: T::of(0.003),
             wheel_inertia: T::of(1.136),
             rolling_resistance: T::of(0.010),
             rolling_resistance_speed: T::of(44.7),
@@ -221,6 +230,7 @@ impl<T: Float> VehicleParams<T> {
             ("wheel_inertia", self.wheel_inertia.as_f64()),
             ("rolling_resistance", self.rolling_resistance.as_f64()),
             ("steering_lag", self.steering_lag.as_f64()),
+            ("carcass_damping_time", self.carcass_damping_time.as_f64()),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::InvalidParameter { name, value: v, rule: "finite and >= 0" });
@@ -269,6 +279,7 @@ impl<T: Float> VehicleParams<T> {
             air_density: U::of(self.air_density.as_f64()),
             lateral_relaxation: self.lateral_relaxation,
             longitudinal_relaxation: self.longitudinal_relaxation,
+            carcass_damping_time: U::of(self.carcass_damping_time.as_f64()),
             wheel_inertia: U::of(self.wheel_inertia.as_f64()),
             rolling_resistance: U::of(self.rolling_resistance.as_f64()),
             rolling_resistance_speed: U::of(self.rolling_resistance_speed.as_f64()),
