@@ -14,11 +14,14 @@
 //! [--maneuver dlc|constant-radius|route|accel-brake|sine]`
 //!
 //! Diagnostic knobs (environment, for experiments; unset in CI): the model `SLIP=pure|combined`,
-//! `FRS` (front roll share), `RELAXMODEL` / `NORELAX` (lateral tyre relaxation on / off), `THESISFORM`, `DRAG` / `FROLL` (scale the drag area / rolling resistance), `STEERLAG` (the steering lag [s]), `RELAXEST=k` (the model's relaxation lengths times k); the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
+//! `FRS` (front roll share), `RELAXMODEL` / `NORELAX` (lateral tyre relaxation on / off), `THESISFORM`, `DRAG` / `FROLL` (scale the drag area / rolling resistance), `STEERLAG` (the steering lag [s]), `RELAXEST=k` (the model's relaxation lengths times k), `NOLONRELAX` / `LONRELAXEST=k` (the longitudinal relaxation off / its lengths times k); the settings `AXMIN`, `AYMIN`, `RAX`, `RAY`, `QSS`
 //! (scales `qs`), `PRS` (param_r_scale), `MINSPEED` (excitation), `INDEP`, `ABIAS` / `NOABIAS` (accelerometer bias states on / off), `ABIAS_STD0`, `ABIAS_WALK`, `NOCONSIDER` (the state filter takes the parameters as exact), `NOTORQUE` (wheel torques not used), `TORQUE_REL`, `TORQUE_MINSPEED`, `TORQUE_MINACC`, `GAIN` / `NOGAIN` (the torque gains as parameters, `TorqueGain`, on / off), `SLIPAX` / `NOSLIPAX` (the slips' `ax` informs the parameters or not, `slip_ax_params`), `NOSHARE` (the roll-stiffness share held at the model's, `roll_share = None`), `SHARE_STD` (its prior std), `GAIN_CONSIDER` (with `GAIN`: considered, not estimated), `GAIN_STD_SCALE` (with `GAIN`: scales their prior std; 1e-4: as good as known), `SHARED` / `SEPARATE` (one / two
 //! linearisations per step), `ONESTEP` (the thesis' one-step
-//! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0); the simulator's knobs of
-//! `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`, `NOLAG`, `NOBIAS`, `NOTORQUEGAIN`);
+//! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0), `PSTD0=k` / `PSTD0_M=k` (the parameters' /
+//! the mass's prior std times k), `PWALK0=k` (their random walk times k), `QSI=i:k` (the state
+//! process noise's component i times k), `INIT_TRUTH` (start from the true parameters); the
+//! simulator's knobs of `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`,
+//! `NOLAG`, `NOBIAS`, `NOTORQUEGAIN`, `CDAMP`, `IDEAL`, `NOWHEELNOISE`, `NOQUANT`);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
 //! update in the window).
 #![allow(clippy::cast_precision_loss)]
