@@ -418,9 +418,15 @@ impl<T: Float> FourDof<T> {
                 // Ackermann geometry (Gillespie 1992 ch. 6): `tan(delta_L) = l tan(delta) /
                 // (l - A t/2 tan(delta))`, `tan(delta_R) = l tan(delta) / (l + A t/2
                 // tan(delta))`, `delta` the bicycle (mean) angle, `A` the Ackermann fraction.
-                let lt = l * delta.tan();
-                let at = delta.tan().scale(v.ackermann * v.track_front * half);
-                let angle = |den: S| -> (S, S) { (lt / den).atan().sin_cos() };
+                // The angles' sine and cosine from their tangent `z`: `(z, 1) / sqrt(1 + z^2)`.
+                let tan = delta.tan();
+                let lt = l * tan;
+                let at = tan.scale(v.ackermann * v.track_front * half);
+                let angle = |den: S| -> (S, S) {
+                    let z = lt / den;
+                    let inv = S::one() / (S::one() + z.sq()).sqrt();
+                    (z * inv, inv)
+                };
                 [Some(angle(l - at)), Some(angle(l + at)), None, None]
             }
         };
