@@ -26,7 +26,7 @@ pub fn env_set(name: &str) -> bool {
 /// - `DLCV`: the double lane change's entry speed [km/h] (default 70);
 /// - `NOBIAS`: no IMU biases (`NOBIAS_ACC`: no accelerometer biases, `NOBIAS_GYRO`: no
 ///   gyroscope biases);
-/// - `CDAMP=t`: the tyres' carcass damping time [s];
+/// - `CDAMP=t`: the tyres' carcass damping time [s]; `LTLAG=t`: the load-transfer lag [s];
 /// - `IDEAL`: ideal sensors (no noise, bias, quantisation or torque-gain error);
 ///   `NOWHEELNOISE`: noise-free wheel speeds; `NOQUANT`: no steering-angle quantisation.
 pub fn apply_truth_knobs(cfg: &mut SimConfig) {
@@ -47,6 +47,10 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
     }
     if env_set("NOSTEERLAG") {
         v.steering_lag = 0.0;
+    }
+    // LTLAG=t: the load-transfer lag [s] (default 0.005; > 0).
+    if let Some(t) = env_f64("LTLAG") {
+        v.load_transfer_lag = t;
     }
     // CDAMP=t: the carcass damping time [s] (default 0.003).
     if let Some(t) = env_f64("CDAMP") {
