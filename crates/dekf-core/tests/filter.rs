@@ -1437,15 +1437,17 @@ fn vehicle_model<C>(model: &FourDof<f64>, map: C) -> dekf_core::filter::VehicleM
         drive_noise: None,
         roll_share: true,
         steer_lagged: None,
+        steer_measured: None,
         kappa_relaxed: None,
     }
 }
 
 /// The steering lag (`VehicleParams::steering_lag`): the first step takes the measured angle,
-/// a step in the measured angle is followed as `1 - exp(-t / tau)` exactly (the discretisation
-/// for an input held over each step), a failed step leaves the lag's state as it was, and a
-/// reset or a restart settles it at the next measured angle. With no lag the model sees the
-/// measured angle.
+/// a step in the measured angle between two samples is followed exactly as the lag's response
+/// to a ramp over that interval and then `exp(-t / tau)` (the discretisation for an input
+/// linear between samples), a failed step leaves the lag's state as it was, and a reset or a
+/// restart settles it at the next measured angle. With no lag the model sees the measured
+/// angle.
 #[test]
 fn the_steering_lag_follows_a_step_exactly_and_only_on_successful_steps() {
     let model = FourDof::<f64>::thesis_van();
@@ -1460,9 +1462,12 @@ fn the_steering_lag_follows_a_step_exactly_and_only_on_successful_steps() {
     f.step(dt, &SVector::from([d0, w, w, w, w]), &z).unwrap();
     assert_eq!(f.steer_lagged(), Some(d0));
     let u1 = SVector::from([d1, w, w, w, w]);
+    // The ramp from d0 to d1 over the first interval leaves `(d1 - d0) (tau / dt) (1 - e)` of
+    // the step to go (`e = exp(-dt / tau)`), which then decays as `e` per step.
+    let e = (-dt / tau).exp();
     for k in 1..=5 {
         f.step(dt, &u1, &z).unwrap();
-        let want = d1 + (d0 - d1) * (-f64::from(k) * dt / tau).exp();
+        let want = d1 - (d1 - d0) * (tau / dt) * (1.0 - e) * e.powi(k - 1);
         let got = f.steer_lagged().unwrap();
         assert!((got - want).abs() <= 1e-15, "step {k}: {got} vs {want}");
     }

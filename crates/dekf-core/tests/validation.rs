@@ -149,9 +149,9 @@ fn double_lane_change_b_hs_iz_ix_within_targets() {
     check_params("DLC", dlc(), &[1, 2, 3, 4], DLC_LIMITS);
 }
 
-/// Met since session 11 (the longitudinal tyre relaxation and the carcass damper in the
-/// lateral one): 10 seeds, worst 2.20 / 1.44 / 2.99 % unladen / load 1 / load 2; 20 seeds:
-/// mean (worst) -0.2 (2.2) / -1.2 (1.6) / -2.0 (3.0) % (load 2's worst seed -2.99 %), every
+/// Met since session 11 (the longitudinal tyre relaxation, the carcass damper in the lateral
+/// one, the steering lag's first-order hold): 10 seeds, worst 2.16 / 1.22 / 2.85 % unladen /
+/// load 1 / load 2; 20 seeds: mean (worst) -0.1 (2.2) / -0.9 (1.3) / -1.9 (2.9) %, every
 /// bound holding. Load 2 keeps a -2 % bias that ideal sensors and starting from the true
 /// parameters do not remove (docs/diagnosis.md section 15).
 #[test]
@@ -169,9 +169,8 @@ fn double_lane_change_update_never_worsens_a_state_loaded() {
 
 #[test]
 #[ignore = "ill-posed unladen (without update = the true parameters); measured: roll rate \
-            RMS 0.00122 with vs 0.00121 without, roll 0.00051 vs 0.00038, sideslip 0.00025 \
-            vs 0.00018, yaw rate 0.00108 both (equal to rounding), the others better with the \
-            update"]
+            RMS 0.00122 with vs 0.00121 without, roll 0.00052 vs 0.00039, sideslip 0.00024 \
+            vs 0.00016, the others better with the update"]
 fn double_lane_change_update_never_worsens_a_state_unladen() {
     check_update_not_worse("DLC", dlc(), &["unladen"]);
 }
@@ -182,10 +181,10 @@ fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, ix +5.48 % load 1 seed 2 (limit 5 %; the \
+#[ignore = "target not met (issue 4): 3 seeds, ix +5.50 % load 1 seed 2 (limit 5 %; the \
             load-shape prior's k_roll^2 0.12 against load 1's 0.083 is +3.9 % of ix by \
-            itself), every other parameter within its target (worst mass 1.25 %, b 1.09 %, hs \
-            1.84 %; the unladen seed 2's mass, -2.36 % in session 10, met since the \
+            itself), every other parameter within its target (worst mass 1.24 %, b 1.06 %, hs \
+            1.78 %; the unladen seed 2's mass, -2.36 % in session 10, met since the \
             longitudinal tyre relaxation); 20 seeds reach mass 6.3 / 3.0 / 5.7 %, the torque \
             sensor's gain errors (docs/diagnosis.md sections 14, 15)"]
 fn route_parameters_within_targets() {

@@ -518,6 +518,9 @@ pub struct VehicleModel<T: Float, C> {
     /// ([`crate::vehicle::VehicleParams::steering_lag`]) at the last successful step [rad];
     /// `None` before the first (the lag then starts settled at the measured angle).
     pub steer_lagged: Option<T>,
+    /// The measured road-wheel angle (before the lag) at the last successful step [rad]: the
+    /// lag takes the input as linear between samples ([`VehicleModel::lagged_steer`]).
+    pub steer_measured: Option<T>,
     /// The wheels' relaxed longitudinal slips at the last successful step, at its estimate
     /// [-] (layout [`crate::vehicle::state::wheel`]; [`FourDof::relax_longitudinal`]); `None`
     /// before the first (the relaxation then starts settled at the kinematic slips) and when
@@ -530,23 +533,29 @@ impl<T: Float, C> VehicleModel<T, C> {
     /// the next step's measured input.
     pub fn restart_lags(&mut self) {
         self.steer_lagged = None;
+        self.steer_measured = None;
         self.kappa_relaxed = None;
     }
 
     /// The road-wheel angle the model sees for the measured `steer` [rad] after a step of
     /// `dt` [s]: the first-order lag with time constant `tau` =
-    /// [`crate::vehicle::VehicleParams::steering_lag`] discretised exactly for an input held
-    /// over the step, `d_k = d_{k-1} + (1 - exp(-dt / tau)) (steer - d_{k-1})`; the angle
-    /// itself with no lag or no previous step. The newest sample is taken as held over the
-    /// step, which leads a ramp by half a sample; the form exact for an input linear between
-    /// samples (first-order hold) was measured (20 seeds): DLC mass -3.6 (4.0) / -2.1 (3.2) %
-    /// with load 1 / 2 against -3.8 (4.3) / -2.3 (3.3) % here, but with load 2 it made the
-    /// update worsen the yaw rate's RMS error (0.00121 against 0.00120 without, 10 CI seeds),
-    /// a target this form meets (docs/diagnosis.md section 13).
+    /// [`crate::vehicle::VehicleParams::steering_lag`] discretised exactly for an input linear
+    /// between the last measured angle `s_{k-1}` and this one (first-order hold),
+    /// `d_k = s_k + (d_{k-1} - s_{k-1}) e - (s_k - s_{k-1}) (tau / dt) (1 - e)`,
+    /// `e = exp(-dt / tau)`; the angle itself with no lag or no previous step. Since session 11:
+    /// the newest sample held over the step (zero-order hold, `d_{k-1} + (1 - e) (s_k -
+    /// d_{k-1})`) leads a ramp by half a sample; 20 seeds, DLC mass -0.1 (2.2) / -0.9 (1.3) /
+    /// -1.9 (2.9) % against -0.2 (2.2) / -1.2 (1.6) / -2.0 (3.0) %, the constant radius and the
+    /// route unchanged, every update-not-worse target as before (docs/diagnosis.md section 15;
+    /// in session 9, before the load-transfer and relaxation fixes, this form made the load 2
+    /// yaw rate worse with the update).
     pub fn lagged_steer(&self, steer: T, dt: T) -> T {
         let tau = self.model.vehicle.steering_lag;
-        match self.steer_lagged {
-            Some(prev) if tau > T::ZERO => prev + (T::ONE - Real::exp(-dt / tau)) * (steer - prev),
+        match (self.steer_lagged, self.steer_measured) {
+            (Some(prev), Some(measured)) if tau > T::ZERO && dt > T::ZERO => {
+                let e = Real::exp(-dt / tau);
+                steer + (prev - measured) * e - (steer - measured) * (tau / dt) * (T::ONE - e)
+            }
             _ => steer,
         }
     }
@@ -807,7 +816,8 @@ fn step_through_model<F, T: Float, C, R>(
     let (x, p) = estimate(f);
     let m = model(f);
     let mut u = arr(u);
-    u[ux::STEER] = m.lagged_steer(u[ux::STEER], dt);
+    let measured = u[ux::STEER];
+    u[ux::STEER] = m.lagged_steer(measured, dt);
     let seen = match &m.kappa_relaxed {
         Some(prev) => {
             let mut at = x;
@@ -825,6 +835,7 @@ fn step_through_model<F, T: Float, C, R>(
     m.drive = None;
     if r.is_ok() {
         m.steer_lagged = Some(u[ux::STEER]);
+        m.steer_measured = Some(measured);
         m.kappa_relaxed = if m.model.relaxes_longitudinally() {
             Some(m.model.relax_longitudinal(&x, &u, &p, m.kappa_relaxed.as_ref(), dt))
         } else {
@@ -1655,6 +1666,7 @@ impl<T: Float> VehicleEstimator<T> {
                     slip_ax_params: settings.slip_ax_params,
                     roll_share,
                     steer_lagged: None,
+                    steer_measured: None,
                     kappa_relaxed: None,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS], relaxes);
@@ -1676,6 +1688,7 @@ impl<T: Float> VehicleEstimator<T> {
                     slip_ax_params: settings.slip_ax_params,
                     roll_share,
                     steer_lagged: None,
+                    steer_measured: None,
                     kappa_relaxed: None,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS, px::IZ, px::IX], relaxes);
