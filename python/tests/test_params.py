@@ -5,9 +5,11 @@ from __future__ import annotations
 import math
 import pathlib
 
+import numpy as np
 import pytest
 
 import dekf
+from conftest import vx0_of
 
 VEHICLE_KEYS = [
     "wheelbase", "track_front", "track_rear", "wheel_radius", "unsprung_mass",
@@ -153,6 +155,9 @@ def test_settings_errors() -> None:
         dekf.Settings(slip="mixed")
     with pytest.raises(ValueError, match="param_jacobian"):
         dekf.Settings(param_jacobian="other")
+    for bad in (-0.001, math.nan, math.inf):
+        with pytest.raises(ValueError, match="carcass_damping_time"):
+            dekf.Settings(carcass_damping_time=bad)
     with pytest.raises(TypeError, match="unexpected keyword"):
         dekf.Settings(gatee=3.0)
     with pytest.raises(ValueError, match="length 7"):
@@ -179,3 +184,27 @@ def test_settings_errors() -> None:
         dekf.DualEkf(settings=dekf.Settings(gate=-1.0))
     with pytest.raises(dekf.InvalidParameterError):
         dekf.DualEkf(settings=dekf.Settings(initial=[100.0, 1.3, 0.41, 3000.0, 950.0]))
+
+
+def test_settings_tyre_transients(dlc: dict) -> None:
+    """The longitudinal relaxation and the carcass damper (four_dof.rs module docs) are
+    settings: on by default, and each changes the estimates when switched off."""
+    s = dekf.Settings()
+    assert s.longitudinal_relaxation and s.relaxation and s.carcass_damping_time == 0.003
+    t, u, z = dlc["t"][:600], dlc["u"][:600], dlc["z"][:600]
+    vx0 = vx0_of(dlc)
+
+    def params(**kw) -> np.ndarray:  # type: ignore[no-untyped-def]
+        f = dekf.DualEkf(settings=dekf.Settings(**kw), vx0=vx0)
+        out = f.run(t, u, z)
+        assert out["ok"].all()
+        return np.asarray(f.params)
+
+    base = params()
+    assert np.all(np.isfinite(base))
+    for kw in ({"longitudinal_relaxation": False}, {"carcass_damping_time": 0.0}):
+        other = params(**kw)
+        assert not np.allclose(other, base, rtol=1e-9, atol=0.0), kw
+    d = dekf.Settings(longitudinal_relaxation=False, carcass_damping_time=0.001).to_dict()
+    assert d["longitudinal_relaxation"] is False and d["carcass_damping_time"] == 0.001
+    assert dekf.Settings.from_dict(d).to_dict() == d

@@ -52,13 +52,8 @@ pub fn model_and_settings(
     v.slip_mode = slip_mode(&settings.slip)?;
     v.lateral_relaxation = settings.relaxation;
     v.longitudinal_relaxation = settings.longitudinal_relaxation;
-    let cdt = settings.carcass_damping_time;
-    if !(cdt.is_finite() && cdt >= 0.0) {
-        return Err(BindError::Value(format!(
-            "carcass_damping_time = {cdt}: must be finite and >= 0 (s)"
-        )));
-    }
-    v.carcass_damping_time = cdt;
+    // Checked with the other settings (`PySettings::core`, below).
+    v.carcass_damping_time = settings.carcass_damping_time;
     let model = FourDof { vehicle: v, tire: tire.mf.clone() };
     if settings.relaxation && !model.relaxes() {
         return Err(BindError::Value(

@@ -693,9 +693,11 @@ impl PySettings {
         s.param_r_scale = self.param_r_scale;
         s.freeze_rel_std = self.freeze_rel_std;
         s.freeze_hold_steps = self.freeze_hold_steps;
-        for (name, v) in
-            [("accel_bias_std", self.accel_bias_std), ("accel_bias_walk", self.accel_bias_walk)]
-        {
+        for (name, v) in [
+            ("accel_bias_std", self.accel_bias_std),
+            ("accel_bias_walk", self.accel_bias_walk),
+            ("carcass_damping_time", self.carcass_damping_time),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(BindError::Value(format!("{name} = {v}: must be finite and >= 0")));
             }
