@@ -899,9 +899,10 @@ mod tests {
         assert!(e.contains("relaxation"), "{e}");
     }
 
-    #[test]
-    fn relaxation_without_lateral_stiffness_is_an_error_naming_the_tyre() {
-        let dir = std::env::temp_dir().join(format!("dekf-relax-{}", std::process::id()));
+    /// A fresh temporary directory (`dekf-<tag>-<pid>`) holding the thesis `.tir` without the
+    /// line of `key`, as `name`.
+    fn thesis_tir_without(key: &str, tag: &str, name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("dekf-{tag}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let tir = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -910,10 +911,16 @@ mod tests {
         .unwrap();
         let stripped: String = tir
             .lines()
-            .filter(|l| !l.trim_start().starts_with("LATERAL_STIFFNESS"))
+            .filter(|l| !l.trim_start().starts_with(key))
             .map(|l| format!("{l}\n"))
             .collect();
-        std::fs::write(dir.join("no_cy.tir"), stripped).unwrap();
+        std::fs::write(dir.join(name), stripped).unwrap();
+        dir
+    }
+
+    #[test]
+    fn relaxation_without_lateral_stiffness_is_an_error_naming_the_tyre() {
+        let dir = thesis_tir_without("LATERAL_STIFFNESS", "relax", "no_cy.tir");
         let default = VehicleParams::<f64>::default().lateral_relaxation;
         let text = with("# tir = \"path/to/tyre.tir\"", "tir = \"no_cy.tir\"")
             .replace(&format!("relaxation = {default}"), "relaxation = true");
@@ -947,19 +954,7 @@ mod tests {
         let e = build_err(&with(&key, "longitudinal_relaxation = 1"));
         assert!(e.contains("longitudinal_relaxation"), "{e}");
         // A tyre without LONGITUDINAL_STIFFNESS: an error naming the tyre, unless it is off.
-        let dir = std::env::temp_dir().join(format!("dekf-lrelax-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let tir = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../data/tires/thesis_van_205_60R15_MF62.tir"
-        ))
-        .unwrap();
-        let stripped: String = tir
-            .lines()
-            .filter(|l| !l.trim_start().starts_with("LONGITUDINAL_STIFFNESS"))
-            .map(|l| format!("{l}\n"))
-            .collect();
-        std::fs::write(dir.join("no_cx.tir"), stripped).unwrap();
+        let dir = thesis_tir_without("LONGITUDINAL_STIFFNESS", "lrelax", "no_cx.tir");
         let text = with("# tir = \"path/to/tyre.tir\"", "tir = \"no_cx.tir\"")
             .replace(&key, "longitudinal_relaxation = true");
         let e = ConfigFile::parse(&text, "v").unwrap().build(&dir, None).unwrap_err().to_string();

@@ -39,6 +39,19 @@ fn no_offsets(p: &mut PlantParams) {
     }
 }
 
+/// The estimator's state and input at a true sample: the rigid-body states (the relaxed
+/// lateral slips at 0) and the road-wheel angle with the wheel speeds.
+fn model_point(
+    t: &dekf_core::sim::TruthSample,
+) -> ([f64; dekf_core::vehicle::state::NX], [f64; dekf_core::vehicle::state::NU]) {
+    use dekf_core::vehicle::state::sx;
+    let mut x = [0.0; dekf_core::vehicle::state::NX];
+    (x[sx::VX], x[sx::VY], x[sx::YAW_RATE]) = (t.vx, t.vy, t.yaw_rate);
+    (x[sx::ROLL], x[sx::ROLL_RATE]) = (t.roll, t.roll_rate);
+    let w = t.wheel_speeds;
+    (x, [t.road_wheel_angle, w[0], w[1], w[2], w[3]])
+}
+
 #[test]
 fn steady_cornering_lateral_acceleration_and_roll_gradient() {
     // Constant speed on the 100 m circle: ay = v^2 / R (2 %), and the roll angle per unit
@@ -340,7 +353,7 @@ fn validation_scoring_counts_steps_and_refuses_an_empty_run() {
 /// points: 0.125 m/s^2, with the model's pure slip); the bounds leave some margin.
 #[test]
 fn wheel_torques_predict_the_longitudinal_specific_force() {
-    use dekf_core::vehicle::state::{sx, yx, NX};
+    use dekf_core::vehicle::state::yx;
     use dekf_core::vehicle::FourDof;
     let r = run(Maneuver::from_name("accel-brake").unwrap(), LoadCase::Load2, |c| {
         c.sensors = SensorSpec::ideal();
@@ -355,11 +368,7 @@ fn wheel_torques_predict_the_longitudinal_specific_force() {
         if t.vx < 2.0 {
             continue;
         }
-        let mut x = [0.0; NX];
-        (x[sx::VX], x[sx::VY], x[sx::YAW_RATE]) = (t.vx, t.vy, t.yaw_rate);
-        (x[sx::ROLL], x[sx::ROLL_RATE]) = (t.roll, t.roll_rate);
-        let w = t.wheel_speeds;
-        let u = [t.road_wheel_angle, w[0], w[1], w[2], w[3]];
+        let (x, u) = model_point(t);
         let driven = model.eval_driven(&x, &u, &p, Some(&rec.wheel_torques)).y[yx::AX];
         let slip = model.eval(&x, &u, &p).y[yx::AX];
         sq_drive += (driven - t.ax_sensor).powi(2);
@@ -382,7 +391,7 @@ fn wheel_torques_predict_the_longitudinal_specific_force() {
 /// manoeuvres').
 #[test]
 fn the_longitudinal_relaxation_brings_the_slip_forces_to_the_simulator_s() {
-    use dekf_core::vehicle::state::{sx, ux, NX};
+    use dekf_core::vehicle::state::ux;
     use dekf_core::vehicle::FourDof;
     let r = run(Maneuver::from_name("accel-brake").unwrap(), LoadCase::Load1, |c| {
         c.sensors = SensorSpec::ideal();
@@ -390,20 +399,12 @@ fn the_longitudinal_relaxation_brings_the_slip_forces_to_the_simulator_s() {
     let mut model = FourDof::<f64>::thesis_van();
     model.vehicle.lateral_relaxation = false;
     let p = r.truth_params.to_array();
-    let state = |t: &dekf_core::sim::TruthSample| {
-        let mut x = [0.0; NX];
-        (x[sx::VX], x[sx::VY], x[sx::YAW_RATE]) = (t.vx, t.vy, t.yaw_rate);
-        (x[sx::ROLL], x[sx::ROLL_RATE]) = (t.roll, t.roll_rate);
-        x
-    };
     let (mut sq_relaxed, mut sq_kinematic, mut n) = (0.0, 0.0, 0.0);
     let mut relaxed: Option<[f64; 4]> = None;
     let mut t_prev = r.records[0].t;
     for rec in &r.records {
         let now = &rec.truth;
-        let w = now.wheel_speeds;
-        let u = [now.road_wheel_angle, w[0], w[1], w[2], w[3]];
-        let x = state(now);
+        let (x, u) = model_point(now);
         let kappa = model.relax_longitudinal(&x, &u, &p, relaxed.as_ref(), rec.t - t_prev);
         (relaxed, t_prev) = (Some(kappa), rec.t);
         let seen = model.input_with_slips(&x, &u, &p, &kappa);

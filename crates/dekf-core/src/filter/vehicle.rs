@@ -813,34 +813,32 @@ fn step_through_model<F, T: Float, C, R>(
     u: &SVector<T, NU>,
     step: impl FnOnce(&mut F, &SVector<T, NU>) -> Result<R, Error>,
 ) -> Result<R, Error> {
-    let (x, p) = estimate(f);
+    // The estimate (and the parameter map's evaluation) only where the relaxation needs it.
+    let before = model(f).kappa_relaxed.map(|prev| (prev, estimate(f)));
     let m = model(f);
     let mut u = arr(u);
     let measured = u[ux::STEER];
     u[ux::STEER] = m.lagged_steer(measured, dt);
-    let seen = match &m.kappa_relaxed {
-        Some(prev) => {
+    let seen = match before {
+        Some((prev, (x, p))) => {
             let mut at = x;
             if ax.is_finite() {
                 at[sx::VX] += (ax + x[sx::VY] * x[sx::YAW_RATE]) * dt;
             }
-            m.model.relaxed_input(&at, &u, &p, Some(prev), dt)
+            m.model.relaxed_input(&at, &u, &p, Some(&prev), dt)
         }
         None => u,
     };
     m.drive = drive;
     let r = step(f, &SVector::from(seen));
-    let (x, p) = estimate(f);
-    let m = model(f);
-    m.drive = None;
+    model(f).drive = None;
     if r.is_ok() {
+        let after = model(f).model.relaxes_longitudinally().then(|| estimate(f));
+        let m = model(f);
         m.steer_lagged = Some(u[ux::STEER]);
         m.steer_measured = Some(measured);
-        m.kappa_relaxed = if m.model.relaxes_longitudinally() {
-            Some(m.model.relax_longitudinal(&x, &u, &p, m.kappa_relaxed.as_ref(), dt))
-        } else {
-            None
-        };
+        m.kappa_relaxed = after
+            .map(|(x, p)| m.model.relax_longitudinal(&x, &u, &p, m.kappa_relaxed.as_ref(), dt));
     }
     r
 }

@@ -162,6 +162,17 @@ use crate::tire::{MagicFormula, TireInput, TireSide};
 /// Lower bound of the tyres' lateral relaxation length [m] (module docs).
 pub const MIN_RELAXATION_LENGTH: f64 = 0.05;
 
+/// A relaxation length `sigma` [m] bounded below by [`MIN_RELAXATION_LENGTH`]: the floor (the
+/// simulator's) keeps a lag finite for a tyre whose slip stiffness vanishes.
+fn floored_relaxation_length<S: Real>(sigma: S) -> S {
+    let floor = <S::Prim as Float>::of(MIN_RELAXATION_LENGTH);
+    if sigma.val() < floor {
+        S::cst(floor)
+    } else {
+        sigma
+    }
+}
+
 /// The speeds [m/s] between which the estimator's longitudinal tyre relaxation fades in
 /// (module docs, "Longitudinal tyre relaxation"): kinematic slips below the first.
 pub const LONGITUDINAL_RELAXATION_FADE: [f64; 2] = [2.0, 5.0];
@@ -337,14 +348,8 @@ impl<T: Float> FourDof<T> {
         let l = v.wheelbase;
         let mg = p[px::MASS] * v.gravity;
         let c_x = self.tire.coeffs.longitudinal_stiffness;
-        let sigma = |fz: T| {
-            let s = Real::abs(self.tire.slip_stiffness(fz)) / c_x;
-            if s >= T::of(MIN_RELAXATION_LENGTH) {
-                s
-            } else {
-                T::of(MIN_RELAXATION_LENGTH)
-            }
-        };
+        let sigma =
+            |fz: T| floored_relaxation_length(Real::abs(self.tire.slip_stiffness(fz)) / c_x);
         [sigma(mg * (l - b) / (l + l)), sigma(mg * b / (l + l))]
     }
 
@@ -544,14 +549,10 @@ impl<T: Float> FourDof<T> {
             for (a, (il, ir, state, fz_static)) in axles.into_iter().enumerate() {
                 let kinematic = (tan_alpha[il] + tan_alpha[ir]) * k(half);
                 let d = (den[il] + den[ir]) * k(half);
-                let sigma = self.tire.cornering_stiffness(fz_static).abs() / k(c_y);
-                // A floor (the simulator's) keeps the lag finite for a tyre whose cornering
-                // stiffness vanishes; the thesis tyre's sigma is 0.38 m.
-                let sigma = if sigma.val() < T::of(MIN_RELAXATION_LENGTH) {
-                    k(T::of(MIN_RELAXATION_LENGTH))
-                } else {
-                    sigma
-                };
+                // The thesis tyre's sigma is 0.38 m.
+                let sigma = floored_relaxation_length(
+                    self.tire.cornering_stiffness(fz_static).abs() / k(c_y),
+                );
                 let lag = x[state] - kinematic;
                 slip_dot[a] = -(d * lag) / sigma;
                 // The carcass damper (module docs): the tyre sees `s + tau_c s'`.
