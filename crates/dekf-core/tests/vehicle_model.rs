@@ -109,7 +109,7 @@ fn check_jacobian_abs<const R: usize, const C: usize>(
             let err = ((a - b).abs() - abs).max(0.0) / denom;
             assert!(
                 err <= tol,
-                "{name}[{i},{j}]: exact {a:e}, finite difference {b:e}, rel {err:e}"
+                "{name}[{i},{j}]: {R}x{C} exact {a:e}, finite difference {b:e}, rel {err:e}"
             );
         }
     }
@@ -121,7 +121,19 @@ fn jacobians_match_finite_differences(mode: SlipMode, relax: bool, seed: u64) {
 
 /// `driven`: with random wheel torques ([`FourDof::eval_driven`]), which change `h`.
 fn jacobians_match_finite_differences_driven(mode: SlipMode, relax: bool, driven: bool, seed: u64) {
+    jacobians_match_finite_differences_with(mode, relax, driven, seed, |_| {});
+}
+
+/// [`jacobians_match_finite_differences_driven`] on the thesis van changed by `setup`.
+fn jacobians_match_finite_differences_with(
+    mode: SlipMode,
+    relax: bool,
+    driven: bool,
+    seed: u64,
+    setup: impl Fn(&mut FourDof<f64>),
+) {
     let mut model = FourDof::<f64>::thesis_van();
+    setup(&mut model);
     model.vehicle.slip_mode = mode;
     model.vehicle.lateral_relaxation = relax;
     assert_eq!(model.relaxes(), relax);
@@ -200,6 +212,62 @@ fn jacobians_with_tyre_relaxation_match_finite_differences() {
 fn jacobians_with_wheel_torques_match_finite_differences() {
     jacobians_match_finite_differences_driven(SlipMode::Pure, true, true, 21);
     jacobians_match_finite_differences_driven(SlipMode::Combined, false, true, 22);
+}
+
+/// An IMU off the CoG (behind, to the left and below it for every sampled `b` and `hs`).
+const IMU_OFF_COG: [f64; 3] = [-0.9, 0.25, 0.1];
+
+#[test]
+fn jacobians_with_the_imu_off_the_cog_match_finite_differences() {
+    // The lever arm moves with b and hs (and e = m hs / ms), and reads r', p' of f. The
+    // points of the tests above (seeds 12, 22, 21), now with the IMU off the CoG.
+    let imu = |m: &mut FourDof<f64>| m.vehicle.imu_position = Some(IMU_OFF_COG);
+    jacobians_match_finite_differences_with(SlipMode::Combined, true, false, 12, imu);
+    jacobians_match_finite_differences_with(SlipMode::Combined, false, true, 22, imu);
+    jacobians_match_finite_differences_with(SlipMode::Pure, false, true, 21, |m| {
+        imu(m);
+        m.vehicle.form = ModelForm::Thesis;
+    });
+}
+
+/// An IMU placed exactly at the sprung CoG reads what the model without a position reads (to
+/// rounding), in both forms: the offset is measured from where the model puts the CoG,
+/// `(-b, 0, e)` with `e = m hs / ms` (coupled) or `(-b, 0, hs)` (thesis).
+#[test]
+fn an_imu_placed_at_the_cog_reads_as_the_default() {
+    let mut rng = Rng(41);
+    for form in [ModelForm::Coupled, ModelForm::Thesis] {
+        let mut at_cog = FourDof::<f64>::thesis_van();
+        at_cog.vehicle.form = form;
+        let plain = at_cog.clone();
+        for _ in 0..40 {
+            let (x, u, p) = random_point(&mut rng);
+            let ms = p[px::MASS] - at_cog.vehicle.unsprung_mass;
+            let z = match form {
+                ModelForm::Coupled => p[px::MASS] * p[px::HS] / ms,
+                ModelForm::Thesis => p[px::HS],
+            };
+            at_cog.vehicle.imu_position = Some([-p[px::B], 0.0, z]);
+            let (a, b) = (at_cog.eval(&x, &u, &p), plain.eval(&x, &u, &p));
+            for i in 0..4 {
+                assert!((a.y[i] - b.y[i]).abs() <= 1e-12 * (1.0 + b.y[i].abs()), "{form:?} y[{i}]");
+            }
+            assert_eq!(a.xdot, b.xdot);
+        }
+    }
+}
+
+/// Signs of the lever arm at zero roll (ISO 8855, x forward, y left, z up): an IMU ahead of
+/// the CoG in a steady left turn reads the centripetal `-r^2 x` along x and, while the yaw
+/// rate grows, `+r' x` to the left; one above the CoG reads `-p' z` (a positive roll
+/// acceleration swings it to the right) and, rolling while yawing, `+2 r p z` along x.
+#[test]
+fn imu_offset_acceleration_signs() {
+    use dekf_core::vehicle::four_dof::imu_offset_acceleration;
+    let a = imu_offset_acceleration([1.0, 0.0, 0.0], (0.0, 1.0), 0.0, 0.0, 0.5, 2.0);
+    assert_eq!(a, [-0.25, 2.0, 0.0]);
+    let a = imu_offset_acceleration([0.0, 0.0, 1.0], (0.0, 1.0), 1.0, 3.0, 1.0, 0.0);
+    assert_eq!(a, [2.0, -3.0, -1.0]);
 }
 
 #[test]

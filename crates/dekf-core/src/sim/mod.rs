@@ -367,8 +367,8 @@ pub fn simulate(cfg: &SimConfig) -> Result<SimRun, SimError> {
         let u = out.controls;
         if k % every == 0 {
             let dirs = plant.brake_directions(&x, &u);
-            let (_, aux) = plant.eval(&x, &u, &dirs);
-            let rec = sample(t, &x, &aux, &out, &driver, &plant, &mut sensors, g);
+            let (xdot, aux) = plant.eval(&x, &u, &dirs);
+            let rec = sample(t, &x, &xdot, &aux, &out, &driver, &plant, &mut sensors, g);
             if !finite_record(&rec) {
                 return Err(SimError::Diverged { t, what: "non-finite output" });
             }
@@ -444,6 +444,7 @@ fn finite_record(r: &SimRecord) -> bool {
 fn sample(
     t: f64,
     x: &plant::State,
+    xdot: &plant::State,
     aux: &plant::Aux,
     out: &driver::DriverOutput,
     driver: &driver::Driver,
@@ -453,8 +454,25 @@ fn sample(
 ) -> SimRecord {
     use plant::ix;
     let phi = x[ix::PHI];
-    let imu_t =
-        sensors::imu_truth(aux.a_sprung, g, phi, aux.pitch, x[ix::P], x[ix::R], aux.pitch_rate);
+    let mut a_imu = aux.a_sprung;
+    if let Some(pos) = sensors.spec().imu_position {
+        let cog = plant.sprung_cog();
+        let rho = [pos[0] - cog[0], pos[1] - cog[1], pos[2] - cog[2]];
+        let motion = sensors::BodyMotion {
+            phi,
+            theta: aux.pitch,
+            p: x[ix::P],
+            r: x[ix::R],
+            theta_dot: aux.pitch_rate,
+            p_dot: xdot[ix::P],
+            r_dot: xdot[ix::R],
+        };
+        let d = sensors::lever_arm_acceleration(rho, &motion);
+        for (a, d) in a_imu.iter_mut().zip(d) {
+            *a += d;
+        }
+    }
+    let imu_t = sensors::imu_truth(a_imu, g, phi, aux.pitch, x[ix::P], x[ix::R], aux.pitch_rate);
     let imu = sensors.imu(&imu_t);
     let mut omega = [0.0; 4];
     omega.copy_from_slice(&x[ix::OMEGA..ix::OMEGA + 4]);

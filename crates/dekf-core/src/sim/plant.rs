@@ -442,6 +442,14 @@ impl Plant {
         self.e
     }
 
+    /// The sprung CoG at rest in vehicle axes [m]: `[x, y, z]` forward of the front axle,
+    /// left of the centre line, above the axle plane (the reference of
+    /// [`super::SensorSpec::imu_position`]).
+    pub fn sprung_cog(&self) -> [f64; 3] {
+        let rw = self.params.vehicle.wheel_radius;
+        [-self.b, 0.0, self.params.roll_centre_height + self.e - rw]
+    }
+
     /// Sprung mass `ms` [kg].
     pub fn sprung_mass(&self) -> f64 {
         self.ms

@@ -22,12 +22,16 @@
 //!   of a seed does not depend on them.
 //!
 //! # What the IMU measures
-//! Specific force `f = R^T (a - g)` at the sprung CoG in body axes (`g = (0, 0, -9.81)` in
+//! Specific force `f = R^T (a - g)` at the IMU in body axes (`g = (0, 0, -9.81)` in
 //! the yaw frame, `R` = pitch then roll): `fx = a_x cos(theta) - (a_z + g) sin(theta)`,
 //! `fy = a_y cos(phi) + (a_x sin(theta) + (a_z + g) cos(theta)) sin(phi)` (roll positive right
 //! side down, pitch positive nose down), and the body angular rates (ZYX Euler rates,
 //! e.g. Kiencke & Nielsen 2005 sec. 7.1): `w_x = p - r sin(theta)`,
-//! `w_z = r cos(theta) cos(phi) - theta' sin(phi)`.
+//! `w_z = r cos(theta) cos(phi) - theta' sin(phi)`. The IMU sits at the sprung CoG unless
+//! [`SensorSpec::imu_position`] bolts it elsewhere on the body; there its acceleration is the
+//! CoG's plus the rigid body's `w' x q + w x (w x q)` for its offset `q` from the CoG
+//! ([`lever_arm_acceleration`]: the full Euler-angle rates, pitch included), and the rates
+//! are the same.
 
 use super::rng::Rng;
 
@@ -58,6 +62,12 @@ pub struct SensorSpec {
     pub brake_torque_gain: f64,
     /// Wheel-torque white noise, rms per wheel and sample [N m]. Default 10.
     pub torque_noise: f64,
+    /// Where the IMU is bolted to the sprung body, `[x, y, z]` [m]: forward of the front
+    /// axle, left of the centre line, above the axle plane (the estimator's
+    /// `VehicleParams::imu_position`). `None` (the default): at the sprung CoG of the loaded
+    /// vehicle, wherever the load puts it. Off the CoG it also reads the body's rotation
+    /// about the CoG (module docs, "What the IMU measures").
+    pub imu_position: Option<[f64; 3]>,
 }
 
 impl Default for SensorSpec {
@@ -74,6 +84,7 @@ impl Default for SensorSpec {
             drive_torque_gain: 0.03,
             brake_torque_gain: 0.05,
             torque_noise: 10.0,
+            imu_position: None,
         }
     }
 }
@@ -93,6 +104,7 @@ impl SensorSpec {
             drive_torque_gain: 0.0,
             brake_torque_gain: 0.0,
             torque_noise: 0.0,
+            imu_position: None,
         }
     }
 
@@ -117,6 +129,14 @@ impl SensorSpec {
                     value: v,
                     rule: "finite and >= 0",
                 });
+            }
+        }
+        for (name, v) in ["imu_position.x", "imu_position.y", "imu_position.z"]
+            .into_iter()
+            .zip(self.imu_position.iter().flatten())
+        {
+            if !v.is_finite() {
+                return Err(super::SimError::InvalidConfig { name, value: *v, rule: "finite" });
             }
         }
         Ok(())
@@ -161,6 +181,11 @@ impl Sensors {
         Self { spec, rng, bias, torque_rng, torque_gain }
     }
 
+    /// The spec the sensors were built from.
+    pub fn spec(&self) -> &SensorSpec {
+        &self.spec
+    }
+
     /// Four wheel-torque readings [N m] from the true drive and (signed) brake torques of
     /// each wheel: `(1 + e_d) T_drive + (1 + e_b) T_brake + noise`.
     pub fn wheel_torques(&mut self, drive: &[f64; 4], brake: &[f64; 4]) -> [f64; 4] {
@@ -203,6 +228,56 @@ impl Sensors {
             truth
         }
     }
+}
+
+/// The body's angular motion at one instant: Euler angles (ZYX: yaw, pitch, roll) and their
+/// rates, and the rates' derivatives (the pitch is quasi-static: its second derivative is
+/// not part of the plant and taken as zero).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyMotion {
+    /// Roll angle `phi` [rad].
+    pub phi: f64,
+    /// Pitch angle `theta`, positive nose down [rad].
+    pub theta: f64,
+    /// Roll rate `phi'` [rad/s].
+    pub p: f64,
+    /// Yaw rate `psi'` [rad/s].
+    pub r: f64,
+    /// Pitch rate `theta'` [rad/s].
+    pub theta_dot: f64,
+    /// Roll acceleration `phi''` [rad/s^2].
+    pub p_dot: f64,
+    /// Yaw acceleration `psi''` [rad/s^2].
+    pub r_dot: f64,
+}
+
+/// The acceleration (yaw frame, no gravity) of the body-fixed point `rho` (body axes, from the
+/// sprung CoG) minus the sprung CoG's (module docs, "What the IMU measures"): `w' x q + w x
+/// (w x q)` with the offset `q = R rho` in the yaw frame (`R`: pitch then roll), the angular
+/// velocity of ZYX Euler angles in the yaw frame `w = (phi' cos(theta), theta', psi' -
+/// phi' sin(theta))`, and its inertial derivative `w' = d w / dt + (0, 0, psi') x w`.
+pub fn lever_arm_acceleration(rho: [f64; 3], m: &BodyMotion) -> [f64; 3] {
+    let (sp, cp) = m.phi.sin_cos();
+    let (st, ct) = m.theta.sin_cos();
+    // Roll, then pitch, from body to yaw-frame axes.
+    let rolled = [rho[0], rho[1] * cp - rho[2] * sp, rho[1] * sp + rho[2] * cp];
+    let q = [rolled[0] * ct + rolled[2] * st, rolled[1], -rolled[0] * st + rolled[2] * ct];
+    let w = [m.p * ct, m.theta_dot, m.r - m.p * st];
+    let w_rates = [
+        m.p_dot * ct - m.p * st * m.theta_dot,
+        0.0,
+        m.r_dot - m.p_dot * st - m.p * ct * m.theta_dot,
+    ];
+    let w_dot = add(w_rates, cross([0.0, 0.0, m.r], w));
+    add(cross(w_dot, q), cross(w, cross(w, q)))
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 /// The noise-free IMU quantities from the sprung-CoG acceleration `a` (yaw frame, no gravity),

@@ -67,6 +67,22 @@
 //! 0.15 deg/(m/s^2) makes `ax_sensor` 2.6 % larger than `ax` whenever the van accelerates or
 //! brakes, which the longitudinal balance `m ax = sum Fx` turns into a 2.6 % mass bias.
 //!
+//! # IMU position ([`VehicleParams::imu_position`]; not in the thesis)
+//! The thesis puts the IMU at the CoG. A production IMU is bolted to the body (in the airbag
+//! or brake controller), and a load moves the CoG away from it. At the IMU's offset `rho` from
+//! the sprung CoG (body axes: `(x_imu + b, y_imu, z_imu - e)` in the coupled form, with the
+//! estimated `b` and `e = m hs / ms`; `z_imu - hs` in the thesis form) the body's rotation adds
+//! the rigid-body terms `w' x q + w x (w x q)` to the CoG's acceleration, with `q` the offset
+//! rolled into the yaw frame, `w = (p, 0, r)` and `w' = (p', r p, r')`
+//! ([`imu_offset_acceleration`]): `q_x = rho_x`, `q_y = rho_y cos(phi) - rho_z sin(phi)`,
+//! `q_z = rho_y sin(phi) + rho_z cos(phi)`,
+//! `da_x = 2 r p q_z - r^2 q_x - r' q_y`, `da_y = r' q_x - p' q_z - (r^2 + p^2) q_y`,
+//! `da_z = p' q_y - p^2 q_z`. The sensor then reads the sum through the pitch and roll as
+//! above; the rates are the same everywhere on the body. With the IMU 0.5 m ahead of the CoG,
+//! a yaw acceleration of 1 rad/s^2 in a lane change reads as 0.5 m/s^2 of lateral
+//! acceleration: ten times the accelerometer's noise. Because `rho` moves with the estimated
+//! `b` and `hs`, the terms also carry information on them.
+//!
 //! # Lateral tyre relaxation (coupled form, [`VehicleParams::lateral_relaxation`]; not in the thesis)
 //! A tyre builds its side force over a rolling distance, the relaxation length
 //! `sigma = |K_ya(Fz)| / C_y` (Pacejka 2012 sec. 7.2: cornering stiffness over the carcass'
@@ -161,6 +177,32 @@ use crate::tire::{MagicFormula, TireInput, TireSide};
 
 /// Lower bound of the tyres' lateral relaxation length [m] (module docs).
 pub const MIN_RELAXATION_LENGTH: f64 = 0.05;
+
+/// The acceleration of a point fixed to the rolled body relative to the body's CoG, in the yaw
+/// frame (module docs, "IMU position"): `rho` the point from the CoG in body axes [m], `(sin,
+/// cos)` of the roll angle, roll rate `p` and acceleration `p_dot`, yaw rate `r` and
+/// acceleration `r_dot`. The rotated offset `q = R_x(phi) rho`, the angular velocity `w = (p,
+/// 0, r)` and its inertial derivative `(p_dot, r p, r_dot)` (the roll axis turns with the yaw
+/// frame) give the rigid body's `w' x q + w x (w x q)`, expanded. Checked against finite
+/// differences of a body point's position in `tests/imu_position.rs`.
+pub fn imu_offset_acceleration<S: Real>(
+    rho: [S; 3],
+    (sp, cp): (S, S),
+    p: S,
+    p_dot: S,
+    r: S,
+    r_dot: S,
+) -> [S; 3] {
+    let qx = rho[0];
+    let qy = rho[1] * cp - rho[2] * sp;
+    let qz = rho[1] * sp + rho[2] * cp;
+    let rp = r * p;
+    [
+        rp * qz * S::lit(2.0) - r.sq() * qx - r_dot * qy,
+        r_dot * qx - p_dot * qz - (r.sq() + p.sq()) * qy,
+        p_dot * qy - p.sq() * qz,
+    ]
+}
 
 /// A relaxation length `sigma` [m] bounded below by [`MIN_RELAXATION_LENGTH`]: the floor (the
 /// simulator's) keeps a lag finite for a tyre whose slip stiffness vanishes.
@@ -711,8 +753,26 @@ impl<T: Float> FourDof<T> {
                 let roll_moment = ms * hs * ay + (ms * g * hs - k(v.roll_stiffness)) * phi
                     - roll_rate.scale(v.roll_damping);
                 xdot[sx::VY] = ay - vx * r;
-                xdot[sx::ROLL_RATE] = roll_moment / (ix + ms * hs.sq());
-                (ay * phi.cos() + g * phi.sin(), ax_drive.unwrap_or(ax), S::zero(), S::one())
+                let p_dot = roll_moment / (ix + ms * hs.sq());
+                xdot[sx::ROLL_RATE] = p_dot;
+                let ax_cog = ax_drive.unwrap_or(ax);
+                match &v.imu_position {
+                    None => (ay * phi.cos() + g * phi.sin(), ax_cog, S::zero(), S::one()),
+                    // The IMU off the CoG (module docs, "IMU position"): the CoG at `hs`.
+                    Some(pos) => {
+                        let (sp, cp) = phi.sin_cos();
+                        let rho = [k(pos[0]) + b, k(pos[1]), k(pos[2]) - hs];
+                        let d = imu_offset_acceleration(
+                            rho,
+                            (sp, cp),
+                            roll_rate,
+                            p_dot,
+                            r,
+                            xdot[sx::YAW_RATE],
+                        );
+                        ((ay + d[1]) * cp + (g + d[2]) * sp, ax_cog + d[0], S::zero(), S::one())
+                    }
+                }
             }
             ModelForm::Coupled => {
                 // The sprung body rolls about the axle plane with its CoG e above it; with the
@@ -746,10 +806,25 @@ impl<T: Float> FourDof<T> {
                 };
                 let theta = pitch_of(fx_sum);
                 let (st, ct) = theta.sin_cos();
-                // Specific force at the sprung CoG in the pitched and rolled body frame.
-                let a_sy = a_y - e * cp * p_dot + e * sp * (roll_rate.sq() + r.sq());
-                let a_sz = -e * (sp * p_dot + cp * roll_rate.sq());
-                let vert = (g + a_sz) * ct + ax * st;
+                // Acceleration of the sprung CoG (yaw frame, no gravity).
+                let mut a_s = [
+                    ax,
+                    a_y - e * cp * p_dot + e * sp * (roll_rate.sq() + r.sq()),
+                    -e * (sp * p_dot + cp * roll_rate.sq()),
+                ];
+                // The IMU's, when it is not at the CoG (module docs, "IMU position").
+                let mut a_imu_x = None;
+                if let Some(pos) = &v.imu_position {
+                    let rho = [k(pos[0]) + b, k(pos[1]), k(pos[2]) - e];
+                    let d = imu_offset_acceleration(rho, (sp, cp), roll_rate, p_dot, r, r_dot);
+                    a_imu_x = Some(d[0]);
+                    for (a, d) in a_s.iter_mut().zip(d) {
+                        *a += d;
+                    }
+                }
+                let [ax_s, a_sy, a_sz] = a_s;
+                // Specific force at the IMU in the pitched and rolled body frame.
+                let vert = (g + a_sz) * ct + ax_s * st;
                 let (ax_sensor, sensor_per_ax) = match ax_drive {
                     // The torques' `ax` with the pitch of its own force sum `m ax + drag`;
                     // `d/da (a cos(th) - (g + a_sz) sin(th))` with `d th / d a` = m times the
@@ -757,9 +832,10 @@ impl<T: Float> FourDof<T> {
                     Some(a) => {
                         let (st, ct) = pitch_of(m * a + drag).sin_cos();
                         let th_a = pitch_of(m);
+                        let a = a_imu_x.map_or(a, |d| a + d);
                         (a * ct - (g + a_sz) * st, ct - (a * st + (g + a_sz) * ct) * th_a)
                     }
-                    None => (ax * ct - (g + a_sz) * st, S::one()),
+                    None => (ax_s * ct - (g + a_sz) * st, S::one()),
                 };
                 (a_sy * cp + vert * sp, ax_sensor, theta, sensor_per_ax)
             }

@@ -154,7 +154,19 @@ pub struct VehicleParams<T> {
     pub rolling_resistance: T,
     /// Speed `v_r` at which rolling resistance has doubled [m/s]. Default 44.7 (100 mph).
     pub rolling_resistance_speed: T,
+    /// Where the IMU sits on the sprung body, `[x, y, z]` [m]: `x` forward of the front axle
+    /// (negative: behind it), `y` left of the centre line, `z` above the axle plane (vehicle
+    /// axes of ISO 8855, fixed to the body; the same reference as `b` and `hs`). `None` (the
+    /// default): at the sprung CoG wherever the load puts it, as the thesis assumes. A real
+    /// IMU is bolted to the body, and a load moves the CoG away from it (load 1 of Table 5-1
+    /// moves it 0.08 m back and 0.24 m up): its accelerometers then also read the body's
+    /// rotation about the CoG (module docs of [`super::four_dof`], "IMU position").
+    pub imu_position: Option<[T; 3]>,
 }
+
+/// The largest IMU coordinate [`VehicleParams::validate`] accepts [m]: any van fits inside,
+/// and a position given in millimetres does not.
+pub const MAX_IMU_OFFSET: f64 = 10.0;
 
 impl<T: Float> Default for VehicleParams<T> {
     fn default() -> Self {
@@ -184,6 +196,7 @@ impl<T: Float> Default for VehicleParams<T> {
             wheel_inertia: T::of(1.136),
             rolling_resistance: T::of(0.010),
             rolling_resistance_speed: T::of(44.7),
+            imu_position: None,
         }
     }
 }
@@ -252,6 +265,20 @@ impl<T: Float> VehicleParams<T> {
                 rule: "finite and >= 0",
             });
         }
+        if let Some(pos) = &self.imu_position {
+            for (name, v) in
+                ["imu_position.x", "imu_position.y", "imu_position.z"].into_iter().zip(pos)
+            {
+                let v = v.as_f64();
+                if !(v.is_finite() && v.abs() <= MAX_IMU_OFFSET) {
+                    return Err(Error::InvalidParameter {
+                        name,
+                        value: v,
+                        rule: "finite and |v| <= MAX_IMU_OFFSET (10 m: metres, not millimetres)",
+                    });
+                }
+            }
+        }
         Ok(())
     }
 
@@ -283,6 +310,7 @@ impl<T: Float> VehicleParams<T> {
             wheel_inertia: U::of(self.wheel_inertia.as_f64()),
             rolling_resistance: U::of(self.rolling_resistance.as_f64()),
             rolling_resistance_speed: U::of(self.rolling_resistance_speed.as_f64()),
+            imu_position: self.imu_position.map(|p| p.map(|v| U::of(v.as_f64()))),
         }
     }
 }
