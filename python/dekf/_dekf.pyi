@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from os import PathLike
-from typing import Any, Dict, Optional, Sequence, Union, final
+from typing import Any, Dict, List, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -61,6 +61,7 @@ class VehicleParams:
     rolling_resistance: float
     steering_lag: float
     load_transfer_iterations: int
+    imu_position: Optional[List[float]]
     mass: float
     b: float
     hs: float
@@ -83,15 +84,16 @@ class VehicleParams:
         rolling_resistance: Optional[float] = None,
         steering_lag: Optional[float] = None,
         load_transfer_iterations: Optional[int] = None,
+        imu_position: Optional[Sequence[float]] = None,
         mass: Optional[float] = None,
         b: Optional[float] = None,
         hs: Optional[float] = None,
         iz: Optional[float] = None,
         ix: Optional[float] = None,
     ) -> VehicleParams: ...
-    def to_dict(self) -> Dict[str, float]: ...
+    def to_dict(self) -> Dict[str, Any]: ...
     @classmethod
-    def from_dict(cls, d: Dict[str, float]) -> VehicleParams: ...
+    def from_dict(cls, d: Dict[str, Any]) -> VehicleParams: ...
     @staticmethod
     def from_toml(path: _Path) -> VehicleParams: ...
     def to_toml(self) -> str: ...
@@ -321,6 +323,8 @@ def simulate(
     output: Optional[_Path] = None,
     format: str = "json",
     torques: bool = True,
+    *,
+    imu_position: Optional[Sequence[float]] = None,
 ) -> Dict[str, Any]: ...
 def validate(
     maneuver: str,
@@ -330,6 +334,7 @@ def validate(
     vehicle: Optional[VehicleParams] = None,
     tire: Optional[Tire] = None,
     settings: Optional[Settings] = None,
+    imu_position: Optional[Sequence[float]] = None,
 ) -> Dict[str, Dict[str, Any]]:
     """One validation case scored as the Rust validation does (``with`` / ``without`` update).
 

@@ -14,8 +14,8 @@ from conftest import vx0_of
 VEHICLE_KEYS = [
     "wheelbase", "track_front", "track_rear", "wheel_radius", "unsprung_mass",
     "roll_stiffness", "roll_damping", "steering_ratio", "pitch_stiffness", "front_roll_share",
-    "wheel_inertia", "rolling_resistance", "steering_lag", "load_transfer_iterations", "mass", "b",
-    "hs", "iz", "ix",
+    "wheel_inertia", "rolling_resistance", "steering_lag", "load_transfer_iterations",
+    "imu_position", "mass", "b", "hs", "iz", "ix",
 ]
 
 
@@ -96,6 +96,38 @@ def test_vehicle_load_transfer_iterations(tmp_path: pathlib.Path) -> None:
                                                           "load_transfer_iterations = 9"))
     with pytest.raises(dekf.ConfigError, match=r"\[vehicle\] load_transfer_iterations"):
         dekf.VehicleParams.from_toml(bad)
+
+
+def test_vehicle_imu_position(tmp_path: pathlib.Path) -> None:
+    v = dekf.VehicleParams()
+    assert v.imu_position is None and v.to_dict()["imu_position"] is None
+    assert "imu_position=None," in repr(v)
+    w = dekf.VehicleParams(imu_position=(-0.9, 0.25, 0.1))
+    assert w.imu_position == [-0.9, 0.25, 0.1] and w != v
+    assert "imu_position=[-0.9, 0.25, 0.1]," in repr(w)
+    assert dekf.VehicleParams.from_dict(w.to_dict()) == w
+    p = tmp_path / "imu.toml"
+    p.write_text(w.to_toml())
+    assert "imu_position = [-0.9, 0.25, 0.1]" in p.read_text()
+    assert dekf.VehicleParams.from_toml(p) == w
+    v.imu_position = [-0.9, 0.25, 0.1]
+    assert v == w
+    # It reaches the model's accelerometers (not the states' derivatives): an IMU ahead of
+    # the CoG of a van yawing at 0.3 rad/s reads the centripetal -r^2 x along x.
+    x, u = [15.0, 0.0, 0.3, 0.0, 0.0], [0.0, 43.0, 43.0, 43.0, 43.0]
+    at_cog = dekf.linearize(x, u)
+    ahead = dekf.linearize(x, u, vehicle=dekf.VehicleParams(imu_position=(0.5, 0.0, 0.41)))
+    np.testing.assert_array_equal(ahead["f"], at_cog["f"])
+    # 0.5 m ahead of the front axle is 1.8 m ahead of the empty van's CoG (b = 1.3).
+    assert ahead["h"][3] - at_cog["h"][3] == pytest.approx(-(0.3**2) * 1.8, abs=0.02)
+    for bad in ((-900.0, 250.0, 100.0), (math.nan, 0.0, 0.0)):
+        with pytest.raises(dekf.InvalidParameterError, match="imu_position"):
+            dekf.VehicleParams(imu_position=bad)
+    with pytest.raises(ValueError, match="length 3"):
+        dekf.VehicleParams(imu_position=(1.0, 2.0))
+    p.write_text(w.to_toml().replace("[-0.9, 0.25, 0.1]", "[-900.0, 250.0, 100.0]"))
+    with pytest.raises(dekf.ConfigError, match=r"\[vehicle\] imu_position"):
+        dekf.VehicleParams.from_toml(p)
 
 
 def test_vehicle_toml_round_trip(tmp_path: pathlib.Path) -> None:

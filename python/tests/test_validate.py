@@ -8,6 +8,8 @@ the Rust validation's numbers (``dekf_core::sim::validation::run_case``, used by
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -36,6 +38,25 @@ def test_validate_equals_a_python_run_of_the_same_case(dlc: dict) -> None:
     assert v["without"]["param_err_pct"][0] == pytest.approx(100 * (2200 / 3700 - 1), abs=1e-9)
     assert set(v["with"]["rms"]) == {"ax", "ay", "roll_rate", "roll", "yaw_rate", "sideslip"}
     assert v["with"]["nees"] > 0
+
+
+def test_validate_with_the_imu_off_the_cog() -> None:
+    # The simulated IMU bolted under the cab floor; the estimator told where it is, or not
+    # (measured, DLC with load 1, seed 1: mass -1.6 % against -26 %).
+    pos = (-0.9, 0.25, 0.1)
+    placed = dekf.validate("dlc", "load1", seed=1, imu_position=pos,
+                           vehicle=dekf.VehicleParams(imu_position=pos))
+    ignored = dekf.validate("dlc", "load1", seed=1, imu_position=pos)
+    m_placed, m_ignored = placed["with"]["param_err_pct"][0], ignored["with"]["param_err_pct"][0]
+    assert abs(m_placed) < 3.0, m_placed
+    assert abs(m_ignored) > 10.0, m_ignored
+    sim = dekf.simulate("dlc", "load1", seed=1, imu_position=pos)
+    at_cog = dekf.simulate("dlc", "load1", seed=1)
+    # The same drive (the IMU does not steer it), read at another place.
+    np.testing.assert_array_equal(sim["truth_state"], at_cog["truth_state"])
+    assert np.max(np.abs(sim["z"][:, 1] - at_cog["z"][:, 1])) > 0.3
+    with pytest.raises(dekf.InvalidParameterError, match="imu_position"):
+        dekf.simulate("dlc", "load1", imu_position=(math.inf, 0.0, 0.0))
 
 
 def test_validate_errors() -> None:

@@ -180,9 +180,27 @@ pub struct SimulateArgs {
     /// in the JSON form, no joint efforts in the ROS 2 form.
     #[arg(long = "no-torques")]
     pub no_torques: bool,
+    /// Where the simulated IMU is bolted to the body, `X,Y,Z` [m]: forward of the front axle
+    /// (negative: behind), left of the centre line, above the axle plane (default: at the
+    /// sprung CoG of the loaded van). Replay such a log with `imu_position = [X, Y, Z]` in the
+    /// `[vehicle]` section of the configuration.
+    #[arg(long = "imu-position", value_name = "X,Y,Z", value_parser = parse_xyz, allow_hyphen_values = true)]
+    pub imu_position: Option<[f64; 3]>,
     /// The output MCAP.
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
+}
+
+/// `X,Y,Z` as three finite numbers.
+fn parse_xyz(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let nums: Vec<f64> = parts
+        .iter()
+        .map(|p| p.parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect::<Option<_>>()
+        .ok_or_else(|| format!("{s:?}: expected three finite numbers X,Y,Z in metres"))?;
+    <[f64; 3]>::try_from(nums)
+        .map_err(|_| format!("{s:?}: expected three numbers X,Y,Z, got {}", parts.len()))
 }
 
 /// `dekf info`.

@@ -11,6 +11,7 @@ use dekf_core::filter::{
     AccelBias, Coupling, DriveTorque, RollShare, StepLinearization, TorqueGain, VehicleSettings,
 };
 use dekf_core::tire::{MagicFormula, SlipMode};
+use dekf_core::vehicle::params::MAX_IMU_OFFSET;
 use dekf_core::vehicle::{FourDof, Inertial, VehicleParams};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -85,6 +86,11 @@ pub struct VehicleSection {
         deserialize_with = "load_transfer_iterations_integer"
     )]
     pub load_transfer_iterations: Option<i64>,
+    /// Where the IMU is bolted to the body, `[x, y, z]` [m]: forward of the front axle
+    /// (negative: behind), left of the centre line, above the axle plane (optional; default:
+    /// at the CoG, wherever the load puts it; [`VehicleParams::imu_position`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub imu_position: Option<[f64; 3]>,
     /// The empty vehicle.
     pub empty: InertialSection,
 }
@@ -290,6 +296,7 @@ impl VehicleSection {
                 .map_or(defaults.load_transfer_iterations, |n| {
                     u8::try_from(n).unwrap_or(if n < 0 { 0 } else { u8::MAX })
                 }),
+            imu_position: self.imu_position,
             ..defaults
         }
     }
@@ -317,6 +324,7 @@ impl ConfigFile {
                 rolling_resistance: Some(v.rolling_resistance),
                 steering_lag: Some(v.steering_lag),
                 load_transfer_iterations: Some(i64::from(v.load_transfer_iterations)),
+                imu_position: v.imu_position,
                 empty: sect,
             },
             initial: Some(sect),
@@ -366,6 +374,17 @@ impl ConfigFile {
                 bail!(
                     "[vehicle] load_transfer_iterations = {n}: must be an integer from 0 to {max}"
                 );
+            }
+        }
+        if let Some(pos) = v.imu_position {
+            let max = MAX_IMU_OFFSET;
+            for (axis, c) in ["x", "y", "z"].into_iter().zip(pos) {
+                if !(c.is_finite() && c.abs() <= max) {
+                    bail!(
+                        "[vehicle] imu_position = {pos:?}: {axis} = {c} must be finite and within \
+                         {max} m of the front axle's centre (metres, not millimetres)"
+                    );
+                }
             }
         }
         check_inertial("vehicle.empty", &v.empty, v.wheelbase)?;
@@ -602,6 +621,7 @@ steering_lag = {sl:?}      # s, time constant of the steering system: road wheel
 load_transfer_iterations = {lti} # fixed-point iterations of the load-transfer loop (optional; more: more accurate loads in fast transients, each costs one more tyre evaluation)
 wheel_inertia = {iw:?}     # kg m^2, spin inertia of one wheel (optional; used with the wheel torques)
 rolling_resistance = {fr:?}  # rolling-resistance coefficient at zero speed, doubling at 44.7 m/s (optional; used with the wheel torques)
+# imu_position = [-0.9, 0.0, 0.1] # m, where the IMU is bolted to the body: forward of the front axle (negative: behind), left of the centre line, above the axle plane (optional; default: at the CoG wherever the load puts it)
 
 [vehicle.empty]            # the empty vehicle: reference for the parallel-axis coupling
 mass = {m:?}               # kg

@@ -205,6 +205,56 @@ fn simulate_then_replay_json_and_ros2_forms() {
     }
 }
 
+/// A log whose IMU sits off the CoG (`dekf simulate --imu-position`), replayed with the
+/// position in the vehicle file (`[vehicle] imu_position`) and without it: with it the mass
+/// lands close to the truth, without it far off (measured, DLC with load 1, seed 2: -1.7 %
+/// against -26 %); a position in millimetres is refused with the key named.
+#[test]
+fn an_imu_off_the_cog_is_read_where_the_vehicle_file_puts_it() {
+    let d = tmpdir("imu-position");
+    let log = d.join("dlc.mcap");
+    let o = run(dekf()
+        .args(["simulate", "--maneuver", "dlc", "--load", "load1", "--seed", "2"])
+        .args(["--imu-position", "-0.9,0.25,0.1", "-o"])
+        .arg(&log));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let defaults = stdout(&run(dekf().arg("config")));
+    assert!(defaults.contains("# imu_position = ["), "{defaults}");
+    let with = |line: &str, name: &str| {
+        let toml = d.join(format!("{name}.toml"));
+        std::fs::write(&toml, defaults.replacen("[vehicle]\n", &format!("[vehicle]\n{line}\n"), 1))
+            .unwrap();
+        toml
+    };
+    let mass_error = |toml: Option<&Path>, name: &str| {
+        let js = d.join(format!("{name}.json"));
+        let mut cmd = dekf();
+        cmd.arg("replay").arg(&log).arg("-o").arg(d.join(format!("{name}.out.mcap")));
+        if let Some(t) = toml {
+            cmd.arg("--vehicle").arg(t);
+        }
+        let o = run(cmd.arg("--summary-json").arg(&js));
+        assert!(o.status.success(), "{}", stderr(&o));
+        summary(&js)["params"]["mass"]["value"].as_f64().unwrap() / 3700.0 - 1.0
+    };
+    let placed = with("imu_position = [-0.9, 0.25, 0.1]", "placed");
+    let (configured, ignored) = (mass_error(Some(&placed), "placed"), mass_error(None, "ignored"));
+    eprintln!("mass error: IMU position configured {configured:+.4}, ignored {ignored:+.4}");
+    assert!(configured.abs() < 0.03, "configured {configured}");
+    assert!(ignored.abs() > 0.1, "ignored {ignored}");
+    let mm = with("imu_position = [-900.0, 250.0, 100.0]", "mm");
+    let o = run(dekf()
+        .arg("replay")
+        .arg(&log)
+        .arg("--vehicle")
+        .arg(&mm)
+        .arg("-o")
+        .arg(d.join("mm.out.mcap")));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("[vehicle] imu_position"), "{}", stderr(&o));
+    assert!(!d.join("mm.out.mcap").exists());
+}
+
 #[test]
 fn default_output_next_to_the_input_and_outputs_only() {
     let d = tmpdir("default-out");

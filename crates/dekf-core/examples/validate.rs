@@ -19,9 +19,9 @@
 //! linearisations per step), `ONESTEP` (the thesis' one-step
 //! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0), `PSTD0=k` / `PSTD0_M=k` (the parameters' /
 //! the mass's prior std times k), `PWALK0=k` (their random walk times k), `QSI=i:k` (the state
-//! process noise's component i times k), `INIT_TRUTH` (start from the true parameters); the
+//! process noise's component i times k), `INIT_TRUTH` (start from the true parameters), `IMU_EST=x,y,z` (the model's IMU position); the
 //! simulator's knobs of `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`,
-//! `NOLAG`, `NOBIAS`, `NOTORQUEGAIN`, `CDAMP`, `IDEAL`, `NOWHEELNOISE`, `NOQUANT`);
+//! `NOLAG`, `NOBIAS`, `NOTORQUEGAIN`, `CDAMP`, `IDEAL`, `NOWHEELNOISE`, `NOQUANT`, `IMU`);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
 //! update in the window).
 #![allow(clippy::cast_precision_loss)]

@@ -61,6 +61,11 @@ pub struct PyVehicleParams {
     /// Fixed-point iterations of the load-transfer loop, 0 to 8 (Python: the property of the
     /// same name, whose setter checks the range).
     pub load_transfer_iterations: u8,
+    /// Where the IMU is bolted to the body, `[x, y, z]` [m]: forward of the front axle
+    /// (negative: behind), left of the centre line, above the axle plane; `None`: at the CoG
+    /// wherever the load puts it (the `[vehicle]` key `imu_position`).
+    #[pyo3(get, set)]
+    pub imu_position: Option<[f64; 3]>,
     /// Empty-vehicle mass [kg].
     #[pyo3(get, set)]
     pub mass: f64,
@@ -78,7 +83,7 @@ pub struct PyVehicleParams {
     pub ix: f64,
 }
 
-const VEHICLE_KEYS: [&str; 19] = [
+const VEHICLE_KEYS: [&str; 20] = [
     "wheelbase",
     "track_front",
     "track_rear",
@@ -93,6 +98,7 @@ const VEHICLE_KEYS: [&str; 19] = [
     "rolling_resistance",
     "steering_lag",
     "load_transfer_iterations",
+    "imu_position",
     "mass",
     "b",
     "hs",
@@ -119,6 +125,7 @@ impl PyVehicleParams {
             rolling_resistance: core.rolling_resistance,
             steering_lag: core.steering_lag,
             load_transfer_iterations: core.load_transfer_iterations,
+            imu_position: v.imu_position,
             mass: v.empty.mass,
             b: v.empty.b,
             hs: v.empty.hs,
@@ -143,6 +150,7 @@ impl PyVehicleParams {
             rolling_resistance: Some(self.rolling_resistance),
             steering_lag: Some(self.steering_lag),
             load_transfer_iterations: Some(i64::from(self.load_transfer_iterations)),
+            imu_position: self.imu_position,
             empty: InertialSection {
                 mass: self.mass,
                 b: self.b,
@@ -182,7 +190,7 @@ impl PyVehicleParams {
         Ok(())
     }
 
-    fn values(&self) -> [Value; 19] {
+    fn values(&self) -> [Value; 20] {
         let r = Value::Real;
         [
             r(self.wheelbase),
@@ -199,6 +207,7 @@ impl PyVehicleParams {
             r(self.rolling_resistance),
             r(self.steering_lag),
             Value::Count(self.load_transfer_iterations),
+            Value::Position(self.imu_position),
             r(self.mass),
             r(self.b),
             r(self.hs),
@@ -208,11 +217,13 @@ impl PyVehicleParams {
     }
 }
 
-/// A field of [`PyVehicleParams`]: the vehicle data are floats, the iteration count an int.
+/// A field of [`PyVehicleParams`]: the vehicle data are floats, the iteration count an int,
+/// the IMU position three floats or None.
 #[derive(Clone, Copy, Debug)]
 enum Value {
     Real(f64),
     Count(u8),
+    Position(Option<[f64; 3]>),
 }
 
 impl std::fmt::Display for Value {
@@ -220,6 +231,8 @@ impl std::fmt::Display for Value {
         match self {
             Value::Real(x) => write!(f, "{x:?}"),
             Value::Count(n) => write!(f, "{n}"),
+            Value::Position(None) => write!(f, "None"),
+            Value::Position(Some(p)) => write!(f, "{p:?}"),
         }
     }
 }
@@ -241,8 +254,8 @@ impl PyVehicleParams {
     #[pyo3(signature = (*, wheelbase=None, track_front=None, track_rear=None, wheel_radius=None,
         unsprung_mass=None, roll_stiffness=None, roll_damping=None, steering_ratio=None,
         pitch_stiffness=None, front_roll_share=None, wheel_inertia=None, rolling_resistance=None,
-        steering_lag=None, load_transfer_iterations=None, mass=None, b=None, hs=None, iz=None,
-        ix=None))]
+        steering_lag=None, load_transfer_iterations=None, imu_position=None, mass=None, b=None,
+        hs=None, iz=None, ix=None))]
     fn new(
         wheelbase: Option<f64>,
         track_front: Option<f64>,
@@ -258,6 +271,7 @@ impl PyVehicleParams {
         rolling_resistance: Option<f64>,
         steering_lag: Option<f64>,
         load_transfer_iterations: Option<i64>,
+        imu_position: Option<[f64; 3]>,
         mass: Option<f64>,
         b: Option<f64>,
         hs: Option<f64>,
@@ -283,6 +297,7 @@ impl PyVehicleParams {
                 None => d.load_transfer_iterations,
                 Some(n) => check_load_transfer_iterations(n)?,
             },
+            imu_position,
             mass: mass.unwrap_or(d.mass),
             b: b.unwrap_or(d.b),
             hs: hs.unwrap_or(d.hs),
@@ -300,6 +315,7 @@ impl PyVehicleParams {
             match v {
                 Value::Real(x) => d.set_item(k, x)?,
                 Value::Count(n) => d.set_item(k, n)?,
+                Value::Position(p) => d.set_item(k, p)?,
             }
         }
         Ok(d)

@@ -21,7 +21,13 @@ pub fn parse_enum<T: ValueEnum>(what: &str, name: &str) -> BindResult<T> {
     })
 }
 
-fn run_sim(maneuver: ManeuverArg, load: LoadArg, seed: u64, rate: f64) -> BindResult<SimRun> {
+fn run_sim(
+    maneuver: ManeuverArg,
+    load: LoadArg,
+    seed: u64,
+    rate: f64,
+    imu_position: Option<[f64; 3]>,
+) -> BindResult<SimRun> {
     // The same configuration as `dekf simulate` (dekf_cli::commands::simulate::run_sim),
     // built here to keep the simulator's typed errors.
     if !(rate.is_finite() && rate > 0.0 && rate <= 1000.0) {
@@ -31,14 +37,18 @@ fn run_sim(maneuver: ManeuverArg, load: LoadArg, seed: u64, rate: f64) -> BindRe
     let mut cfg = SimConfig::new(m, load_case(load), seed);
     cfg.rate_hz = rate;
     cfg.sim_rate_hz = (1000.0 / rate).ceil() * rate;
+    cfg.sensors.imu_position = imu_position;
     Ok(dekf_core::sim::simulate(&cfg)?)
 }
 
 /// Runs the truth simulator: manoeuvre `"dlc"`, `"constant-radius"`, `"accel-brake"`,
 /// `"sine"` or `"route"`, load `"unladen"`, `"load1"` or `"load2"`. With `output`, also
 /// writes the log (MCAP, `format` `"json"` or `"ros2"`) as `dekf simulate` does.
+/// `imu_position` `[x, y, z]` [m] bolts the IMU to the body there (forward of the front axle,
+/// left, above the axle plane; `dekf simulate --imu-position`) instead of at the sprung CoG.
 #[pyfunction]
-#[pyo3(signature = (maneuver, load, seed=1, rate=100.0, output=None, format="json", torques=true))]
+#[pyo3(signature = (maneuver, load, seed=1, rate=100.0, output=None, format="json", torques=true,
+    *, imu_position=None))]
 pub fn simulate<'py>(
     py: Python<'py>,
     maneuver: &str,
@@ -48,12 +58,13 @@ pub fn simulate<'py>(
     output: Option<PathBuf>,
     format: &str,
     torques: bool,
+    imu_position: Option<[f64; 3]>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m: ManeuverArg = parse_enum("maneuver", maneuver)?;
     let l: LoadArg = parse_enum("load", load)?;
     let f: FormatArg = parse_enum("format", format)?;
     let run = py.detach(|| -> BindResult<SimRun> {
-        let run = run_sim(m, l, seed, rate)?;
+        let run = run_sim(m, l, seed, rate, imu_position)?;
         if let Some(p) = &output {
             let label = format!("{maneuver} {load} seed {seed} (dekf Python package)");
             write_log(&run, f, p, &label, torques).map_err(BindError::Log)?;
@@ -190,9 +201,12 @@ fn case_dict<'py>(
 /// `param_std_pct` (5,), `inside_2sigma` (5 bools), `gain_err_pct` (2,: the torque gains
 /// `[drive, brake]` against the ones that undo the simulated sensor's errors),
 /// `gain_inside_2sigma` (2 bools), `rms` (dict: ax, ay, roll_rate, roll, yaw_rate, sideslip;
-/// SI), `nees`, `failed`, `steps`.
+/// SI), `nees`, `failed`, `steps`. `imu_position` places the simulated IMU as in
+/// [`simulate`]; the estimator reads it where `vehicle.imu_position` says (give both the same
+/// position, or leave one out to see what ignoring it costs).
 #[pyfunction]
-#[pyo3(signature = (maneuver, load, seed=1, *, vehicle=None, tire=None, settings=None))]
+#[pyo3(signature = (maneuver, load, seed=1, *, vehicle=None, tire=None, settings=None,
+    imu_position=None))]
 pub fn validate<'py>(
     py: Python<'py>,
     maneuver: &str,
@@ -201,6 +215,7 @@ pub fn validate<'py>(
     vehicle: Option<PyRef<'py, crate::params::PyVehicleParams>>,
     tire: Option<PyRef<'py, crate::tire::PyTire>>,
     settings: Option<PyRef<'py, crate::params::PySettings>>,
+    imu_position: Option<[f64; 3]>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use dekf_core::sim::validation::run_case;
     let m: ManeuverArg = parse_enum("maneuver", maneuver)?;
@@ -211,7 +226,7 @@ pub fn validate<'py>(
         settings.map(|s| s.clone()).unwrap_or_else(crate::params::PySettings::default_settings);
     let (model, core_settings) = crate::filter::model_and_settings(&vehicle, &tire, &settings)?;
     let (with, without) = py.detach(|| -> BindResult<_> {
-        let run = run_sim(m, l, seed, 100.0)?;
+        let run = run_sim(m, l, seed, 100.0, imu_position)?;
         let with = run_case(&run, model.clone(), &core_settings, true, None)?;
         let without = run_case(&run, model, &core_settings, false, None)?;
         Ok((with, without))

@@ -51,6 +51,7 @@ pub fn run_sim(args: &SimulateArgs) -> Result<SimRun> {
     }
     cfg.rate_hz = args.rate;
     cfg.sim_rate_hz = (1000.0 / args.rate).ceil() * args.rate;
+    cfg.sensors.imu_position = args.imu_position;
     simulate(&cfg).map_err(|e| anyhow!("simulation failed: {e}"))
 }
 

@@ -28,7 +28,9 @@ pub fn env_set(name: &str) -> bool {
 ///   gyroscope biases);
 /// - `CDAMP=t`: the tyres' carcass damping time [s]; `LTLAG=t`: the load-transfer lag [s];
 /// - `IDEAL`: ideal sensors (no noise, bias, quantisation or torque-gain error);
-///   `NOWHEELNOISE`: noise-free wheel speeds; `NOQUANT`: no steering-angle quantisation.
+///   `NOWHEELNOISE`: noise-free wheel speeds; `NOQUANT`: no steering-angle quantisation;
+/// - `IMU=x,y,z`: the IMU bolted to the body at `[x, y, z]` [m] (forward of the front axle,
+///   left, above the axle plane; `SensorSpec::imu_position`) instead of at the sprung CoG.
 pub fn apply_truth_knobs(cfg: &mut SimConfig) {
     let v = &mut cfg.vehicle;
     if let Some(s) = env_f64("P_FRS") {
@@ -87,6 +89,19 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
         cfg.sensors.drive_torque_gain = 0.0;
         cfg.sensors.brake_torque_gain = 0.0;
     }
+    if let Some(pos) = env_xyz("IMU") {
+        cfg.sensors.imu_position = Some(pos);
+    }
+}
+
+/// Environment variable `name` as a position `x,y,z` [m], if it is set and parses.
+pub fn env_xyz(name: &str) -> Option<[f64; 3]> {
+    let v: Vec<f64> = std::env::var(name)
+        .ok()?
+        .split(',')
+        .map(|c| c.trim().parse().ok())
+        .collect::<Option<_>>()?;
+    <[f64; 3]>::try_from(v).ok()
 }
 
 /// The estimator's model with the environment's knobs.
@@ -120,6 +135,10 @@ pub fn estimator_model() -> FourDof<f64> {
     }
     if let Some(v) = env_f64("STEERLAG") {
         model.vehicle.steering_lag = v;
+    }
+    // IMU_EST=x,y,z: where the estimator's model puts the IMU (VehicleParams::imu_position).
+    if let Some(pos) = env_xyz("IMU_EST") {
+        model.vehicle.imu_position = Some(pos);
     }
     if let Some(k) = env_f64("DRAG") {
         model.vehicle.drag_area *= k;
