@@ -764,7 +764,7 @@ pub fn schema(name: &str) -> Option<Value> {
     Some(match name {
         IMU_SCHEMA => object(
             IMU_SCHEMA,
-            "IMU at the CoG, ISO 8855 body axes, specific force as read",
+            "IMU at the CoG (or at [vehicle] imu_position), ISO 8855 body axes, specific force as read",
             &[
                 ("ax", num_or_null("m/s^2")),
                 ("ay", num_or_null("m/s^2")),
