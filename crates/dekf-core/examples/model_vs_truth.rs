@@ -54,6 +54,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(n) = std::env::var("LTI").ok().and_then(|v| v.parse().ok()) {
         model.vehicle.load_transfer_iterations = n;
     }
+    // IMU_EST=x,y,z: the model's IMU position (IMU=x,y,z places the simulator's).
+    if let Some(pos) = common::env_xyz("IMU_EST") {
+        model.vehicle.imu_position = Some(pos);
+    }
     let mut p = run.truth_params.to_array();
     // BSCALE=k: the model's b times k (the parameters are otherwise the truth's).
     if let Some(k) = env_f64("BSCALE") {
