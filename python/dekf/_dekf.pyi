@@ -325,6 +325,9 @@ def simulate(
     torques: bool = True,
     *,
     imu_position: Optional[Sequence[float]] = None,
+    latency_wheels: float = 0.0,
+    latency_steering: float = 0.0,
+    latency_torques: float = 0.0,
 ) -> Dict[str, Any]: ...
 def validate(
     maneuver: str,

@@ -59,6 +59,22 @@ def test_validate_with_the_imu_off_the_cog() -> None:
         dekf.simulate("dlc", "load1", imu_position=(math.inf, 0.0, 0.0))
 
 
+def test_simulate_input_latencies() -> None:
+    # Wheel speeds 30 ms (three samples) older than the IMU sample they come with; the IMU
+    # and the truth are those of the same drive.
+    base = dekf.simulate("accel-brake", "load1", seed=1)
+    late = dekf.simulate("accel-brake", "load1", seed=1, latency_wheels=0.03)
+    np.testing.assert_array_equal(late["z"], base["z"])
+    np.testing.assert_array_equal(late["truth_state"], base["truth_state"])
+    true_w, read = late["truth_wheel_speeds"], late["u"][:, 1:]
+    # Readings = the truth three samples earlier plus the sensor's noise (0.05 rad/s rms),
+    # far from the truth of their own sample while the van accelerates and brakes.
+    assert np.abs(read[3:] - true_w[:-3]).mean() < 0.06
+    assert np.abs(read[3:] - true_w[3:]).mean() > 2 * np.abs(read[3:] - true_w[:-3]).mean()
+    with pytest.raises(dekf.InvalidParameterError, match="steering_latency"):
+        dekf.simulate("dlc", "load1", latency_steering=0.3)
+
+
 def test_validate_errors() -> None:
     with pytest.raises(ValueError, match="maneuver"):
         dekf.validate("slalom", "load1")

@@ -186,6 +186,16 @@ pub struct SimulateArgs {
     /// `[vehicle]` section of the configuration.
     #[arg(long = "imu-position", value_name = "X,Y,Z", value_parser = parse_xyz, allow_hyphen_values = true)]
     pub imu_position: Option<[f64; 3]>,
+    /// How much older than the IMU sample logged with it each wheel-speed reading is [s]
+    /// (a transport delay; default 0). Replay such a log with `[latency] wheels = S`.
+    #[arg(long = "latency-wheels", value_name = "S", default_value_t = 0.0)]
+    pub latency_wheels: f64,
+    /// The same for the steering-wheel angle [s] (`[latency] steering`).
+    #[arg(long = "latency-steering", value_name = "S", default_value_t = 0.0)]
+    pub latency_steering: f64,
+    /// The same for the wheel torques [s] (`[latency] torques`).
+    #[arg(long = "latency-torques", value_name = "S", default_value_t = 0.0)]
+    pub latency_torques: f64,
     /// The output MCAP.
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,

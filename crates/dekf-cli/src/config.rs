@@ -6,6 +6,7 @@
 //! `wheelbase_mm` is caught), and every value is checked against a plausible SI range, so a
 //! value given in the wrong unit (a wheelbase of 2700, in mm) is refused with a hint.
 
+use crate::log::read::{Latency, REORDER_WINDOW_NS};
 use anyhow::{bail, Context, Result};
 use dekf_core::filter::{
     AccelBias, Coupling, DriveTorque, RollShare, StepLinearization, TorqueGain, VehicleSettings,
@@ -30,6 +31,8 @@ pub struct ConfigFile {
     pub filter: Option<FilterSection>,
     /// Input topics.
     pub topics: Option<TopicsSection>,
+    /// Input latencies.
+    pub latency: Option<LatencySection>,
 }
 
 /// `[vehicle]`.
@@ -230,6 +233,26 @@ pub struct TopicsSection {
     pub truth: Option<String>,
 }
 
+/// `[latency]`: how long after its measurement each input channel's messages were logged
+/// [s] (transport delays, e.g. over CAN); the replay fuses each message at its time minus
+/// this. Default 0 each.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct LatencySection {
+    /// The IMU's [s].
+    pub imu: Option<f64>,
+    /// The wheel speeds' [s].
+    pub wheels: Option<f64>,
+    /// The steering-wheel angle's [s].
+    pub steering: Option<f64>,
+    /// The wheel torques' [s].
+    pub torques: Option<f64>,
+}
+
+/// The largest latency a configuration may give [s]: half the replay's reorder window, so a
+/// shifted message still meets its neighbours in time order.
+pub const MAX_LATENCY: f64 = REORDER_WINDOW_NS as f64 * 1e-9 / 2.0;
+
 /// The checked configuration, ready for the filter.
 #[derive(Clone, Debug)]
 pub struct Config {
@@ -243,6 +266,8 @@ pub struct Config {
     pub max_gap: f64,
     /// Topic overrides from the file.
     pub topics: TopicsSection,
+    /// The inputs' latencies.
+    pub latency: Latency,
     /// The file as read (for the output's `dekf.config` metadata).
     pub file: ConfigFile,
 }
@@ -331,6 +356,7 @@ impl ConfigFile {
             tire: None,
             filter: None,
             topics: None,
+            latency: None,
         }
     }
 
@@ -552,12 +578,27 @@ impl ConfigFile {
             None
         };
         let max_gap = std_or("max_gap", f.max_gap, 0.5, 60.0)?;
+        let lat = self.latency.unwrap_or_default();
+        let seconds = |key: &str, v: Option<f64>| -> Result<u64> {
+            let v = v.unwrap_or(0.0);
+            check_range("latency", key, v, 0.0, MAX_LATENCY, "s")?;
+            // In range: at most 0.25 s, far inside u64 nanoseconds.
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            Ok((v * 1e9).round() as u64)
+        };
+        let latency = Latency {
+            imu: seconds("imu", lat.imu)?,
+            wheels: seconds("wheels", lat.wheels)?,
+            steering: seconds("steering", lat.steering)?,
+            torques: seconds("torques", lat.torques)?,
+        };
         Ok(Config {
             model: FourDof { vehicle, tire },
             settings,
             tire_source,
             max_gap,
             topics: self.topics.clone().unwrap_or_default(),
+            latency,
             file: self.clone(),
         })
     }
@@ -675,7 +716,14 @@ imu = "/imu"
 # steering = "/steering"   # default: /steering (JSON form) or /joint_states (ROS 2 form)
 # torques = "/wheel_torques" # optional; default: /wheel_torques (JSON form) or the wheel joints' effort on /joint_states (ROS 2 form)
 truth = "/truth"
+
+# [latency]                # optional: how long after its measurement each input was logged (transport delays, e.g. CAN); each message is fused at its time minus this
+# imu = 0.0                # s (default 0 each, at most {maxlat})
+# wheels = 0.03            # s; the inputs of one JointState topic must share theirs
+# steering = 0.03          # s
+# torques = 0.03           # s
 "#,
+        maxlat = MAX_LATENCY,
         wb = v.wheelbase,
         tf = v.track_front,
         tr = v.track_rear,

@@ -255,6 +255,72 @@ fn an_imu_off_the_cog_is_read_where_the_vehicle_file_puts_it() {
     assert!(!d.join("mm.out.mcap").exists());
 }
 
+/// A log whose wheel speeds, steering angle and wheel torques are 30 ms older than the IMU
+/// samples logged with them (`dekf simulate --latency-*`), replayed with `[latency]` and
+/// without: with it `b` lands close to the truth, without it the late steering reads as a
+/// CoG further forward (measured, DLC with load 1, seed 2: `b` -0.19 % against -3.02 %). A
+/// ROS 2 log's `/joint_states` carries the wheels and the steering in one message, so their
+/// latencies must be equal; a latency in milliseconds is refused ("check the unit").
+#[test]
+fn input_latencies_are_undone_where_the_vehicle_file_gives_them() {
+    let d = tmpdir("latency");
+    let sim = |form: &str, lat: [&str; 3]| {
+        let log = d.join(format!("dlc-{form}.mcap"));
+        let o = run(dekf()
+            .args(["simulate", "--maneuver", "dlc", "--load", "load1", "--seed", "2"])
+            .args(["--latency-wheels", lat[0], "--latency-steering", lat[1]])
+            .args(["--latency-torques", lat[2], "--format", form, "-o"])
+            .arg(&log));
+        assert!(o.status.success(), "{}", stderr(&o));
+        log
+    };
+    let defaults = stdout(&run(dekf().arg("config")));
+    assert!(defaults.contains("# [latency]"), "{defaults}");
+    let toml = |name: &str, section: &str| {
+        let p = d.join(format!("{name}.toml"));
+        std::fs::write(&p, format!("{defaults}\n[latency]\n{section}\n")).unwrap();
+        p
+    };
+    let b_error = |log: &Path, vehicle: Option<&Path>, name: &str| {
+        let js = d.join(format!("{name}.json"));
+        let mut cmd = dekf();
+        cmd.arg("replay").arg(log).arg("-o").arg(d.join(format!("{name}.out.mcap")));
+        if let Some(v) = vehicle {
+            cmd.arg("--vehicle").arg(v);
+        }
+        let o = run(cmd.arg("--summary-json").arg(&js));
+        assert!(o.status.success(), "{}", stderr(&o));
+        let b = summary(&js)["params"]["b"]["value"].as_f64().unwrap();
+        b / 1.381 - 1.0
+    };
+    let json = sim("json", ["0.03", "0.03", "0.03"]);
+    let given = toml("given", "wheels = 0.03\nsteering = 0.03\ntorques = 0.03");
+    let (undone, ignored) =
+        (b_error(&json, Some(&given), "given"), b_error(&json, None, "ignored"));
+    eprintln!("b error: latencies undone {undone:+.4}, ignored {ignored:+.4}");
+    assert!(undone.abs() < 0.01, "undone {undone}");
+    assert!(ignored < -0.02, "ignored {ignored}");
+    // One JointState message, two latencies: refused, naming the topic; nothing written.
+    let ros = sim("ros2", ["0.03", "0.02", "0.0"]);
+    let split = toml("split", "wheels = 0.03\nsteering = 0.02");
+    let out = d.join("split.out.mcap");
+    let o = run(dekf().arg("replay").arg(&ros).arg("--vehicle").arg(&split).arg("-o").arg(&out));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("/joint_states") && e.contains("[latency] must be equal"), "{e}");
+    assert!(!out.exists());
+    let ms = toml("ms", "wheels = 30.0");
+    let o = run(dekf()
+        .arg("replay")
+        .arg(&json)
+        .arg("--vehicle")
+        .arg(&ms)
+        .arg("-o")
+        .arg(d.join("ms.out.mcap")));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("[latency] wheels = 30"), "{}", stderr(&o));
+}
+
 #[test]
 fn default_output_next_to_the_input_and_outputs_only() {
     let d = tmpdir("default-out");

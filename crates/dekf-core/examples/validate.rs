@@ -38,7 +38,11 @@ use common::env_set;
 fn sim(maneuver: &str, load: LoadCase, seed: u64) -> Result<SimRun, Box<dyn std::error::Error>> {
     let mut cfg = SimConfig::new(Maneuver::from_name(maneuver)?, load, seed);
     common::apply_truth_knobs(&mut cfg);
-    Ok(simulate(&cfg)?)
+    let mut run = simulate(&cfg)?;
+    if env_set("COMPENSATE") {
+        common::undo_latencies(&mut run);
+    }
+    Ok(run)
 }
 
 /// The TRACE / UPDTRACE printer.

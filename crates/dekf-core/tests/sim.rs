@@ -421,3 +421,41 @@ fn the_longitudinal_relaxation_brings_the_slip_forces_to_the_simulator_s() {
     assert!(n > 500.0);
     assert!(relaxed < 0.5 * kinematic, "relaxed {relaxed} against kinematic {kinematic}");
 }
+
+/// The inputs' latencies (`SensorSpec::wheel_speed_latency` and the like): with ideal sensors
+/// each reading is its truth the latency earlier, linear between the samples, while the IMU
+/// and the truth channel are those of the same drive without latencies.
+#[test]
+fn input_latencies_delay_the_readings_and_nothing_else() {
+    let dlc = || Maneuver::from_name("dlc").unwrap();
+    let base = run(dlc(), LoadCase::Load1, |c| c.sensors = SensorSpec::ideal());
+    let late = run(dlc(), LoadCase::Load1, |c| {
+        c.sensors = SensorSpec::ideal();
+        c.sensors.wheel_speed_latency = 0.03; // three samples at 100 Hz
+        c.sensors.steering_latency = 0.015; // one and a half
+        c.sensors.torque_latency = 0.02;
+    });
+    assert_eq!(base.records.len(), late.records.len());
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + b.abs());
+    for k in 3..base.records.len() {
+        let (b, l) = (&base.records, &late.records[k]);
+        assert_eq!(l.imu, b[k].imu);
+        assert_eq!(l.truth.wheel_speeds, b[k].truth.wheel_speeds);
+        for w in 0..4 {
+            assert!(close(l.wheel_speeds[w], b[k - 3].wheel_speeds[w]), "{k} wheel {w}");
+            assert!(close(l.wheel_torques[w], b[k - 2].wheel_torques[w]), "{k} torque {w}");
+        }
+        let mid = 0.5 * (b[k - 1].steering_wheel_angle + b[k - 2].steering_wheel_angle);
+        assert!(close(l.steering_wheel_angle, mid), "{k} steering");
+    }
+    // Before the run has a reading that old, the first one.
+    assert_eq!(late.records[0].wheel_speeds, base.records[0].wheel_speeds);
+    let bad = SimConfig {
+        sensors: SensorSpec { steering_latency: 0.3, ..SensorSpec::ideal() },
+        ..SimConfig::new(dlc(), LoadCase::Load1, 1)
+    };
+    assert!(matches!(
+        simulate(&bad),
+        Err(SimError::InvalidConfig { name: "steering_latency", .. })
+    ));
+}

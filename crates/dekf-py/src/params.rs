@@ -347,6 +347,7 @@ impl PyVehicleParams {
             tire: None,
             filter: None,
             topics: None,
+            latency: None,
         };
         toml::to_string(&file)
             .map_err(|e| BindError::Config(anyhow::anyhow!("cannot write TOML: {e}")).into())

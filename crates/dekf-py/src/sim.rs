@@ -21,12 +21,21 @@ pub fn parse_enum<T: ValueEnum>(what: &str, name: &str) -> BindResult<T> {
     })
 }
 
+/// Where the simulated sensors sit and how late the inputs are (`dekf simulate
+/// --imu-position`, `--latency-*`).
+#[derive(Clone, Copy, Debug, Default)]
+struct Placement {
+    imu_position: Option<[f64; 3]>,
+    /// Wheel speeds, steering, torques [s].
+    latency: [f64; 3],
+}
+
 fn run_sim(
     maneuver: ManeuverArg,
     load: LoadArg,
     seed: u64,
     rate: f64,
-    imu_position: Option<[f64; 3]>,
+    place: Placement,
 ) -> BindResult<SimRun> {
     // The same configuration as `dekf simulate` (dekf_cli::commands::simulate::run_sim),
     // built here to keep the simulator's typed errors.
@@ -37,7 +46,10 @@ fn run_sim(
     let mut cfg = SimConfig::new(m, load_case(load), seed);
     cfg.rate_hz = rate;
     cfg.sim_rate_hz = (1000.0 / rate).ceil() * rate;
-    cfg.sensors.imu_position = imu_position;
+    cfg.sensors.imu_position = place.imu_position;
+    let [w, s, t] = place.latency;
+    (cfg.sensors.wheel_speed_latency, cfg.sensors.steering_latency) = (w, s);
+    cfg.sensors.torque_latency = t;
     Ok(dekf_core::sim::simulate(&cfg)?)
 }
 
@@ -45,10 +57,13 @@ fn run_sim(
 /// `"sine"` or `"route"`, load `"unladen"`, `"load1"` or `"load2"`. With `output`, also
 /// writes the log (MCAP, `format` `"json"` or `"ros2"`) as `dekf simulate` does.
 /// `imu_position` `[x, y, z]` [m] bolts the IMU to the body there (forward of the front axle,
-/// left, above the axle plane; `dekf simulate --imu-position`) instead of at the sprung CoG.
+/// left, above the axle plane; `dekf simulate --imu-position`) instead of at the sprung CoG;
+/// `latency_wheels`, `latency_steering`, `latency_torques` [s] make those readings that much
+/// older than the IMU sample they come with (`dekf simulate --latency-*`; 0 to 0.25).
 #[pyfunction]
 #[pyo3(signature = (maneuver, load, seed=1, rate=100.0, output=None, format="json", torques=true,
-    *, imu_position=None))]
+    *, imu_position=None, latency_wheels=0.0, latency_steering=0.0, latency_torques=0.0))]
+#[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
     maneuver: &str,
@@ -59,12 +74,19 @@ pub fn simulate<'py>(
     format: &str,
     torques: bool,
     imu_position: Option<[f64; 3]>,
+    latency_wheels: f64,
+    latency_steering: f64,
+    latency_torques: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m: ManeuverArg = parse_enum("maneuver", maneuver)?;
     let l: LoadArg = parse_enum("load", load)?;
     let f: FormatArg = parse_enum("format", format)?;
     let run = py.detach(|| -> BindResult<SimRun> {
-        let run = run_sim(m, l, seed, rate, imu_position)?;
+        let place = Placement {
+            imu_position,
+            latency: [latency_wheels, latency_steering, latency_torques],
+        };
+        let run = run_sim(m, l, seed, rate, place)?;
         if let Some(p) = &output {
             let label = format!("{maneuver} {load} seed {seed} (dekf Python package)");
             write_log(&run, f, p, &label, torques).map_err(BindError::Log)?;
@@ -226,7 +248,7 @@ pub fn validate<'py>(
         settings.map(|s| s.clone()).unwrap_or_else(crate::params::PySettings::default_settings);
     let (model, core_settings) = crate::filter::model_and_settings(&vehicle, &tire, &settings)?;
     let (with, without) = py.detach(|| -> BindResult<_> {
-        let run = run_sim(m, l, seed, 100.0, imu_position)?;
+        let run = run_sim(m, l, seed, 100.0, Placement { imu_position, ..Placement::default() })?;
         let with = run_case(&run, model.clone(), &core_settings, true, None)?;
         let without = run_case(&run, model, &core_settings, false, None)?;
         Ok((with, without))

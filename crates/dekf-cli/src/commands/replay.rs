@@ -225,7 +225,8 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
         args.topic_steering.clone().or(cfg.topics.steering.clone()),
         args.topic_truth.clone().or(cfg.topics.truth.clone()),
     )
-    .with_torques(args.topic_torques.clone().or(cfg.topics.torques.clone()));
+    .with_torques(args.topic_torques.clone().or(cfg.topics.torques.clone()))
+    .with_latency(cfg.latency);
     let out_path = args.output.clone().unwrap_or_else(|| default_output(&args.log));
     if out_path == args.log {
         anyhow::bail!("{}: the output would overwrite the input", out_path.display());

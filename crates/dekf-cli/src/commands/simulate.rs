@@ -52,6 +52,9 @@ pub fn run_sim(args: &SimulateArgs) -> Result<SimRun> {
     cfg.rate_hz = args.rate;
     cfg.sim_rate_hz = (1000.0 / args.rate).ceil() * args.rate;
     cfg.sensors.imu_position = args.imu_position;
+    cfg.sensors.wheel_speed_latency = args.latency_wheels;
+    cfg.sensors.steering_latency = args.latency_steering;
+    cfg.sensors.torque_latency = args.latency_torques;
     simulate(&cfg).map_err(|e| anyhow!("simulation failed: {e}"))
 }
 

@@ -67,6 +67,24 @@ pub struct Topics {
     pub torques: Option<String>,
     /// Truth topic.
     pub truth: String,
+    /// The inputs' latencies.
+    pub latency: Latency,
+}
+
+/// How long after its measurement each input channel's messages were logged [ns]: the reader
+/// delivers each at its time (`--time-source`) minus its latency, so that the filter fuses
+/// the inputs at the instants they were measured. A `JointState` topic carries one instant:
+/// the inputs it is mapped to must share their latency.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Latency {
+    /// The IMU's [ns].
+    pub imu: u64,
+    /// The wheel speeds' [ns].
+    pub wheels: u64,
+    /// The steering-wheel angle's [ns].
+    pub steering: u64,
+    /// The wheel torques' [ns].
+    pub torques: u64,
 }
 
 impl Topics {
@@ -84,7 +102,14 @@ impl Topics {
             steering,
             torques: None,
             truth: truth.unwrap_or_else(|| DEFAULT_TRUTH.into()),
+            latency: Latency::default(),
         }
+    }
+
+    /// The same topics with the inputs' latencies `latency`.
+    pub fn with_latency(mut self, latency: Latency) -> Self {
+        self.latency = latency;
+        self
     }
 
     /// The same topics with the wheel torques on `torques` (`None`: the defaults).
@@ -378,6 +403,29 @@ impl InputReader {
                 (STEERING_SCHEMA, true, _) if s => Ok(Role::SteeringJson),
                 (TORQUES_SCHEMA, true, _) if t => Ok(Role::TorquesJson),
                 (JOINT_STATE_SCHEMA_NAME, _, true) => {
+                    let lat = &self.topics.latency;
+                    let mapped: Vec<(&str, u64)> = [
+                        (w, "wheels", lat.wheels),
+                        (s, "steering", lat.steering),
+                        (t, "torques", lat.torques),
+                    ]
+                    .into_iter()
+                    .filter_map(|(on, k, v)| on.then_some((k, v)))
+                    .collect();
+                    if mapped.iter().any(|(_, v)| *v != mapped[0].1) {
+                        let list: Vec<String> = mapped
+                            .iter()
+                            .map(|(k, v)| format!("{k} = {:.3} s", *v as f64 * 1e-9))
+                            .collect();
+                        bail!(
+                            "{}: topic {topic} (sensor_msgs/msg/JointState) carries {} in one \
+                             message, measured at one instant: their [latency] must be equal \
+                             ({})",
+                            self.path.display(),
+                            mapped.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(" and "),
+                            list.join(", ")
+                        );
+                    }
                     Ok(Role::Joints { wheels: w, steering: s, torques: t })
                 }
                 _ => Err(unknown(
@@ -387,6 +435,28 @@ impl InputReader {
             };
         }
         Ok(Role::Other)
+    }
+
+    /// The latency of a channel of role `role` [ns] (`role_of` checked that a `JointState`'s
+    /// mapped inputs share theirs).
+    fn latency_of(&self, role: Role) -> u64 {
+        let lat = &self.topics.latency;
+        match role {
+            Role::ImuJson | Role::ImuRos => lat.imu,
+            Role::WheelsJson => lat.wheels,
+            Role::SteeringJson => lat.steering,
+            Role::TorquesJson => lat.torques,
+            Role::Joints { wheels, steering, .. } => {
+                if wheels {
+                    lat.wheels
+                } else if steering {
+                    lat.steering
+                } else {
+                    lat.torques
+                }
+            }
+            Role::Truth | Role::Other => 0,
+        }
     }
 
     /// Decodes a payload: the JSON messages through [`decode`]'s fast path, serde_json for
@@ -559,7 +629,7 @@ impl InputReader {
             }
         };
         let (payload, header) = self.decode(role, &msg, index)?;
-        let time_ns = match self.time_source {
+        let stamp_ns = match self.time_source {
             TimeSource::Log => msg.log_time,
             TimeSource::Header => match (role, header) {
                 (Role::Other, _) => msg.log_time,
@@ -572,6 +642,7 @@ impl InputReader {
                 ),
             },
         };
+        let time_ns = stamp_ns.saturating_sub(self.latency_of(role));
         self.newest = self.newest.max(time_ns);
         let topic = msg.channel.topic.clone();
         let rank = match payload {

@@ -92,6 +92,40 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
     if let Some(pos) = env_xyz("IMU") {
         cfg.sensors.imu_position = Some(pos);
     }
+    // LAT_WHEELS / LAT_STEER / LAT_TORQUE=s: the inputs' latencies [s].
+    if let Some(v) = env_f64("LAT_WHEELS") {
+        cfg.sensors.wheel_speed_latency = v;
+    }
+    if let Some(v) = env_f64("LAT_STEER") {
+        cfg.sensors.steering_latency = v;
+    }
+    if let Some(v) = env_f64("LAT_TORQUE") {
+        cfg.sensors.torque_latency = v;
+    }
+}
+
+/// `COMPENSATE`: each delayed input read at the sample its latency later, as `dekf replay`'s
+/// `[latency]` does by shifting the messages' times (whole samples; the last samples keep
+/// the last reading).
+pub fn undo_latencies(run: &mut dekf_core::sim::SimRun) {
+    let spec = run.config.sensors.clone();
+    let rate = run.config.rate_hz;
+    // Latencies are at most 0.25 s (SensorSpec::validate): a few samples.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let shift = |lat: f64| (lat * rate).round() as usize;
+    let (nw, ns, nt) =
+        (shift(spec.wheel_speed_latency), shift(spec.steering_latency), shift(spec.torque_latency));
+    let n = run.records.len();
+    for k in 0..n {
+        let at = |d: usize| (k + d).min(n - 1);
+        let (w, s, t) = (
+            run.records[at(nw)].wheel_speeds,
+            run.records[at(ns)].steering_wheel_angle,
+            run.records[at(nt)].wheel_torques,
+        );
+        let r = &mut run.records[k];
+        (r.wheel_speeds, r.steering_wheel_angle, r.wheel_torques) = (w, s, t);
+    }
 }
 
 /// Environment variable `name` as a position `x,y,z` [m], if it is set and parses.

@@ -359,6 +359,10 @@ pub fn simulate(cfg: &SimConfig) -> Result<SimRun, SimError> {
     let h = 1.0 / sim_rate;
     let g = cfg.vehicle.vehicle.gravity;
     let mut records = Vec::new();
+    // The true inputs at the sample times, as long back as the longest latency needs.
+    let spec = &cfg.sensors;
+    let longest = spec.wheel_speed_latency.max(spec.steering_latency).max(spec.torque_latency);
+    let mut history = InputHistory::new(longest);
     let mut k: u64 = 0;
     loop {
         #[allow(clippy::cast_precision_loss)]
@@ -368,7 +372,16 @@ pub fn simulate(cfg: &SimConfig) -> Result<SimRun, SimError> {
         if k % every == 0 {
             let dirs = plant.brake_directions(&x, &u);
             let (xdot, aux) = plant.eval(&x, &u, &dirs);
-            let rec = sample(t, &x, &xdot, &aux, &out, &driver, &plant, &mut sensors, g);
+            let mut omega = [0.0; 4];
+            omega.copy_from_slice(&x[plant::ix::OMEGA..plant::ix::OMEGA + 4]);
+            let now = TrueInputs {
+                omega,
+                steering_wheel: out.steering_wheel,
+                drive: aux.drive_wheel,
+                brake: aux.brake_wheel,
+            };
+            let read = history.push_and_read(t, now, spec);
+            let rec = sample(t, &x, &xdot, &aux, &out, &driver, &plant, &mut sensors, g, &read);
             if !finite_record(&rec) {
                 return Err(SimError::Diverged { t, what: "non-finite output" });
             }
@@ -411,6 +424,67 @@ pub fn simulate(cfg: &SimConfig) -> Result<SimRun, SimError> {
     })
 }
 
+/// The true values behind the measured inputs at one sample.
+#[derive(Clone, Copy, Debug)]
+struct TrueInputs {
+    omega: [f64; 4],
+    steering_wheel: f64,
+    drive: [f64; 4],
+    brake: [f64; 4],
+}
+
+/// The true inputs at the past sample times, for the sensors' latencies
+/// ([`SensorSpec::wheel_speed_latency`] and the like).
+struct InputHistory {
+    /// `(t, inputs)`, oldest first, reaching back at least `span` before the newest.
+    samples: std::collections::VecDeque<(f64, TrueInputs)>,
+    span: f64,
+}
+
+impl InputHistory {
+    fn new(span: f64) -> Self {
+        Self { samples: std::collections::VecDeque::new(), span }
+    }
+
+    /// Adds the truth `newest` at `t` and returns what the sensors read at `t`: each
+    /// channel's truth at `t` minus its latency, linear between the samples (the first
+    /// sample before the run's start).
+    fn push_and_read(&mut self, t: f64, newest: TrueInputs, spec: &SensorSpec) -> TrueInputs {
+        self.samples.push_back((t, newest));
+        // Keep one sample older than `t - span`, the interpolation's left end.
+        while self.samples.len() > 2 && self.samples[1].0 < t - self.span {
+            self.samples.pop_front();
+        }
+        let at = |latency: f64| -> (TrueInputs, TrueInputs, f64) {
+            if latency == 0.0 {
+                return (newest, newest, 0.0);
+            }
+            let when = t - latency;
+            let i = self.samples.iter().rposition(|(ts, _)| *ts <= when);
+            match i {
+                None => (self.samples[0].1, self.samples[0].1, 0.0),
+                Some(i) if i + 1 == self.samples.len() => (newest, newest, 0.0),
+                Some(i) => {
+                    let (t0, a) = self.samples[i];
+                    let (t1, b) = self.samples[i + 1];
+                    (a, b, (when - t0) / (t1 - t0))
+                }
+            }
+        };
+        let mix = |a: f64, b: f64, w: f64| a + (b - a) * w;
+        let mix4 = |a: [f64; 4], b: [f64; 4], w: f64| core::array::from_fn(|k| mix(a[k], b[k], w));
+        let (wa, wb, ww) = at(spec.wheel_speed_latency);
+        let (sa, sb, sw) = at(spec.steering_latency);
+        let (ta, tb, tw) = at(spec.torque_latency);
+        TrueInputs {
+            omega: mix4(wa.omega, wb.omega, ww),
+            steering_wheel: mix(sa.steering_wheel, sb.steering_wheel, sw),
+            drive: mix4(ta.drive, tb.drive, tw),
+            brake: mix4(ta.brake, tb.brake, tw),
+        }
+    }
+}
+
 fn finite_record(r: &SimRecord) -> bool {
     let t = &r.truth;
     let scalars = [
@@ -451,6 +525,7 @@ fn sample(
     plant: &plant::Plant,
     sensors: &mut sensors::Sensors,
     g: f64,
+    read: &TrueInputs,
 ) -> SimRecord {
     use plant::ix;
     let phi = x[ix::PHI];
@@ -476,7 +551,7 @@ fn sample(
     let imu = sensors.imu(&imu_t);
     let mut omega = [0.0; 4];
     omega.copy_from_slice(&x[ix::OMEGA..ix::OMEGA + 4]);
-    let ws = sensors.wheel_speeds(&omega);
+    let ws = sensors.wheel_speeds(&read.omega);
     let fz = aux.fz;
     let total = fz.iter().sum::<f64>();
     let ltr = if total > 0.0 { ((fz[0] + fz[2]) - (fz[1] + fz[3])) / total } else { 0.0 };
@@ -517,10 +592,10 @@ fn sample(
     };
     SimRecord {
         t,
-        steering_wheel_angle: sensors.steering_wheel(out.steering_wheel),
+        steering_wheel_angle: sensors.steering_wheel(read.steering_wheel),
         wheel_speeds: ws,
         imu: ImuSample { ax: imu[0], ay: imu[1], roll_rate: imu[2], yaw_rate: imu[3] },
-        wheel_torques: sensors.wheel_torques(&aux.drive_wheel, &aux.brake_wheel),
+        wheel_torques: sensors.wheel_torques(&read.drive, &read.brake),
         truth,
     }
 }

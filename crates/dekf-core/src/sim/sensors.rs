@@ -68,7 +68,17 @@ pub struct SensorSpec {
     /// vehicle, wherever the load puts it. Off the CoG it also reads the body's rotation
     /// about the CoG (module docs, "What the IMU measures").
     pub imu_position: Option<[f64; 3]>,
+    /// How much older than the IMU sample logged with it each wheel-speed reading is [s]
+    /// (the wheel-speed signal's transport delay, e.g. over CAN). Default 0.
+    pub wheel_speed_latency: f64,
+    /// The same for the steering-wheel angle [s]. Default 0.
+    pub steering_latency: f64,
+    /// The same for the wheel torques [s]. Default 0.
+    pub torque_latency: f64,
 }
+
+/// The largest input latency [`SensorSpec::validate`] accepts [s].
+pub const MAX_LATENCY: f64 = 0.25;
 
 impl Default for SensorSpec {
     fn default() -> Self {
@@ -85,6 +95,9 @@ impl Default for SensorSpec {
             brake_torque_gain: 0.05,
             torque_noise: 10.0,
             imu_position: None,
+            wheel_speed_latency: 0.0,
+            steering_latency: 0.0,
+            torque_latency: 0.0,
         }
     }
 }
@@ -105,6 +118,9 @@ impl SensorSpec {
             brake_torque_gain: 0.0,
             torque_noise: 0.0,
             imu_position: None,
+            wheel_speed_latency: 0.0,
+            steering_latency: 0.0,
+            torque_latency: 0.0,
         }
     }
 
@@ -128,6 +144,19 @@ impl SensorSpec {
                     name,
                     value: v,
                     rule: "finite and >= 0",
+                });
+            }
+        }
+        for (name, v) in [
+            ("wheel_speed_latency", self.wheel_speed_latency),
+            ("steering_latency", self.steering_latency),
+            ("torque_latency", self.torque_latency),
+        ] {
+            if !(v.is_finite() && (0.0..=MAX_LATENCY).contains(&v)) {
+                return Err(super::SimError::InvalidConfig {
+                    name,
+                    value: v,
+                    rule: "finite, >= 0 and <= MAX_LATENCY (0.25 s)",
                 });
             }
         }
