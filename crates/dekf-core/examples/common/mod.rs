@@ -170,6 +170,10 @@ pub fn estimator_model() -> FourDof<f64> {
     if let Some(v) = env_f64("STEERLAG") {
         model.vehicle.steering_lag = v;
     }
+    // RWEST=k: the model's wheel radius times k (a rolling radius the estimator has wrong).
+    if let Some(k) = env_f64("RWEST") {
+        model.vehicle.wheel_radius *= k;
+    }
     // IMU_EST=x,y,z: where the estimator's model puts the IMU (VehicleParams::imu_position).
     if let Some(pos) = env_xyz("IMU_EST") {
         model.vehicle.imu_position = Some(pos);
