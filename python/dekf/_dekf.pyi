@@ -356,6 +356,7 @@ def read_log(
     time_source: str = "log",
     steering_ratio: Optional[float] = None,
     topic_torques: Optional[str] = None,
+    latency: Optional[Dict[str, float]] = None,
 ) -> Dict[str, Any]: ...
 def replay(
     path: _Path,

@@ -86,6 +86,22 @@ def test_read_log_matches_simulation(fmt: str, tmp_path: pathlib.Path) -> None:
     np.testing.assert_allclose(r2["u"][:, 0], r2["steering_wheel_angle"] / 10.0)
 
 
+def test_read_log_undoes_input_latencies(tmp_path: pathlib.Path) -> None:
+    # Wheel speeds logged 30 ms (three samples) after their measurement: read with
+    # latency={"wheels": 0.03}, each IMU sample is paired with the wheel speeds measured with
+    # it (the last three samples keep the last reading), as `dekf replay`'s [latency] does.
+    p = tmp_path / "late.mcap"
+    sim = dekf.simulate("accel-brake", "load1", seed=1, output=p, latency_wheels=0.03)
+    plain, undone = dekf.read_log(p), dekf.read_log(p, latency={"wheels": 0.03})
+    np.testing.assert_allclose(plain["wheel_speeds"], sim["wheel_speeds"], atol=1e-12)
+    np.testing.assert_allclose(undone["wheel_speeds"][:-3], sim["wheel_speeds"][3:], atol=1e-12)
+    np.testing.assert_allclose(undone["imu"], plain["imu"], atol=0)
+    with pytest.raises(ValueError, match="latency key"):
+        dekf.read_log(p, latency={"wheel": 0.03})
+    with pytest.raises(ValueError, match=r"\[latency\] steering"):
+        dekf.read_log(p, latency={"steering": 30.0})
+
+
 def test_read_log_errors(log: tuple[pathlib.Path, dict], tmp_path: pathlib.Path) -> None:
     p, _ = log
     with pytest.raises(dekf.LogError, match="cannot open"):

@@ -249,6 +249,26 @@ pub struct LatencySection {
     pub torques: Option<f64>,
 }
 
+impl LatencySection {
+    /// The latencies in nanoseconds, each checked to lie in `[0, MAX_LATENCY]` (an error names
+    /// the key).
+    pub fn checked(&self) -> Result<Latency> {
+        let seconds = |key: &str, v: Option<f64>| -> Result<u64> {
+            let v = v.unwrap_or(0.0);
+            check_range("latency", key, v, 0.0, MAX_LATENCY, "s")?;
+            // In range: at most 0.25 s, far inside u64 nanoseconds.
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            Ok((v * 1e9).round() as u64)
+        };
+        Ok(Latency {
+            imu: seconds("imu", self.imu)?,
+            wheels: seconds("wheels", self.wheels)?,
+            steering: seconds("steering", self.steering)?,
+            torques: seconds("torques", self.torques)?,
+        })
+    }
+}
+
 /// The largest latency a configuration may give [s]: half the replay's reorder window, so a
 /// shifted message still meets its neighbours in time order.
 pub const MAX_LATENCY: f64 = REORDER_WINDOW_NS as f64 * 1e-9 / 2.0;
@@ -578,20 +598,7 @@ impl ConfigFile {
             None
         };
         let max_gap = std_or("max_gap", f.max_gap, 0.5, 60.0)?;
-        let lat = self.latency.unwrap_or_default();
-        let seconds = |key: &str, v: Option<f64>| -> Result<u64> {
-            let v = v.unwrap_or(0.0);
-            check_range("latency", key, v, 0.0, MAX_LATENCY, "s")?;
-            // In range: at most 0.25 s, far inside u64 nanoseconds.
-            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-            Ok((v * 1e9).round() as u64)
-        };
-        let latency = Latency {
-            imu: seconds("imu", lat.imu)?,
-            wheels: seconds("wheels", lat.wheels)?,
-            steering: seconds("steering", lat.steering)?,
-            torques: seconds("torques", lat.torques)?,
-        };
+        let latency = self.latency.unwrap_or_default().checked()?;
         Ok(Config {
             model: FourDof { vehicle, tire },
             settings,

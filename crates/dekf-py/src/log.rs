@@ -72,9 +72,12 @@ fn read(path: &Path, topics: Topics, ts: TimeSource) -> BindResult<LogArrays> {
 
 /// Reads the input channels of a dekf log: one row per IMU sample (in time order) with the
 /// wheel speeds and steering-wheel angle held at that time, as the replay sees them.
+/// `latency`: the channels' transport delays [s] by the keys of the configuration's
+/// `[latency]` section (`imu`, `wheels`, `steering`, `torques`), undone as the replay does.
 #[pyfunction]
 #[pyo3(signature = (path, *, topic_imu=None, topic_wheels=None, topic_steering=None,
-    topic_truth=None, time_source="log", steering_ratio=None, topic_torques=None))]
+    topic_truth=None, time_source="log", steering_ratio=None, topic_torques=None, latency=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn read_log<'py>(
     py: Python<'py>,
     path: PathBuf,
@@ -85,6 +88,7 @@ pub fn read_log<'py>(
     time_source: &str,
     steering_ratio: Option<f64>,
     topic_torques: Option<String>,
+    latency: Option<BTreeMap<String, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let ts: TimeSource = parse_enum("time_source", time_source)?;
     let ratio = steering_ratio
@@ -92,8 +96,26 @@ pub fn read_log<'py>(
     if !(ratio.is_finite() && ratio > 0.0) {
         return Err(BindError::Value(format!("steering_ratio = {ratio}: must be > 0")).into());
     }
+    let mut section = dekf_cli::config::LatencySection::default();
+    for (k, v) in latency.unwrap_or_default() {
+        let slot = match k.as_str() {
+            "imu" => &mut section.imu,
+            "wheels" => &mut section.wheels,
+            "steering" => &mut section.steering,
+            "torques" => &mut section.torques,
+            _ => {
+                return Err(BindError::Value(format!(
+                    "latency key {k:?}: must be one of \"imu\", \"wheels\", \"steering\", \"torques\""
+                ))
+                .into())
+            }
+        };
+        *slot = Some(v);
+    }
+    let lat = section.checked().map_err(|e| BindError::Value(format!("{e}")))?;
     let topics = Topics::new(topic_imu, topic_wheels, topic_steering, topic_truth)
-        .with_torques(topic_torques);
+        .with_torques(topic_torques)
+        .with_latency(lat);
     let a = py.detach(|| read(&path, topics, ts))?;
     let t0 = a.t_ns[0];
     let rel = |ns: &[u64]| -> Vec<f64> {
