@@ -104,10 +104,9 @@ pub fn read_log<'py>(
             "steering" => &mut section.steering,
             "torques" => &mut section.torques,
             _ => {
-                return Err(BindError::Value(format!(
-                    "latency key {k:?}: must be one of \"imu\", \"wheels\", \"steering\", \"torques\""
-                ))
-                .into())
+                let keys = "\"imu\", \"wheels\", \"steering\", \"torques\"";
+                let e = format!("latency key {k:?}: must be one of {keys}");
+                return Err(BindError::Value(e).into());
             }
         };
         *slot = Some(v);
