@@ -146,6 +146,21 @@ pub fn write_log(
                 format!("mass={} b={} hs={} iz={} ix={}", p.mass, p.b, p.hs, p.iz, p.ix),
             ),
             ("imu_bias".into(), format!("{:?}", run.imu_bias)),
+            // Where the IMU sat and how late the inputs were: what a replay's `[vehicle]
+            // imu_position` and `[latency]` should say.
+            (
+                "imu_position".into(),
+                cfg.sensors.imu_position.map_or("at the sprung CoG".into(), |p| format!("{p:?}")),
+            ),
+            (
+                "latency_s".into(),
+                format!(
+                    "wheels={} steering={} torques={}",
+                    cfg.sensors.wheel_speed_latency,
+                    cfg.sensors.steering_latency,
+                    cfg.sensors.torque_latency
+                ),
+            ),
             ("units".into(), "SI; ISO 8855 body axes (x forward, y left, z up)".into()),
         ]),
     )?;
