@@ -134,6 +134,29 @@ fn read_back(path: &Path) -> BTreeMap<String, usize> {
     counts
 }
 
+/// Replays `log` into `dir` under `name` (with the vehicle file `vehicle`, if any) and returns
+/// the summary's final value of parameter `param`.
+fn replayed_param(dir: &Path, log: &Path, vehicle: Option<&Path>, name: &str, param: &str) -> f64 {
+    let js = dir.join(format!("{name}.json"));
+    let mut cmd = dekf();
+    cmd.arg("replay").arg(log).arg("-o").arg(dir.join(format!("{name}.out.mcap")));
+    if let Some(v) = vehicle {
+        cmd.arg("--vehicle").arg(v);
+    }
+    let o = run(cmd.arg("--summary-json").arg(&js));
+    assert!(o.status.success(), "{}", stderr(&o));
+    summary(&js)["params"][param]["value"].as_f64().unwrap()
+}
+
+/// Replays `log` with the vehicle file `vehicle` into `out`, which must be refused (exit 1)
+/// without leaving `out`; returns the error text.
+fn refused_replay(log: &Path, vehicle: &Path, out: &Path) -> String {
+    let o = run(dekf().arg("replay").arg(log).arg("--vehicle").arg(vehicle).arg("-o").arg(out));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(!out.exists());
+    stderr(&o)
+}
+
 fn no_leftovers(dir: &Path, except: &[&str]) {
     for e in std::fs::read_dir(dir).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();
@@ -227,15 +250,7 @@ fn an_imu_off_the_cog_is_read_where_the_vehicle_file_puts_it() {
         toml
     };
     let mass_error = |toml: Option<&Path>, name: &str| {
-        let js = d.join(format!("{name}.json"));
-        let mut cmd = dekf();
-        cmd.arg("replay").arg(&log).arg("-o").arg(d.join(format!("{name}.out.mcap")));
-        if let Some(t) = toml {
-            cmd.arg("--vehicle").arg(t);
-        }
-        let o = run(cmd.arg("--summary-json").arg(&js));
-        assert!(o.status.success(), "{}", stderr(&o));
-        summary(&js)["params"]["mass"]["value"].as_f64().unwrap() / 3700.0 - 1.0
+        replayed_param(&d, &log, toml, name, "mass") / 3700.0 - 1.0
     };
     let placed = with("imu_position = [-0.9, 0.25, 0.1]", "placed");
     let (configured, ignored) = (mass_error(Some(&placed), "placed"), mass_error(None, "ignored"));
@@ -243,16 +258,8 @@ fn an_imu_off_the_cog_is_read_where_the_vehicle_file_puts_it() {
     assert!(configured.abs() < 0.03, "configured {configured}");
     assert!(ignored.abs() > 0.1, "ignored {ignored}");
     let mm = with("imu_position = [-900.0, 250.0, 100.0]", "mm");
-    let o = run(dekf()
-        .arg("replay")
-        .arg(&log)
-        .arg("--vehicle")
-        .arg(&mm)
-        .arg("-o")
-        .arg(d.join("mm.out.mcap")));
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains("[vehicle] imu_position"), "{}", stderr(&o));
-    assert!(!d.join("mm.out.mcap").exists());
+    let e = refused_replay(&log, &mm, &d.join("mm.out.mcap"));
+    assert!(e.contains("[vehicle] imu_position"), "{e}");
 }
 
 /// A log whose wheel speeds, steering angle and wheel torques are 30 ms older than the IMU
@@ -282,16 +289,7 @@ fn input_latencies_are_undone_where_the_vehicle_file_gives_them() {
         p
     };
     let b_error = |log: &Path, vehicle: Option<&Path>, name: &str| {
-        let js = d.join(format!("{name}.json"));
-        let mut cmd = dekf();
-        cmd.arg("replay").arg(log).arg("-o").arg(d.join(format!("{name}.out.mcap")));
-        if let Some(v) = vehicle {
-            cmd.arg("--vehicle").arg(v);
-        }
-        let o = run(cmd.arg("--summary-json").arg(&js));
-        assert!(o.status.success(), "{}", stderr(&o));
-        let b = summary(&js)["params"]["b"]["value"].as_f64().unwrap();
-        b / 1.381 - 1.0
+        replayed_param(&d, log, vehicle, name, "b") / 1.381 - 1.0
     };
     let json = sim("json", ["0.03", "0.03", "0.03"]);
     let given = toml("given", "wheels = 0.03\nsteering = 0.03\ntorques = 0.03");
@@ -303,22 +301,11 @@ fn input_latencies_are_undone_where_the_vehicle_file_gives_them() {
     // One JointState message, two latencies: refused, naming the topic; nothing written.
     let ros = sim("ros2", ["0.03", "0.02", "0.0"]);
     let split = toml("split", "wheels = 0.03\nsteering = 0.02");
-    let out = d.join("split.out.mcap");
-    let o = run(dekf().arg("replay").arg(&ros).arg("--vehicle").arg(&split).arg("-o").arg(&out));
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    let e = stderr(&o);
+    let e = refused_replay(&ros, &split, &d.join("split.out.mcap"));
     assert!(e.contains("/joint_states") && e.contains("[latency] must be equal"), "{e}");
-    assert!(!out.exists());
     let ms = toml("ms", "wheels = 30.0");
-    let o = run(dekf()
-        .arg("replay")
-        .arg(&json)
-        .arg("--vehicle")
-        .arg(&ms)
-        .arg("-o")
-        .arg(d.join("ms.out.mcap")));
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains("[latency] wheels = 30"), "{}", stderr(&o));
+    let e = refused_replay(&json, &ms, &d.join("ms.out.mcap"));
+    assert!(e.contains("[latency] wheels = 30"), "{e}");
 }
 
 #[test]

@@ -6,10 +6,13 @@
 #![cfg(feature = "sim")]
 #![allow(clippy::unwrap_used, clippy::cast_precision_loss)]
 
+mod common;
+use common::model_point;
+
 use dekf_core::sim::sensors::{lever_arm_acceleration, BodyMotion};
 use dekf_core::sim::{simulate, LoadCase, Maneuver, SensorSpec, SimConfig};
 use dekf_core::vehicle::four_dof::imu_offset_acceleration;
-use dekf_core::vehicle::state::{sx, yx, NX};
+use dekf_core::vehicle::state::{sx, yx};
 use dekf_core::vehicle::FourDof;
 
 type V3 = [f64; 3];
@@ -126,12 +129,8 @@ fn the_model_reads_the_simulator_s_imu_off_the_cog() {
         let mut t_prev = run.records[0].t;
         for rec in &run.records {
             let t = &rec.truth;
-            let mut x = [0.0; NX];
-            (x[sx::VX], x[sx::VY], x[sx::YAW_RATE]) = (t.vx, t.vy, t.yaw_rate);
-            (x[sx::ROLL], x[sx::ROLL_RATE]) = (t.roll, t.roll_rate);
+            let (mut x, u) = model_point(t);
             (x[sx::SLIP_FRONT], x[sx::SLIP_REAR]) = (slips[0], slips[1]);
-            let w = t.wheel_speeds;
-            let u = [t.road_wheel_angle, w[0], w[1], w[2], w[3]];
             let out = model.eval(&x, &u, &p);
             let dt = rec.t - t_prev;
             t_prev = rec.t;

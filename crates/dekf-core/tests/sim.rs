@@ -2,6 +2,9 @@
 #![cfg(feature = "sim")]
 #![allow(clippy::cast_precision_loss, clippy::unwrap_used)]
 
+mod common;
+use common::model_point;
+
 use dekf_core::sim::{
     simulate, LoadCase, Maneuver, PlantParams, SensorSpec, SimConfig, SimError, SimRecord, SimRun,
 };
@@ -37,19 +40,6 @@ fn no_offsets(p: &mut PlantParams) {
     ] {
         *p.tire.coeffs.get_mut(key).unwrap() = 0.0;
     }
-}
-
-/// The estimator's state and input at a true sample: the rigid-body states (the relaxed
-/// lateral slips at 0) and the road-wheel angle with the wheel speeds.
-fn model_point(
-    t: &dekf_core::sim::TruthSample,
-) -> ([f64; dekf_core::vehicle::state::NX], [f64; dekf_core::vehicle::state::NU]) {
-    use dekf_core::vehicle::state::sx;
-    let mut x = [0.0; dekf_core::vehicle::state::NX];
-    (x[sx::VX], x[sx::VY], x[sx::YAW_RATE]) = (t.vx, t.vy, t.yaw_rate);
-    (x[sx::ROLL], x[sx::ROLL_RATE]) = (t.roll, t.roll_rate);
-    let w = t.wheel_speeds;
-    (x, [t.road_wheel_angle, w[0], w[1], w[2], w[3]])
 }
 
 #[test]

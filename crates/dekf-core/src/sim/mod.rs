@@ -381,7 +381,8 @@ pub fn simulate(cfg: &SimConfig) -> Result<SimRun, SimError> {
                 brake: aux.brake_wheel,
             };
             let read = history.push_and_read(t, now, spec);
-            let rec = sample(t, &x, &xdot, &aux, &out, &driver, &plant, &mut sensors, g, &read);
+            let inputs = (&now, &read);
+            let rec = sample(t, &x, &xdot, &aux, &out, &driver, &plant, &mut sensors, g, inputs);
             if !finite_record(&rec) {
                 return Err(SimError::Diverged { t, what: "non-finite output" });
             }
@@ -514,6 +515,8 @@ fn finite_record(r: &SimRecord) -> bool {
         .all(|v| v.is_finite())
 }
 
+/// One output sample at `t`: the IMU from the state, the inputs' sensors reading `read` (the
+/// truth their latencies earlier), the truth channel `now`.
 #[allow(clippy::too_many_arguments)]
 fn sample(
     t: f64,
@@ -525,7 +528,7 @@ fn sample(
     plant: &plant::Plant,
     sensors: &mut sensors::Sensors,
     g: f64,
-    read: &TrueInputs,
+    (now, read): (&TrueInputs, &TrueInputs),
 ) -> SimRecord {
     use plant::ix;
     let phi = x[ix::PHI];
@@ -549,8 +552,6 @@ fn sample(
     }
     let imu_t = sensors::imu_truth(a_imu, g, phi, aux.pitch, x[ix::P], x[ix::R], aux.pitch_rate);
     let imu = sensors.imu(&imu_t);
-    let mut omega = [0.0; 4];
-    omega.copy_from_slice(&x[ix::OMEGA..ix::OMEGA + 4]);
     let ws = sensors.wheel_speeds(&read.omega);
     let fz = aux.fz;
     let total = fz.iter().sum::<f64>();
@@ -573,7 +574,7 @@ fn sample(
         ltr,
         road_wheel_angle: 0.5 * (aux.delta_front[0] + aux.delta_front[1]),
         steering_wheel_angle: out.steering_wheel,
-        wheel_speeds: omega,
+        wheel_speeds: now.omega,
         tire_fx: aux.fx_wheel,
         tire_fy: aux.fy_wheel,
         kappa: aux.kappa,

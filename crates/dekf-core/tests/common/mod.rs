@@ -1,5 +1,6 @@
-//! Shared test helpers: a reproducible noise source and data from the 4-DOF model itself
-//! (the estimator's own model: only for smoke tests; the validation uses the truth simulator).
+//! Shared test helpers: a reproducible noise source, data from the 4-DOF model itself
+//! (the estimator's own model: only for smoke tests; the validation uses the truth simulator),
+//! and the simulator's true samples as the model's state and input ([`model_point`]).
 #![allow(dead_code, clippy::cast_possible_truncation, clippy::cast_precision_loss)]
 
 use dekf_core::vehicle::state::{sx, ux, NP, NU, NX, NY};
@@ -97,4 +98,15 @@ pub fn dlc_4dof_noise(
         x = model.step(&x, &u, &p, dt_sim, Integrator::Rk4);
     }
     out
+}
+
+/// The estimator's state and input at a true sample of the simulator: the rigid-body states
+/// (the relaxed lateral slips at 0) and the road-wheel angle with the wheel speeds.
+#[cfg(feature = "sim")]
+pub fn model_point(t: &dekf_core::sim::TruthSample) -> ([f64; NX], [f64; NU]) {
+    let mut x = [0.0; NX];
+    (x[sx::VX], x[sx::VY], x[sx::YAW_RATE]) = (t.vx, t.vy, t.yaw_rate);
+    (x[sx::ROLL], x[sx::ROLL_RATE]) = (t.roll, t.roll_rate);
+    let w = t.wheel_speeds;
+    (x, [t.road_wheel_angle, w[0], w[1], w[2], w[3]])
 }
