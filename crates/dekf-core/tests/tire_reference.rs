@@ -288,6 +288,83 @@ fn slip_stiffness_follows_4e15_at_every_load() {
     assert!((van().slip_stiffness(4000.0) - 86_760.0).abs() < 1e-6);
 }
 
+/// The effective rolling radius against Pacejka 2012 (A3.1) and (A3.6) typed out here from
+/// the `.tir` coefficients, `R_omega = R0 (Q_RE0 + Q_V1 (R0 omega / LONGVL)^2)`, `Re =
+/// R_omega - (FNOMIN / Cz) (FREFF x + DREFF atan(BREFF x))`, `x = Fz / FNOMIN`, `Cz` the
+/// `VERTICAL_STIFFNESS` (both tyres at their nominal pressure): 1e-14 relative. Fixed
+/// values for the thesis tyre from an independent evaluation of the same two equations in
+/// Python (`math.atan`, the `.tir`'s numbers): 5396.4 N at rest (the unladen van's static
+/// load) 0.3398786178103533 m, 2.9 % below `UNLOADED_RADIUS`; 9000 N 0.338440686034877;
+/// 5396.4 N at 60 rad/s 0.34030609796381883 (the speed term: +0.12 %); no load: the free
+/// radius 0.34909. The PAC2002 sedan has no `Q_RE0`/`Q_V1` (defaults 1 and 0): 4850 N
+/// 0.3360191826472414. The two partial derivatives (the filter's Jacobians use them)
+/// against central differences, 1e-7 relative; a lifted wheel's load derivative is zero.
+#[test]
+fn effective_rolling_radius_follows_a3_1_and_a3_6() {
+    for m in [van(), sedan()] {
+        assert!(m.has_effective_rolling_radius());
+        let r0 = coeff(&m, "UNLOADED_RADIUS");
+        let cz = coeff(&m, "VERTICAL_STIFFNESS");
+        let fz0 = coeff(&m, "FNOMIN");
+        for fz in [0.0, 500.0, 2000.0, 4000.0, 6500.0, 9000.0] {
+            for omega in [0.0, 20.0, -35.0, 80.0] {
+                let x = fz / fz0;
+                let free = r0
+                    * (coeff(&m, "Q_RE0")
+                        + coeff(&m, "Q_V1") * (r0 * omega / coeff(&m, "LONGVL")).powi(2));
+                let by_hand = free
+                    - fz0 / cz
+                        * (coeff(&m, "FREFF") * x
+                            + coeff(&m, "DREFF") * (coeff(&m, "BREFF") * x).atan());
+                let got: f64 = m.effective_rolling_radius(fz, omega);
+                assert!(
+                    rel_err(got, by_hand) < 1e-14,
+                    "Fz {fz}, omega {omega}: {got} vs {by_hand}"
+                );
+                let dual: D2 =
+                    m.effective_rolling_radius(D2::variable(fz, 0), D2::variable(omega, 1));
+                assert_eq!(dual.re, got);
+                let h_f = 1e-2;
+                let h_w = 1e-4;
+                let re = |fz: f64, omega: f64| -> f64 { m.effective_rolling_radius(fz, omega) };
+                let fd_w = (re(fz, omega + h_w) - re(fz, omega - h_w)) / (2.0 * h_w);
+                assert!(
+                    (dual.eps[1] - fd_w).abs() <= 1e-7 * fd_w.abs().max(1e-9),
+                    "d/d omega {} vs {fd_w}",
+                    dual.eps[1]
+                );
+                if fz > 0.0 {
+                    let fd_f = (re(fz + h_f, omega) - re(fz - h_f, omega)) / (2.0 * h_f);
+                    assert!(rel_err(dual.eps[0], fd_f) < 1e-7, "d/d Fz {} vs {fd_f}", dual.eps[0]);
+                    assert!(dual.eps[0] < 0.0, "a heavier load rolls on a smaller radius");
+                }
+            }
+        }
+        // A negative load is no load: the free radius, no load derivative.
+        let lifted: D2 = m.effective_rolling_radius(D2::variable(-100.0, 0), D2::constant(0.0));
+        assert_eq!(lifted.re, m.effective_rolling_radius(0.0, 0.0));
+        assert_eq!(lifted.eps[0], 0.0);
+    }
+    let van = van();
+    for (fz, omega, want) in [
+        (5396.4, 0.0, 0.3398786178103533),
+        (9000.0, 0.0, 0.338440686034877),
+        (5396.4, 60.0, 0.34030609796381883),
+        (0.0, 0.0, 0.34909),
+    ] {
+        let got: f64 = van.effective_rolling_radius(fz, omega);
+        assert!(rel_err(got, want) < 1e-14, "van Fz {fz}, omega {omega}: {got} vs {want}");
+    }
+    let got: f64 = sedan().effective_rolling_radius(4850.0, 50.0);
+    assert!(rel_err(got, 0.3360191826472414) < 1e-14, "sedan: {got}");
+    // Without a vertical stiffness the tyre defines none.
+    let mut bare = van;
+    bare.coeffs.vertical_stiffness = 0.0;
+    assert!(!bare.has_effective_rolling_radius());
+}
+
+type D2 = Dual<f64, 2>;
+
 /// `dFx/dkappa` at `kappa = 0` in pure slip, `alpha = 0`, load `fz`, by dual numbers.
 fn m_slope(m: &MagicFormula<f64>, fz: f64) -> f64 {
     let c = D1::constant;

@@ -104,6 +104,20 @@ mf_coefficients! {
     vxlow: "MODEL" "VXLOW" 1.0 Speed;
     /// Tyre vertical stiffness [N/m] (`.tir` `VERTICAL_STIFFNESS`).
     vertical_stiffness: "VERTICAL" "VERTICAL_STIFFNESS" 0.0 Stiffness;
+    // The effective rolling radius (Pacejka 2012 A3.1, A3.6; MF 5.2 files have no `Q_RE0`
+    // and `Q_V1`: a free radius equal to `UNLOADED_RADIUS` at every speed).
+    /// Ratio of the free tyre radius to `UNLOADED_RADIUS` at zero speed (`.tir` `Q_RE0`).
+    q_re0: "VERTICAL" "Q_RE0" 1.0 None;
+    /// Free tyre radius' growth with the square of speed (`.tir` `Q_V1`).
+    q_v1: "VERTICAL" "Q_V1" 0.0 None;
+    /// Low-load stiffness of the effective rolling radius (`.tir` `BREFF`).
+    breff: "VERTICAL" "BREFF" 0.0 None;
+    /// Peak value of the effective rolling radius (`.tir` `DREFF`).
+    dreff: "VERTICAL" "DREFF" 0.0 None;
+    /// High-load stiffness of the effective rolling radius (`.tir` `FREFF`).
+    freff: "VERTICAL" "FREFF" 0.0 None;
+    /// Inflation pressure's effect on the vertical stiffness (`.tir` `PFZ1`, MF 6.x).
+    pfz1: "VERTICAL" "PFZ1" 0.0 None;
     /// Overall longitudinal carcass stiffness [N/m] (`.tir` `LONGITUDINAL_STIFFNESS`, MF 6.x).
     longitudinal_stiffness: "STRUCTURAL" "LONGITUDINAL_STIFFNESS" 0.0 Stiffness;
     /// Overall lateral carcass stiffness [N/m] (`.tir` `LATERAL_STIFFNESS`, MF 6.x).

@@ -987,6 +987,70 @@ impl<T: Float> MagicFormula<T> {
         self.fx0_coeffs(&b, T::ZERO).kxk
     }
 
+    /// Whether the tyre defines an effective rolling radius ([`Self::effective_rolling_radius`]):
+    /// `Q_RE0`, `UNLOADED_RADIUS` and `VERTICAL_STIFFNESS` (at the inflation pressure) all
+    /// positive.
+    pub fn has_effective_rolling_radius(&self) -> bool {
+        let c = &self.coeffs;
+        c.q_re0 > T::ZERO && c.unloaded_radius > T::ZERO && self.vertical_stiffness() > T::ZERO
+    }
+
+    /// The vertical stiffness at the inflation pressure `Cz = VERTICAL_STIFFNESS (1 + PFZ1
+    /// dpi)` [N/m] (MF 6.2, Pacejka 2012 A3.4 with the pressure term of Besselink et al. 2010;
+    /// MF 5.2: `VERTICAL_STIFFNESS`).
+    fn vertical_stiffness(&self) -> T {
+        let c = &self.coeffs;
+        let mf6 = self.version == MfVersion::Mf6x;
+        let dpi =
+            if mf6 && c.nompres > T::ZERO { (c.inflpres - c.nompres) / c.nompres } else { T::ZERO };
+        c.vertical_stiffness * (T::ONE + c.pfz1 * dpi)
+    }
+
+    /// The effective rolling radius `Re` [m] at wheel load `fz` [N] and spin speed `omega`
+    /// [rad/s]: the radius whose `Re omega` is the speed of a free-rolling wheel, the one the
+    /// longitudinal slip `kappa = (Re omega - Vcx) / |Vcx|` is defined with. Pacejka 2012
+    /// (A3.1) free radius `R_omega = R0 (Q_RE0 + Q_V1 (R0 omega / V0)^2)` and (A3.6)
+    /// `Re = R_omega - (Fz0 / Cz) (FREFF Fz / Fz0 + DREFF atan(BREFF Fz / Fz0))`, with `Fz0 =
+    /// FNOMIN`, `V0 = LONGVL` and the deflection taken as `Fz / Cz` (the linear vertical
+    /// stiffness at the inflation pressure). A negative load is taken as zero (a lifted
+    /// wheel rolls at its free radius). Generic over the scalar: the value and its two
+    /// partial derivatives by hand ([`Real::chain_grad`]), checked against finite
+    /// differences in the tests. Meaningful when [`Self::has_effective_rolling_radius`].
+    ///
+    /// The thesis tyre at the unladen van's static load (5396 N, at rest): 0.33991 m, 2.9 %
+    /// below its `UNLOADED_RADIUS` of 0.35.
+    pub fn effective_rolling_radius<S: Real<Prim = T>>(&self, fz: S, omega: S) -> S {
+        let (re, grad) = self.effective_rolling_radius_grad(fz.val(), omega.val());
+        S::chain_grad(re, &grad, &[fz, omega])
+    }
+
+    /// [`Self::effective_rolling_radius`]'s value and its derivatives `[d/d fz, d/d omega]`.
+    fn effective_rolling_radius_grad(&self, fz: T, omega: T) -> (T, [T; 2]) {
+        let c = &self.coeffs;
+        let r0 = c.unloaded_radius;
+        // (A3.1): the free radius grows with the square of the circumferential speed.
+        let (speed_term, d_omega) = if c.longvl > T::ZERO {
+            let w = r0 / c.longvl;
+            (c.q_v1 * (w * omega) * (w * omega), T::of(2.0) * c.q_v1 * w * w * omega * r0)
+        } else {
+            (T::ZERO, T::ZERO)
+        };
+        let r_omega = r0 * (c.q_re0 + speed_term);
+        let cz = self.vertical_stiffness();
+        let fz0 = c.fnomin;
+        if !(cz > T::ZERO) || !(fz0 > T::ZERO) {
+            return (r_omega, [T::ZERO, d_omega]);
+        }
+        let loaded = fz > T::ZERO;
+        let x = if loaded { fz / fz0 } else { T::ZERO };
+        let bx = c.breff * x;
+        // (A3.6) with the normalised deflection `rho / rho_Fz0 = Fz / Fz0`.
+        let re = r_omega - (fz0 / cz) * (c.freff * x + c.dreff * Real::atan(bx));
+        let d_fz =
+            if loaded { -(c.freff + c.dreff * c.breff / (T::ONE + bx * bx)) / cz } else { T::ZERO };
+        (re, [d_fz, d_omega])
+    }
+
     /// [`Self::cornering_stiffness`] in the scalar's own directions.
     fn cornering_stiffness_direct<S: Real<Prim = T>>(&self, fz: S) -> S {
         // Above VXLOW (no low-speed reduction), so the value is the tyre's own.
