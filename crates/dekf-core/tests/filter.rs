@@ -808,9 +808,14 @@ fn straight_cruise_does_not_move_the_parameters() {
     let s = VehicleSettings::thesis_van();
     let mut f = VehicleEstimator::new(common::smoke_model(), &s, data[0].x[sx::VX]).unwrap();
     let p0 = f.estimate().params;
-    for d in &data {
+    for (k, d) in data.iter().enumerate() {
         let rep = f.step(d.dt, &SVector::from(d.u), &SVector::from(d.z)).unwrap();
-        assert_eq!(rep.params_updated, [false; 5]);
+        // The first prediction, at the true speed with the empty van's rolling radii against
+        // the wheel speeds of load 1's heavier (smaller) ones, sees about 0.7 m/s^2 of slip
+        // acceleration and opens the mass gate once; the state update takes it into `vx`
+        // (+0.3 %), and with no parameter sensitivity yet the mass does not move.
+        let want = [k == 0, false, false, false, false];
+        assert_eq!(rep.params_updated, want, "step {k}");
     }
     assert_eq!(f.estimate().params, p0);
 }
@@ -851,8 +856,13 @@ fn coupled_inertias_carry_propagated_uncertainty() {
     // The inertias' variance against a Monte-Carlo propagation of the estimated `[m, b, hs]`
     // covariance through the coupling (200k Gaussian samples), plus the load shape's variance
     // (load 2's 500 kg, std 0.15 and 0.04 m^2 of the radii of gyration squared).
+    // The run's estimate is not one where the sigma points must beat the first-order
+    // propagation: since the wheels roll at their load's radius (session 13) it ends where
+    // `iz`'s variance is 11 669 against Monte Carlo's 10 857 (+7.5 %), the first order's
+    // +5.0 % (the symmetric set misses the curvature's cross terms in the Cholesky axes).
+    // That claim is checked where the coupling curves, below.
     let cov = f.param_cov();
-    check_inertia_cov(&e.params, &cov, 0.25);
+    check_inertia_cov(&e.params, &cov, 0.25, false);
     // At the empty van the coupling's Jacobian in `b`, `hs` is zero (the inertias are
     // quadratic in the CoG offsets): a first-order propagation would call `iz`, `ix` exact.
     let s = VehicleSettings::<f64>::thesis_van();
@@ -865,10 +875,15 @@ fn coupled_inertias_carry_propagated_uncertainty() {
 /// The `iz`, `ix` rows of `cov` (the estimator's five-parameter covariance) against a
 /// Monte-Carlo propagation of its `[m, b, hs]` block through the coupling (200k Gaussian
 /// samples), plus the load shape's variance: variances within `rel`, cross covariances with
-/// `m`, `b`, `hs` within `rel` of the larger scale, and each variance no further from Monte
-/// Carlo than the first-order propagation through the coupling's Jacobian (central
-/// differences), give or take 1 %.
-fn check_inertia_cov(p: &SVector<f64, 5>, cov: &SMatrix<f64, 5, 5>, rel: f64) {
+/// `m`, `b`, `hs` within `rel` of the larger scale, and, if `beats_first_order`, each
+/// variance no further from Monte Carlo than the first-order propagation through the
+/// coupling's Jacobian (central differences), give or take 1 %.
+fn check_inertia_cov(
+    p: &SVector<f64, 5>,
+    cov: &SMatrix<f64, 5, 5>,
+    rel: f64,
+    beats_first_order: bool,
+) {
     let c3 = cov.fixed_view::<3, 3>(0, 0).into_owned();
     let l = c3.cholesky().unwrap().l();
     let mean = SVector::<f64, 3>::from([p[px::MASS], p[px::B], p[px::HS]]);
@@ -915,7 +930,7 @@ fn check_inertia_cov(p: &SVector<f64, 5>, cov: &SMatrix<f64, 5, 5>, rel: f64) {
         assert!((got - var).abs() <= rel * var, "{k}: variance {got} against Monte Carlo {var}");
         let first = lin[(row, row)] + shape;
         assert!(
-            (got - var).abs() <= (first - var).abs() + 0.01 * var,
+            !beats_first_order || (got - var).abs() <= (first - var).abs() + 0.01 * var,
             "{k}: {got}, first order {first}, MC {var}"
         );
         for j in 0..3 {
@@ -950,7 +965,7 @@ fn coupled_inertia_covariance_matches_monte_carlo_where_the_coupling_curves() {
         c[(4, 4)] = 0.03f64.powi(2);
         c[(5, 5)] = 0.05f64.powi(2);
         let (p5, cov) = map.params5_and_cov(&p, &c);
-        check_inertia_cov(&SVector::from(p5), &cov, 0.25);
+        check_inertia_cov(&SVector::from(p5), &cov, 0.25, true);
         // `[m, b, hs]` keep the filter's covariance exactly.
         assert_eq!(cov.fixed_view::<3, 3>(0, 0), c.fixed_view::<3, 3>(0, 0));
     }
@@ -1154,8 +1169,10 @@ fn coupled_parameter_jacobians_match_finite_differences() {
         // Against central finite differences.
         for c in 0..6 {
             // The share moves the states by little: a larger step keeps the difference above
-            // the rounding of `vx` (its curvature is small).
-            let h = if c == 3 { 1e-4 } else { 1e-6 * p[c].abs() };
+            // the rounding of `vx` (its curvature is small). The others at 1e-5 relative:
+            // `d vx / d hs` is 2e-4, and at 1e-6 the rounding of `vx` (20 m/s, 4e-15) over
+            // the step is 1e-8 of it, beyond the tolerance.
+            let h = if c == 3 { 1e-4 } else { 1e-5 * p[c].abs() };
             let (mut up, mut dn) = (p, p);
             up[c] += h;
             dn[c] -= h;
@@ -1186,7 +1203,7 @@ fn the_random_walk_decays_to_its_floor() {
         s.lambda = 0.9;
         s.param_walk_min = s.param_walk0.map(|w| w * floor);
         let mut f = VehicleEstimator::new(FourDof::thesis_van(), &s, 20.0).unwrap();
-        let w = 20.0 / FourDof::<f64>::thesis_van().vehicle.wheel_radius;
+        let w = 20.0 / FourDof::<f64>::thesis_van().nominal_rolling_radius();
         let u = SVector::from([0.0, w, w, w, w]);
         for _ in 0..200 {
             f.step(0.01, &u, &SVector::from([0.0, 0.0, 0.0, 0.0])).unwrap();
@@ -1414,8 +1431,18 @@ fn the_slip_forces_ax_informs_the_parameters_only_when_asked() {
         }
         f.estimate()
     };
-    // The first step updates no parameter (the smoke data start straight): identical.
-    assert_eq!(run(true, 1), run(false, 1));
+    // The first step: the smoke data start straight, but the empty van's rolling radii
+    // against load 1's wheel speeds predict a slip acceleration that opens the mass gate
+    // (`straight_cruise_does_not_move_the_parameters`). Only with the setting does that `ax`
+    // move the mass; nothing else differs.
+    let (first_with, first_without) = (run(true, 1), run(false, 1));
+    let p0 = VehicleEstimator::new(common::smoke_model(), &VehicleSettings::thesis_van(), 20.0)
+        .unwrap()
+        .estimate()
+        .params;
+    assert_eq!(first_without.params, p0);
+    assert_ne!(first_with.params[px::MASS], p0[px::MASS]);
+    assert_eq!(first_with.state, first_without.state);
     let (with, without) = (run(true, 2000), run(false, 2000));
     assert_ne!(with.params, without.params, "the setting must change the parameter update");
 }
@@ -1455,7 +1482,7 @@ fn the_steering_lag_follows_a_step_exactly_and_only_on_successful_steps() {
     assert!(tau > 0.0);
     let s = VehicleSettings::<f64>::thesis_van();
     let mut f = VehicleEstimator::new(model.clone(), &s, 20.0).unwrap();
-    let w = 20.0 / model.vehicle.wheel_radius;
+    let w = 20.0 / model.nominal_rolling_radius();
     let z = SVector::from([0.0, 0.0, 0.0, 0.0]);
     let (dt, d0, d1) = (0.01, 0.002, 0.012);
     assert_eq!(f.steer_lagged(), None);
@@ -1499,15 +1526,19 @@ fn the_steering_lag_follows_a_step_exactly_and_only_on_successful_steps() {
 #[test]
 fn the_longitudinal_relaxation_advances_only_on_successful_steps() {
     use dekf_core::vehicle::state::ux;
-    let model = FourDof::<f64>::thesis_van();
+    // At the wheel radius, so that the outputs' slips are the relaxed ones (the tyre's
+    // rolling radius of each load adds to them: `vehicle_model.rs`).
+    let mut model = FourDof::<f64>::thesis_van();
+    model.vehicle.effective_rolling_radius = false;
     assert!(model.relaxes_longitudinally());
     let s = VehicleSettings::<f64>::thesis_van();
     let vx = 20.0;
     let mut f = VehicleEstimator::new(model.clone(), &s, vx).unwrap();
-    let w = vx / model.vehicle.wheel_radius;
+    // Free rolling at the empty van's static loads (each wheel at its own rolling radius).
+    let w = common::free_rolling_spins(&model, &Inertial::unladen(), vx);
     let z = SVector::from([0.0, 0.0, 0.0, 0.0]);
     let dt = 0.01;
-    let u0 = SVector::from([0.0, w, w, w, w]);
+    let u0 = SVector::from([0.0, w[0], w[1], w[2], w[3]]);
     assert_eq!(f.kappa_relaxed(), None);
     f.step(dt, &u0, &z).unwrap();
     let settled = f.kappa_relaxed().unwrap();
@@ -1517,14 +1548,22 @@ fn the_longitudinal_relaxation_advances_only_on_successful_steps() {
     let mut u1 = u0;
     u1[ux::OMEGA_RL] *= 1.02;
     u1[ux::OMEGA_RR] *= 1.02;
+    let vx_before = f.estimate().state[sx::VX];
     f.step(dt, &u1, &z).unwrap();
     let one = f.kappa_relaxed().unwrap();
+    let mut rear_moved = f64::INFINITY;
     for i in [2, 3] {
         let moved = one[i] - settled[i];
         assert!(moved > 0.005 && moved < 0.017, "wheel {i} moved {moved}");
+        rear_moved = rear_moved.min(moved);
     }
+    // The front wheels' speeds did not change; their slips move only with the estimate's
+    // `vx`, which the faster rear wheels raise: down, by a fraction of the rears' move.
+    let vx_rise = f.estimate().state[sx::VX] - vx_before;
+    assert!(vx_rise > 0.0, "{vx_rise}");
     for i in [0, 1] {
-        assert!((one[i] - settled[i]).abs() < 1e-3, "front wheel {i}");
+        let moved = one[i] - settled[i];
+        assert!(moved < 0.0 && -moved < 0.2 * rear_moved, "front wheel {i} moved {moved}");
     }
     let before = f.kappa_relaxed();
     assert!(f.step(f64::NAN, &u1, &z).is_err());

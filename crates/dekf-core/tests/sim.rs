@@ -82,6 +82,49 @@ fn steady_cornering_lateral_acceleration_and_roll_gradient() {
     }
 }
 
+/// The wheels roll at their tyre's effective rolling radius of their load and spin
+/// (`PlantParams::effective_rolling_radius`; Pacejka 2012 A3.1, A3.6, checked in
+/// `tire_reference.rs`): coasting straight without drag, rolling resistance or tyre offsets
+/// (so free rolling carries no force), every wheel's `omega Re(Fz, omega)` is the ground
+/// speed to 1e-6, while `omega R0` is 2.5-3.5 % above it with load 1 (the unladen radius 0.35
+/// m); off, `omega R0` is the ground speed.
+#[test]
+fn the_wheels_roll_at_the_tyre_s_effective_rolling_radius() {
+    for effective in [true, false] {
+        let r = run(
+            Maneuver::Coast { speed: 20.0, duration: 4.0, wheel_slip: 0.0 },
+            LoadCase::Load1,
+            |c| {
+                c.sensors = SensorSpec::ideal();
+                c.vehicle.drag_area = 0.0;
+                c.vehicle.rolling_resistance = 0.0;
+                c.vehicle.effective_rolling_radius = effective;
+                no_offsets(&mut c.vehicle);
+            },
+        );
+        let tire = &r.config.vehicle.tire;
+        let r0 = r.config.vehicle.vehicle.wheel_radius;
+        for s in tail(&r, 1.0) {
+            let t = &s.truth;
+            for i in 0..4 {
+                let w = t.wheel_speeds[i];
+                let re = if effective { tire.effective_rolling_radius(t.fz[i], w) } else { r0 };
+                let err = (w * re - t.vx) / t.vx;
+                assert!(
+                    err.abs() < 1e-6,
+                    "{effective} wheel {i}: omega Re {} vs vx {}",
+                    w * re,
+                    t.vx
+                );
+                let above = w * r0 / t.vx - 1.0;
+                if effective {
+                    assert!((0.025..0.035).contains(&above), "wheel {i}: {above}");
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn coasting_never_gains_energy() {
     // Drag and rolling resistance on: kinetic energy (wheel spin included) falls monotonically.

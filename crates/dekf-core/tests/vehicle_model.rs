@@ -214,6 +214,71 @@ fn jacobians_with_wheel_torques_match_finite_differences() {
     jacobians_match_finite_differences_driven(SlipMode::Combined, false, true, 22);
 }
 
+/// The tests above run the default model, whose wheels roll at the tyre's effective rolling
+/// radius of their load and spin (module docs of `four_dof`, "Rolling radius"): the slips
+/// then depend on the loads, so on every state and parameter the load transfer sees. Here
+/// the same with the wheels at the fixed wheel radius, with and without torques.
+#[test]
+fn jacobians_at_the_fixed_wheel_radius_match_finite_differences() {
+    assert!(FourDof::<f64>::thesis_van().rolls_at_tyre_radius());
+    let fixed = |m: &mut FourDof<f64>| {
+        m.vehicle.effective_rolling_radius = false;
+        assert!(!m.rolls_at_tyre_radius());
+    };
+    jacobians_match_finite_differences_with(SlipMode::Combined, true, false, 12, fixed);
+    jacobians_match_finite_differences_with(SlipMode::Combined, false, true, 22, fixed);
+}
+
+/// Rolling radius (module docs of `four_dof`): each wheel's slip is `(omega Re(Fz, omega) -
+/// Vcx) / D` at the loads the tyres saw (`Outputs::fz`), with `Re` the tyre's
+/// (`MagicFormula::effective_rolling_radius`, checked against Pacejka 2012 A3.1 and A3.6 in
+/// `tire_reference.rs`), `Vcx = vx - r y_i` unsteered, `D = (Vcx^4 + v0^4)^(1/4)`: 1e-12.
+/// In a left turn the right (outer) wheels carry more and roll on a smaller radius, so at
+/// equal wheel speeds their slip is lower. Off (or in the thesis form): the wheel radius.
+#[test]
+fn each_wheel_slips_at_its_rolling_radius_of_its_load() {
+    let model = FourDof::<f64>::thesis_van();
+    let p = Load::<f64>::load1().apply(&Inertial::unladen()).to_array();
+    let mut x = [0.0; NX];
+    (x[sx::VX], x[sx::VY], x[sx::YAW_RATE], x[sx::ROLL]) = (18.0, -0.1, 0.25, 0.04);
+    let w = 18.0 / 0.34;
+    let u = [0.0, w, w * 1.001, w * 1.01, w * 1.012];
+    let mut fixed = model.clone();
+    fixed.vehicle.effective_rolling_radius = false;
+    let mut thesis = model.clone();
+    thesis.vehicle.form = ModelForm::Thesis;
+    let v = &model.vehicle;
+    for (m, rolls) in [(&model, true), (&fixed, false), (&thesis, false)] {
+        assert_eq!(m.rolls_at_tyre_radius(), rolls);
+        let out = m.eval(&x, &u, &p);
+        let ys =
+            [v.track_front / 2.0, -v.track_front / 2.0, v.track_rear / 2.0, -v.track_rear / 2.0];
+        for i in 0..4 {
+            let vcx = x[sx::VX] - x[sx::YAW_RATE] * ys[i];
+            let d = (vcx.powi(4) + v.low_speed.powi(4)).powf(0.25);
+            let omega = u[ux::OMEGA[i]];
+            let radius = if rolls {
+                model.tire.effective_rolling_radius(out.fz[i], omega)
+            } else {
+                v.wheel_radius
+            };
+            let want = (omega * radius - vcx) / d;
+            assert!(
+                (out.kappa[i] - want).abs() < 1e-12,
+                "{rolls} wheel {i}: {} vs {want}",
+                out.kappa[i]
+            );
+        }
+        if rolls {
+            assert!(out.fz[wheel::FR] > out.fz[wheel::FL] + 1000.0);
+            let re = |i: usize| model.tire.effective_rolling_radius(out.fz[i], u[ux::OMEGA[i]]);
+            assert!(re(wheel::FR) < re(wheel::FL) && re(wheel::RR) < re(wheel::RL));
+            // 0.3399 m at the unladen static load: within 3 % below the unloaded radius.
+            assert!((0.33..0.345).contains(&re(wheel::FL)), "{}", re(wheel::FL));
+        }
+    }
+}
+
 /// An IMU off the CoG (behind, to the left and below it for every sampled `b` and `hs`).
 const IMU_OFF_COG: [f64; 3] = [-0.9, 0.25, 0.1];
 
@@ -317,11 +382,42 @@ fn euler_jacobian_is_identity_plus_dt_times_dfdx() {
     assert!((s.f_u - lin.dfdu * 0.01).abs().max() < 1e-15);
 }
 
+/// Straight rolling at `vx` with road-wheel angle `steer`: the wheel speeds of free rolling
+/// under the unladen van's static loads at the default model's rolling radii (module docs of
+/// `four_dof`, "Rolling radius"; a thesis-form model, which rolls at the 0.35 m wheel radius,
+/// sees them as driving by 3 %).
 fn rolling(vx: f64, steer: f64) -> ([f64; NX], [f64; NU]) {
-    let w = vx / 0.35;
+    rolling_at(&FourDof::<f64>::thesis_van(), &Inertial::unladen(), vx, steer)
+}
+
+/// [`rolling`] for `model` under the static loads of `p`.
+fn rolling_at(
+    model: &FourDof<f64>,
+    p: &Inertial<f64>,
+    vx: f64,
+    steer: f64,
+) -> ([f64; NX], [f64; NU]) {
+    let w = free_rolling(model, p, vx);
     let mut x = [0.0; NX];
     x[sx::VX] = vx;
-    (x, [steer, w, w, w, w])
+    (x, [steer, w[0], w[1], w[2], w[3]])
+}
+
+/// The wheel spins of free rolling at `vx` under the static loads of `p`, at `model`'s
+/// rolling radius (`omega Re(Fz, omega) = vx` by fixed-point iteration).
+fn free_rolling(model: &FourDof<f64>, p: &Inertial<f64>, vx: f64) -> [f64; 4] {
+    let v = &model.vehicle;
+    let l = v.wheelbase;
+    let loads = [p.mass * v.gravity * (l - p.b) / (2.0 * l), p.mass * v.gravity * p.b / (2.0 * l)];
+    core::array::from_fn(|i| {
+        let mut w = vx / model.nominal_rolling_radius();
+        if model.rolls_at_tyre_radius() {
+            for _ in 0..4 {
+                w = vx / model.tire.effective_rolling_radius(loads[i / 2], w);
+            }
+        }
+        w
+    })
 }
 
 #[test]
@@ -428,7 +524,6 @@ fn signs_left_turn_driving_braking() {
 fn wheel_torques_give_ax_from_the_longitudinal_balance() {
     let mut model = FourDof::<f64>::thesis_van();
     model.vehicle.form = ModelForm::Thesis;
-    let v = model.vehicle.clone();
     let p = Inertial::<f64>::unladen().to_array();
     let m = p[px::MASS];
     let (x, u) = rolling(20.0, 0.0);
@@ -441,29 +536,53 @@ fn wheel_torques_give_ax_from_the_longitudinal_balance() {
     let plain = model.eval(&x, &u, &p);
     assert!(plain.ax_drive.is_none());
     assert_eq!(plain.y[yx::AX], plain.ax);
-    // Steered, braking at the front, driving at the rear, every wheel different.
-    let (mut x, mut u) = rolling(15.0, 0.06);
-    x[sx::VY] = 0.2;
-    x[sx::YAW_RATE] = 0.15;
-    u[ux::OMEGA_RL] *= 1.02;
-    let t = [-600.0, -450.0, 900.0, 700.0];
-    let out = model.eval_driven(&x, &u, &p, Some(&t));
-    let (rw, iw) = (v.wheel_radius, v.wheel_inertia);
-    let f_r = v.rolling_resistance * (1.0 + x[sx::VX].abs() / v.rolling_resistance_speed);
-    let (sd, cd) = u[ux::STEER].sin_cos();
-    let (mut force, mut spin) = (0.0, 0.0);
-    for i in 0..4 {
-        let (s, c) = if i < 2 { (sd, cd) } else { (0.0, 1.0) };
-        let fy = -out.fx_body[i] * s + out.fy_body[i] * c;
-        force += c * (t[i] / rw - f_r * out.fz[i]) - s * fy;
-        spin += c * iw / (rw * rw);
+    // Steered, braking at the front, driving at the rear, every wheel different; in the thesis
+    // form (the wheel radius) and in the coupled form (each wheel's lever arm its rolling
+    // radius at its load and spin, module docs "Rolling radius"; drag).
+    let mut coupled = FourDof::<f64>::thesis_van();
+    coupled.vehicle.ackermann = 0.0;
+    assert!(!model.rolls_at_tyre_radius() && coupled.rolls_at_tyre_radius());
+    for model in [model, coupled] {
+        let v = model.vehicle.clone();
+        let (mut x, mut u) = rolling(15.0, 0.06);
+        x[sx::VY] = 0.2;
+        x[sx::YAW_RATE] = 0.15;
+        u[ux::OMEGA_RL] *= 1.02;
+        let t = [-600.0, -450.0, 900.0, 700.0];
+        let out = model.eval_driven(&x, &u, &p, Some(&t));
+        let iw = v.wheel_inertia;
+        let rw = |i: usize| {
+            if model.rolls_at_tyre_radius() {
+                model.tire.effective_rolling_radius(out.fz[i], u[ux::OMEGA[i]])
+            } else {
+                v.wheel_radius
+            }
+        };
+        if model.rolls_at_tyre_radius() {
+            assert!((rw(0) - rw(3)).abs() > 1e-4, "the loads differ, so do the radii");
+        }
+        let drag = match v.form {
+            ModelForm::Thesis => 0.0,
+            ModelForm::Coupled => 0.5 * v.air_density * v.drag_area * x[sx::VX] * x[sx::VX],
+        };
+        let f_r = v.rolling_resistance * (1.0 + x[sx::VX].abs() / v.rolling_resistance_speed);
+        let (sd, cd) = u[ux::STEER].sin_cos();
+        let (mut force, mut spin) = (-drag, 0.0);
+        for i in 0..4 {
+            let (s, c) = if i < 2 { (sd, cd) } else { (0.0, 1.0) };
+            let fy = -out.fx_body[i] * s + out.fy_body[i] * c;
+            force += c * (t[i] / rw(i) - f_r * out.fz[i]) - s * fy;
+            spin += c * iw / (rw(i) * rw(i));
+        }
+        let want = force / (m + spin);
+        let got = out.ax_drive.expect("torques given");
+        assert!(((got - want) / want).abs() < 1e-12, "{:?} steered: {got} against {want}", v.form);
+        if v.form == ModelForm::Thesis {
+            assert_eq!(out.y[yx::AX], got);
+        }
+        // The torques change only the measurement's `ax`: the state derivative is the same.
+        assert_eq!(out.xdot, model.eval(&x, &u, &p).xdot);
     }
-    let want = force / (m + spin);
-    let got = out.ax_drive.expect("torques given");
-    assert!(((got - want) / want).abs() < 1e-12, "steered: {got} against {want}");
-    assert_eq!(out.y[yx::AX], got);
-    // The torques change only the measurement's `ax`: the state derivative is the same.
-    assert_eq!(out.xdot, model.eval(&x, &u, &p).xdot);
 }
 
 /// Quasi-static pitch (coupled form): the accelerometer's `ax` carries the gravity component of
@@ -524,7 +643,7 @@ fn steady_state_left_turn_roll_gradient_and_load_transfer_thesis_form() {
     model.vehicle.form = ModelForm::Thesis;
     let inertial = Inertial::<f64>::unladen();
     let p = inertial.to_array();
-    let (x0, u) = rolling(20.0, 0.02);
+    let (x0, u) = rolling_at(&model, &inertial, 20.0, 0.02);
     let x = settle(&model, x0, u, &p, 15.0);
     let out = model.eval(&x, &u, &p);
     // Steady state (vx held after each RK4 step, so the fixed point is off by O(dt vx')):
@@ -563,7 +682,7 @@ fn steady_state_left_turn_roll_balance_and_load_transfer_coupled_form() {
     let inertial = Load::<f64>::load2().apply(&Inertial::unladen());
     let (m, hs) = (inertial.mass, inertial.hs);
     let p = inertial.to_array();
-    let (x0, u) = rolling(20.0, 0.02);
+    let (x0, u) = rolling_at(&model, &inertial, 20.0, 0.02);
     let x = settle(&model, x0, u, &p, 15.0);
     let out = model.eval(&x, &u, &p);
     // Combined-slip drag makes vx' larger here, so the held-speed fixed point is looser.
@@ -867,16 +986,21 @@ fn coupled_form_yaw_and_longitudinal_equations_carry_the_rolled_body() {
 /// shift (`kappa = -SHx`, where 4.E15 defines it: `SHx = (PHX1 + PHX2 dfz) LHX`, 4.E17),
 /// `C_x` from the thesis `.tir` (LONGITUDINAL_STIFFNESS = 381913.4 N/m), `D` by hand.
 /// `input_with_slips` gives the wheel speeds whose kinematic slips are the relaxed ones. Below
-/// the fade-in speed, off, or without a previous step the slips are kinematic.
+/// the fade-in speed, off, or without a previous step the slips are kinematic. The
+/// relaxation acts on the slips at the nominal rolling radius, to which the tyre's rolling
+/// radius of each load adds its share afterwards (module docs, "Rolling radius"; tested in
+/// `each_wheel_slips_at_its_rolling_radius_of_its_load`): here the wheels roll at the wheel
+/// radius, so the model's output slips are the relaxed ones.
 #[test]
 fn longitudinal_relaxation_moves_each_slip_at_the_rate_of_its_relaxation_length() {
     use dekf_core::vehicle::four_dof::LONGITUDINAL_RELAXATION_FADE;
-    let model = FourDof::<f64>::thesis_van();
+    let mut model = FourDof::<f64>::thesis_van();
+    model.vehicle.effective_rolling_radius = false;
     assert!(model.relaxes_longitudinally());
     let c_x = 381_913.4;
     assert_eq!(model.tire.coeffs.longitudinal_stiffness, c_x);
     let p = Inertial::<f64>::unladen().to_array();
-    let rw = model.vehicle.wheel_radius;
+    let rw = model.nominal_rolling_radius();
     let (vx, dt) = (15.0, 0.01);
     let (x, mut u) = rolling(vx, 0.0);
     // Braked front wheels, driven rear wheels (straight, so `Vcx = vx` on every wheel).

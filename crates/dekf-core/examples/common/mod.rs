@@ -29,6 +29,8 @@ pub fn env_set(name: &str) -> bool {
 /// - `CDAMP=t`: the tyres' carcass damping time [s]; `LTLAG=t`: the load-transfer lag [s];
 /// - `IDEAL`: ideal sensors (no noise, bias, quantisation or torque-gain error);
 ///   `NOWHEELNOISE`: noise-free wheel speeds; `NOQUANT`: no steering-angle quantisation;
+/// - `NORREFF`: the wheels roll at the wheel radius (`PlantParams::effective_rolling_radius`
+///   off);
 /// - `IMU=x,y,z`: the IMU bolted to the body at `[x, y, z]` [m] (forward of the front axle,
 ///   left, above the axle plane; `SensorSpec::imu_position`) instead of at the sprung CoG.
 pub fn apply_truth_knobs(cfg: &mut SimConfig) {
@@ -57,6 +59,10 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
     // CDAMP=t: the carcass damping time [s] (default 0.003).
     if let Some(t) = env_f64("CDAMP") {
         v.carcass_damping_time = t;
+    }
+    // NORREFF: the wheels roll at the wheel radius, not the tyre's effective rolling radius.
+    if env_set("NORREFF") {
+        v.effective_rolling_radius = false;
     }
     if env_set("NOLAG") {
         v.steering_lag = 0.0;
@@ -170,9 +176,16 @@ pub fn estimator_model() -> FourDof<f64> {
     if let Some(v) = env_f64("STEERLAG") {
         model.vehicle.steering_lag = v;
     }
-    // RWEST=k: the model's wheel radius times k (a rolling radius the estimator has wrong).
+    // NORREFF_EST: the model's wheels roll at its wheel radius, not the tyre's effective
+    // rolling radius of their load (VehicleParams::effective_rolling_radius).
+    if env_set("NORREFF_EST") {
+        model.vehicle.effective_rolling_radius = false;
+    }
+    // RWEST=k: the model's rolling radius times k (a rolling radius the estimator has wrong):
+    // its wheel radius, and the tyre's free radius (Q_RE0) when it rolls at the tyre's.
     if let Some(k) = env_f64("RWEST") {
         model.vehicle.wheel_radius *= k;
+        model.tire.coeffs.q_re0 *= k;
     }
     // IMU_EST=x,y,z: where the estimator's model puts the IMU (VehicleParams::imu_position).
     if let Some(pos) = env_xyz("IMU_EST") {

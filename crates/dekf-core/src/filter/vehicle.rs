@@ -584,7 +584,7 @@ impl<T: Float, C> VehicleModel<T, C> {
         });
         if let (Some(t), Some(n)) = (&self.drive, &self.drive_noise) {
             let veh = &self.model.vehicle;
-            let rw = veh.wheel_radius;
+            let rw = self.model.nominal_rolling_radius();
             let scale = rw * (m + T::of(NW as f64) * veh.wheel_inertia / (rw * rw));
             let mut var = T::ZERO;
             for ti in t {

@@ -351,9 +351,9 @@ pub fn simulate(cfg: &SimConfig) -> Result<SimRun, SimError> {
     let start = scenario.path.points.first().copied();
     let (x0, y0, psi0) = start.map_or((0.0, 0.0, 0.0), |p| (p.x, p.y, p.psi));
     let mut x = plant.initial_state(x0, y0, psi0, scenario.v0);
-    let rw = cfg.vehicle.vehicle.wheel_radius;
     for i in 0..4 {
-        x[plant::ix::OMEGA + i] = scenario.v0 * (1.0 + scenario.wheel_slip) / rw;
+        x[plant::ix::OMEGA + i] =
+            plant.free_rolling_spin(i, scenario.v0 * (1.0 + scenario.wheel_slip));
     }
     let t_end = cfg.duration.map_or(scenario.t_max, |d| d.min(scenario.t_max));
     let h = 1.0 / sim_rate;

@@ -63,11 +63,20 @@
 //! negative is clamped to zero: the wheel lifts (roll-over itself is not modelled).
 //!
 //! # Wheels, tyres, steering, resistances
-//! - wheel spin: `I_w omega' = T_drive - T_brake - Fx R - T_rr` (Pacejka 2012 sec. 7.x; Rajamani
+//! - wheel spin: `I_w omega' = T_drive - T_brake - Fx Re - T_rr` (Pacejka 2012 sec. 7.x; Rajamani
 //!   2012 sec. 13.x wheel dynamics), `I_w = IYY + allowance`; rear-wheel drive through an open
 //!   differential (equal torque to both rear wheels); brake torque split front/rear. A braked
 //!   wheel that would pass through zero speed is stopped and held (Coulomb friction with
 //!   stiction: it stays locked while the other torques are below the brake torque).
+//! - rolling radius ([`PlantParams::effective_rolling_radius`], default on): each wheel rolls
+//!   at its tyre's MF 6.2 effective rolling radius `Re(Fz, omega)` (Pacejka 2012 A3.1, A3.6;
+//!   [`crate::tire::MagicFormula::effective_rolling_radius`]) at its present load and spin:
+//!   the slip velocity is `Vsx = Vcx - Re omega`. The thesis tyre rolls at 0.3399 m at the
+//!   unladen van's static load, 2.9 % below its unloaded radius, 0.3384 m at 9 kN, and 0.12 %
+//!   larger at 60 rad/s. The same `Re` is the lever arm of `Fx` (and of the rolling
+//!   resistance) in the wheel's spin balance, so that a tyre's power loss `Fx Vsx` has the
+//!   sign of its slip work (with the loaded radius `R0 - Fz/Cz` as the arm a driven wheel
+//!   would return more power than its axle gives). Off: `R` for both, as before session 13.
 //! - tyres: the combined-slip Magic Formula ([`crate::tire`]), right-hand wheels mirrored
 //!   (`tan(alpha)`, `Fy`, `Mz` flipped), fed with relaxed slips (first-order relaxation in the
 //!   slip-velocity form of Pacejka 2012 ch. 7:
@@ -207,6 +216,11 @@ pub struct PlantParams {
     pub max_drive_power: f64,
     /// Largest total brake torque [N m]. Default 16 000.
     pub max_brake_torque: f64,
+    /// The wheels roll at the tyre's effective rolling radius of their load and speed
+    /// (module docs, "rolling radius"; needs the `.tir`'s `VERTICAL_STIFFNESS`, else the
+    /// wheel radius `R`). Default true. False: at the wheel radius `R` (the vehicle's
+    /// `wheel_radius`), the simulator before session 13.
+    pub effective_rolling_radius: bool,
     /// Test hook: a wheel marked here carries no load (lifted; its share of the weight is
     /// not redistributed), fl fr rl rr.
     pub lifted_wheels: [bool; 4],
@@ -240,6 +254,7 @@ impl Default for PlantParams {
             max_drive_torque: 3_000.0,
             max_drive_power: 120_000.0,
             max_brake_torque: 16_000.0,
+            effective_rolling_radius: true,
             lifted_wheels: [false; 4],
         }
     }
@@ -456,7 +471,7 @@ impl Plant {
     }
 
     /// A state at rest or rolling freely straight ahead at speed `v` at pose `(x, y, psi)`:
-    /// zero slips, static loads, wheels at `omega = v / R`.
+    /// zero slips, static loads, wheels at the spin of free rolling ([`Self::free_rolling_spin`]).
     pub fn initial_state(&self, x: f64, y: f64, psi: f64, v: f64) -> State {
         let mut s = [0.0; ix::N];
         s[ix::X] = x;
@@ -464,9 +479,40 @@ impl Plant {
         s[ix::PSI] = psi;
         s[ix::VX] = v;
         for i in 0..4 {
-            s[ix::OMEGA + i] = v / self.params.vehicle.wheel_radius;
+            s[ix::OMEGA + i] = self.free_rolling_spin(i, v);
         }
         s
+    }
+
+    /// The static load of wheel `i` (layout [`wheel`]) [N].
+    pub fn static_load(&self, i: usize) -> f64 {
+        let (m, g, l) = (self.m, self.params.vehicle.gravity, self.l);
+        let front = i == wheel::FL || i == wheel::FR;
+        0.5 * m * g * if front { self.c } else { self.b } / l
+    }
+
+    /// The rolling radius of a wheel at load `fz` [N] and spin `omega` [rad/s] (module docs,
+    /// "rolling radius"): the tyre's effective rolling radius, or the wheel radius `R` when
+    /// [`PlantParams::effective_rolling_radius`] is off or the tyre has none.
+    pub fn rolling_radius(&self, fz: f64, omega: f64) -> f64 {
+        let tire = &self.params.tire;
+        if self.params.effective_rolling_radius && tire.has_effective_rolling_radius() {
+            tire.effective_rolling_radius(fz, omega)
+        } else {
+            self.params.vehicle.wheel_radius
+        }
+    }
+
+    /// The spin [rad/s] at which wheel `i` rolls freely at ground speed `v` [m/s] under its
+    /// static load: `omega Re(Fz, omega) = v`, solved by fixed-point iteration (the speed
+    /// term of `Re` is small: three passes reach 1e-12 relative).
+    pub fn free_rolling_spin(&self, i: usize, v: f64) -> f64 {
+        let fz = self.static_load(i);
+        let mut omega = v / self.rolling_radius(fz, 0.0);
+        for _ in 0..4 {
+            omega = v / self.rolling_radius(fz, omega);
+        }
+        omega
     }
 
     /// Relaxation lengths `(sigma_kappa, sigma_alpha)` at load `fz` [m]: `K_slip / C_carcass`
@@ -587,6 +633,7 @@ impl Plant {
         let mut fy_sum = 0.0;
         let mut mz_sum = 0.0;
         let mut fx_w = [0.0; 4];
+        let mut re_w = [rw; 4];
         for i in 0..4 {
             let vxb = vx - r * self.ys[i];
             let vyb = vy + r * self.xs[i];
@@ -594,7 +641,9 @@ impl Plant {
             let vcx = vxb * cd + vyb * sd;
             let vcy = vyb * cd - vxb * sd;
             let omega = x[ix::OMEGA + i];
-            let vsx = vcx - omega * rw;
+            let re = self.rolling_radius(fz[i], omega);
+            re_w[i] = re;
+            let vsx = vcx - omega * re;
             let (sk, sa) = self.relaxation_lengths(fz[i].max(1.0));
             let kap = x[ix::KAPPA + i];
             let tal = x[ix::TAN_ALPHA + i];
@@ -669,8 +718,9 @@ impl Plant {
         for i in 0..4 {
             aux.brake_wheel[i] = -brakes[i] * brake_dir[i];
             let omega = x[ix::OMEGA + i];
-            let t_rr = fr * fz[i] * rw * (omega * rw / 0.1).tanh();
-            let t_free = drives[i] - fx_w[i] * rw - t_rr;
+            let re = re_w[i];
+            let t_rr = fr * fz[i] * re * (omega * re / 0.1).tanh();
+            let t_free = drives[i] - fx_w[i] * re - t_rr;
             let tb = brakes[i];
             // Coulomb friction with stiction. The friction direction is frozen over a step (a
             // sign switch inside a Runge-Kutta step would make the stages inconsistent); the

@@ -84,7 +84,7 @@ pub fn run_case(
     mut observe: Option<&mut StepObserver<'_>>,
 ) -> Result<CaseResult, Error> {
     let ratio = model.vehicle.steering_ratio;
-    let r = model.vehicle.wheel_radius;
+    let r = model.nominal_rolling_radius();
     let Some(first) = run.records.first() else {
         return Err(Error::InvalidParameter {
             name: "run.records",

@@ -132,6 +132,19 @@
 //! large slip (`D` is about 1 m/s), and a lag of it, which no correction reaches, pulled the
 //! estimated speed away when the van started from rest.
 //!
+//! # Rolling radius (coupled form, [`VehicleParams::effective_rolling_radius`]; not in the thesis)
+//! A wheel's longitudinal slip is `kappa = (Re omega - Vcx) / D` with `Re` its tyre's MF 6.2
+//! effective rolling radius at its load and spin (Pacejka 2012 A3.1, A3.6;
+//! [`crate::tire::MagicFormula::effective_rolling_radius`]): the thesis tyre's is 2.9 % below
+//! its unloaded radius and shrinks with the load (0.3399 m at 5.4 kN, 0.3384 m at 9 kN). The
+//! slips of the kinematics (and the longitudinal relaxation's) are taken at one radius
+//! `R_k` ([`FourDof::nominal_rolling_radius`], the tyre's at `FNOMIN` at rest), and each
+//! load-transfer pass adds `omega (Re(Fz, omega) - R_k) / D` at the pass' loads, so the
+//! slips follow the lateral and longitudinal load transfer (a 2.5 kN lateral transfer moves
+//! a wheel's `Re` by 0.3 %, which is 0.003 of slip, a few hundred newtons). That share is
+//! not relaxed. The drive torques act at `Re` too (their lever arm), as in the truth
+//! simulator. Off: `Re = R_k =` [`VehicleParams::wheel_radius`].
+//!
 //! # Drive torque (optional input; not in the thesis)
 //! The slip forces scale with the loads, and the loads with the mass: with the thesis tyre's
 //! nearly constant slip stiffness per unit load, the model's `ax = sum Fx / m` from the wheel
@@ -262,7 +275,8 @@ pub struct Outputs<S> {
     pub ltr: S,
     /// Vertical tyre loads [N], layout [`wheel`].
     pub fz: [S; NW],
-    /// Longitudinal slips `kappa` [-].
+    /// Longitudinal slips `kappa` [-] the tyres see: at each wheel's rolling radius of its
+    /// load (module docs, "Rolling radius") and, in the filter, relaxed.
     pub kappa: [S; NW],
     /// Slip angles `alpha` [rad] the tyres see (ISO-W sign: negative for the front wheels in a
     /// left turn): relaxed when [`VehicleParams::lateral_relaxation`] is on.
@@ -277,25 +291,29 @@ pub struct Outputs<S> {
 
 /// The wheels' positions, steer angles and kinematic slips at one point (they do not depend
 /// on the loads), layout [`wheel`].
-struct Kinematics<S> {
+struct Kinematics<S: Real> {
     /// Wheel positions `x_i` (forward of the CoG) [m].
     xs: [S; NW],
     /// Wheel positions `y_i` (left of the CoG) [m].
     ys: [S; NW],
     /// Steer angle of each wheel as `(sin, cos)`; `None`: not steered.
     steer_sc: [Option<(S, S)>; NW],
-    /// Longitudinal slips `kappa = (omega r - Vcx) / D`.
+    /// Longitudinal slips `kappa = (omega R_k - Vcx) / D`.
     kappa: [S; NW],
     /// Lateral slips `tan(alpha) = Vcy / D`.
     tan_alpha: [S; NW],
     /// Wheel-centre speeds along each wheel's heading `Vcx` [m/s].
     vcx: [S; NW],
+    /// The radius `R_k` of `kappa` ([`FourDof::nominal_rolling_radius`]) [m].
+    radius: <S as Real>::Prim,
     /// The regularised slip denominators `D` [m/s].
     den: [S; NW],
 }
 
 /// Forces of the four tyres for given loads.
 struct TyreSet<S> {
+    /// The longitudinal slips the tyres saw (module docs, "Rolling radius").
+    kappa: [S; NW],
     fx_body: [S; NW],
     fy_body: [S; NW],
     mz: [S; NW],
@@ -323,6 +341,27 @@ impl<T: Float> FourDof<T> {
         self.vehicle.form == ModelForm::Coupled
             && self.vehicle.longitudinal_relaxation
             && self.tire.coeffs.longitudinal_stiffness > T::ZERO
+    }
+
+    /// Whether the wheels roll at the tyre's effective rolling radius of their load and spin:
+    /// the coupled form with [`VehicleParams::effective_rolling_radius`] and a tyre that
+    /// defines one (module docs, "Rolling radius").
+    pub fn rolls_at_tyre_radius(&self) -> bool {
+        self.vehicle.form == ModelForm::Coupled
+            && self.vehicle.effective_rolling_radius
+            && self.tire.has_effective_rolling_radius()
+    }
+
+    /// The radius `R_k` [m] the kinematic slips are taken at, and the one to read a speed from
+    /// wheel speeds with before the loads are known: the tyre's effective rolling radius at
+    /// its nominal load `FNOMIN` at rest when [`Self::rolls_at_tyre_radius`] (0.3405 m for the
+    /// thesis tyre), else [`VehicleParams::wheel_radius`].
+    pub fn nominal_rolling_radius(&self) -> T {
+        if self.rolls_at_tyre_radius() {
+            self.tire.effective_rolling_radius(self.tire.coeffs.fnomin, T::ZERO)
+        } else {
+            self.vehicle.wheel_radius
+        }
     }
 
     /// Longitudinal tyre relaxation over one step of `dt` [s] (module docs, "Longitudinal tyre
@@ -430,9 +469,10 @@ impl<T: Float> FourDof<T> {
 
     fn seen_input(&self, kin: &Kinematics<T>, u: &[T; NU], kappa: &[T; NW]) -> [T; NU] {
         let mut seen = *u;
+        let radius = self.nominal_rolling_radius();
         for i in 0..NW {
             let shift = (kappa[i] - kin.kappa[i]) * kin.den[i];
-            seen[ux::OMEGA[i]] += shift / self.vehicle.wheel_radius;
+            seen[ux::OMEGA[i]] += shift / radius;
         }
         seen
     }
@@ -478,6 +518,7 @@ impl<T: Float> FourDof<T> {
             }
         };
         let omegas = ux::OMEGA.map(|j| u[j]);
+        let radius = self.nominal_rolling_radius();
         let v0_4 = k(v.low_speed * v.low_speed * v.low_speed * v.low_speed);
 
         // Slips in each wheel's own axes (they do not depend on the loads).
@@ -495,12 +536,12 @@ impl<T: Float> FourDof<T> {
             };
             den[i] = (vxw.sq().sq() + v0_4).sqrt().sqrt();
             let inv_d = S::one() / den[i];
-            kappa[i] = (omegas[i].scale(v.wheel_radius) - vxw) * inv_d;
+            kappa[i] = (omegas[i].scale(radius) - vxw) * inv_d;
             tan_alpha[i] = vyw * inv_d;
             vcx[i] = vxw;
         }
 
-        Kinematics { xs, ys, steer_sc, kappa, tan_alpha, vcx, den }
+        Kinematics { xs, ys, steer_sc, kappa, tan_alpha, vcx, den, radius }
     }
 
     /// Evaluates the model at `(x, u, p)`. Generic over the state and parameter scalar, so
@@ -564,8 +605,20 @@ impl<T: Float> FourDof<T> {
         let h = hs + k(v.wheel_radius);
         let g = k(v.gravity);
 
-        let Kinematics { xs, ys, steer_sc, kappa, mut tan_alpha, vcx, den } =
+        let Kinematics { xs, ys, steer_sc, kappa, mut tan_alpha, vcx, den, radius } =
             self.kinematics(x, u, b);
+        // Rolling radius (module docs): each pass' slips add `omega (Re(Fz) - R_k) / D`.
+        let rolls = self.rolls_at_tyre_radius();
+        let omegas = ux::OMEGA.map(|j| u[j]);
+        let spin_per_den: [S; NW] =
+            core::array::from_fn(|i| if rolls { omegas[i] / den[i] } else { S::zero() });
+        let rolling_radius = |fz: S, i: usize| -> S {
+            if rolls {
+                self.tire.effective_rolling_radius(fz, omegas[i])
+            } else {
+                S::cst(radius)
+            }
+        };
 
         let front_static = m * g * c / (l + l);
         let rear_static = m * g * b / (l + l);
@@ -612,11 +665,17 @@ impl<T: Float> FourDof<T> {
         // load-transfer passes need only the forces.
         let tyres = |fz: &[S; NW], mz: bool| -> TyreSet<S> {
             let z = [S::zero(); NW];
-            let mut set = TyreSet { fx_body: z, fy_body: z, mz: z };
+            let mut set = TyreSet { kappa: z, fx_body: z, fy_body: z, mz: z };
             for i in 0..NW {
                 let sign = if mirror(i) { -S::one() } else { S::one() };
+                let kappa = if rolls {
+                    kappa[i] + spin_per_den[i] * (rolling_radius(fz[i], i) - S::cst(radius))
+                } else {
+                    kappa[i]
+                };
+                set.kappa[i] = kappa;
                 let inp = TireInput {
-                    kappa: kappa[i],
+                    kappa,
                     tan_alpha: tan_alpha[i] * sign,
                     gamma: S::zero(),
                     fz: fz[i],
@@ -699,17 +758,24 @@ impl<T: Float> FourDof<T> {
         };
         let ax = (fx_sum - drag) / m;
         let ay = fy_sum / m;
-        // Drive torque (module docs): `m ax = sum_i [cos(delta_i) (T_i / r - f_r Fz_i -
-        // I_w omega_i' / r) - sin(delta_i) Fy_i] - drag` with `omega_i' = ax / r`.
+        // Drive torque (module docs): `m ax = sum_i [cos(delta_i) (T_i / r_i - f_r Fz_i -
+        // I_w omega_i' / r_i) - sin(delta_i) Fy_i] - drag` with `omega_i' = ax / r_i`, `r_i`
+        // the wheel's rolling radius (module docs, "Rolling radius").
         let ax_drive = torque.map(|t| {
-            let rw = v.wheel_radius;
-            let spin = k(v.wheel_inertia / (rw * rw));
+            let inv_r: [S; NW] = core::array::from_fn(|i| {
+                if rolls {
+                    S::one() / rolling_radius(fz[i], i)
+                } else {
+                    k(T::ONE / radius)
+                }
+            });
             let f_r = (S::one() + vx.abs().scale(T::ONE / v.rolling_resistance_speed))
                 .scale(v.rolling_resistance);
             let mut force = S::zero();
             let mut spin_mass = S::zero();
             for i in 0..NW {
-                let along = k(t[i] / rw) - f_r * fz[i];
+                let along = inv_r[i].scale(t[i]) - f_r * fz[i];
+                let spin = inv_r[i].sq().scale(v.wheel_inertia);
                 match steer_sc[i] {
                     Some((s, co)) => {
                         // The wheel-frame side force from the body-frame pair.
@@ -723,10 +789,10 @@ impl<T: Float> FourDof<T> {
                     }
                 }
             }
-            // `d ax / d T_i = cos(delta_i) / (r (m + spin_mass))`.
+            // `d ax / d T_i = cos(delta_i) / (r_i (m + spin_mass))`.
             let per = core::array::from_fn::<S, NW, _>(|i| {
                 let co = steer_sc[i].map_or(S::one(), |(_, co)| co);
-                co / (m + spin_mass).scale(rw)
+                co * inv_r[i] / (m + spin_mass)
             });
             ((force - drag) / (m + spin_mass), per)
         });
@@ -865,7 +931,7 @@ impl<T: Float> FourDof<T> {
             beta: vy.atan2(vx.abs()),
             ltr: (fz_left - fz_right) / (fz_left + fz_right),
             fz,
-            kappa,
+            kappa: set.kappa,
             alpha,
             fx_body: set.fx_body,
             fy_body: set.fy_body,

@@ -32,7 +32,10 @@ pub struct VehicleParams<T> {
     pub track_front: T,
     /// Rear track width `tr` [m]. Default 1.54.
     pub track_rear: T,
-    /// Wheel (effective rolling) radius `r`, also the height of the axle plane [m]. Default 0.35.
+    /// Wheel radius `r` [m]: the height of the axle plane (the reference of `hs`) and, with
+    /// [`Self::effective_rolling_radius`] off or a tyre without the data, the radius the
+    /// wheels roll at (then the measured effective rolling radius, not the unloaded one).
+    /// Default 0.35.
     pub wheel_radius: T,
     /// Unsprung mass; the sprung mass is `ms = m - unsprung_mass` [kg]. Default 150.
     pub unsprung_mass: T,
@@ -134,6 +137,15 @@ pub struct VehicleParams<T> {
     /// states on the route with load 1 above 5 m/s (RMS error of `ax` 0.229 -> 0.028 m/s^2, of
     /// the yaw acceleration 0.0139 -> 0.0083 rad/s^2; docs/diagnosis.md section 15).
     pub longitudinal_relaxation: bool,
+    /// The wheels roll at the tyre's MF 6.2 effective rolling radius `Re(Fz, omega)` of their
+    /// load and spin (coupled form; [`crate::tire::MagicFormula::effective_rolling_radius`],
+    /// module docs of [`super::four_dof`], "Rolling radius") instead of [`Self::wheel_radius`].
+    /// Needs the `.tir`'s `VERTICAL_STIFFNESS`: without it the wheel radius whatever this
+    /// says. Default on (since session 13): the thesis tyre rolls at 0.3399 m at the unladen
+    /// van's static load, 2.9 % below its unloaded 0.35 m, and the load moves it by 0.3 %
+    /// per 3 kN; a rolling radius 0.5 % off raises the double lane change's NEES about
+    /// fiftyfold (docs/diagnosis.md sections 18, 19).
+    pub effective_rolling_radius: bool,
     /// Carcass damping time of the tyres `tau_c` [s] (with the relaxations): the carcass is a
     /// spring with a damper in parallel (Kelvin-Voigt), so a tyre's force follows its
     /// deflection `s` plus `tau_c s'`, which takes `tau_c D / sigma` of each relaxation's lag
@@ -192,6 +204,7 @@ impl<T: Float> Default for VehicleParams<T> {
             ackermann: T::ONE,
             lateral_relaxation: true,
             longitudinal_relaxation: true,
+            effective_rolling_radius: true,
             carcass_damping_time: T::of(0.003),
             wheel_inertia: T::of(1.136),
             rolling_resistance: T::of(0.010),
@@ -306,6 +319,7 @@ impl<T: Float> VehicleParams<T> {
             air_density: U::of(self.air_density.as_f64()),
             lateral_relaxation: self.lateral_relaxation,
             longitudinal_relaxation: self.longitudinal_relaxation,
+            effective_rolling_radius: self.effective_rolling_radius,
             carcass_damping_time: U::of(self.carcass_damping_time.as_f64()),
             wheel_inertia: U::of(self.wheel_inertia.as_f64()),
             rolling_resistance: U::of(self.rolling_resistance.as_f64()),

@@ -65,7 +65,6 @@ pub fn dlc_4dof_noise(
     let mut rng = Rng(seed);
     let mut x = [0.0; NX];
     x[sx::VX] = v;
-    let r = model.vehicle.wheel_radius;
     let (t_end, dt_sim, every) = (10.0, 1e-3, 10);
     let n = (t_end / dt_sim) as usize;
     let mut out = Vec::with_capacity(n / every);
@@ -80,13 +79,13 @@ pub fn dlc_4dof_noise(
         };
         // Rear-wheel drive holding the speed: slip proportional to the speed error.
         let s = (0.02 * (v - x[sx::VX])).clamp(-0.05, 0.05);
-        let w = x[sx::VX] / r;
+        let w = free_rolling_spins(&model, truth, x[sx::VX]);
         let mut u = [0.0; NU];
         u[ux::STEER] = steer;
-        u[ux::OMEGA_FL] = w;
-        u[ux::OMEGA_FR] = w;
-        u[ux::OMEGA_RL] = w * (1.0 + s);
-        u[ux::OMEGA_RR] = w * (1.0 + s);
+        u[ux::OMEGA_FL] = w[0];
+        u[ux::OMEGA_FR] = w[1];
+        u[ux::OMEGA_RL] = w[2] * (1.0 + s);
+        u[ux::OMEGA_RR] = w[3] * (1.0 + s);
         if k % every == 0 {
             let y = model.eval(&x, &u, &p).y;
             let mut z = [0.0; NY];
@@ -98,6 +97,26 @@ pub fn dlc_4dof_noise(
         x = model.step(&x, &u, &p, dt_sim, Integrator::Rk4);
     }
     out
+}
+
+/// The wheel spins [rad/s] of free rolling straight ahead at `vx` [m/s] under the static
+/// loads of `truth`, at `model`'s rolling radius (`omega Re(Fz, omega) = vx`, by fixed-point
+/// iteration; the speed term of `Re` is small).
+pub fn free_rolling_spins(model: &FourDof<f64>, truth: &Inertial<f64>, vx: f64) -> [f64; 4] {
+    let v = &model.vehicle;
+    let l = v.wheelbase;
+    let front = truth.mass * v.gravity * (l - truth.b) / (2.0 * l);
+    let rear = truth.mass * v.gravity * truth.b / (2.0 * l);
+    core::array::from_fn(|i| {
+        let fz = if i < 2 { front } else { rear };
+        let mut w = vx / model.nominal_rolling_radius();
+        if model.rolls_at_tyre_radius() {
+            for _ in 0..4 {
+                w = vx / model.tire.effective_rolling_radius(fz, w);
+            }
+        }
+        w
+    })
 }
 
 /// The estimator's state and input at a true sample of the simulator: the rigid-body states
