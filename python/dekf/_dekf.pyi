@@ -135,6 +135,7 @@ class Settings:
     relaxation: bool
     longitudinal_relaxation: bool
     carcass_damping_time: float
+    effective_rolling_radius: bool
     initial: Optional[list[float]]
     qs: list[float]
     state_std0: list[float]
@@ -186,6 +187,9 @@ class Tire:
         combined: bool = True,
         vcx: _ArrayLike = 20.0,
     ) -> _F64: ...
+    def effective_rolling_radius(self, fz: _ArrayLike, omega: _ArrayLike = 0.0) -> _F64:
+        """MF 6.2 effective rolling radius [m] at load ``fz`` [N] and spin ``omega`` [rad/s]
+        (Pacejka 2012 A3.1, A3.6). ValueError when the tyre has none."""
     def coefficient(self, name: str) -> float: ...
     @property
     def version(self) -> str: ...
@@ -302,9 +306,11 @@ def linearize(
     slip: Optional[str] = None,
     integrator: str = "euler",
     relaxation: Optional[bool] = None,
+    effective_rolling_radius: Optional[bool] = None,
 ) -> Dict[str, Any]:
     """One model step and its Jacobians (``slip``, ``relaxation`` (the tyres' lateral
-    relaxation): None is the model's default).
+    relaxation), ``effective_rolling_radius`` (the wheels roll at the tyre's effective rolling
+    radius of their load and speed, else at ``wheel_radius``): None is the model's default).
 
     ``x``: the 7 states ``[vx, vy, yaw_rate, roll, roll_rate, slip_front, slip_rear]`` (the
     relaxed lateral slips of the axles' tyres), or the first 5 (the slips then 0).

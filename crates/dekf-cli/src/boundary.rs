@@ -56,7 +56,9 @@ mod tests {
         let mut model = FourDof::<f64>::thesis_van();
         model.vehicle.lateral_relaxation = false;
         let p = Inertial::<f64>::unladen().to_array();
-        let w = 20.0 / 0.35;
+        // The wheels at about the speed of free rolling (the tyre's effective rolling radius).
+        let r = model.nominal_rolling_radius();
+        let w = 20.0 / r;
         // Steering wheel positive = left: positive road-wheel angle, positive yaw acceleration.
         let u = input(21.45 * 0.02, [w; 4], 21.45);
         assert!((u[ux::STEER] - 0.02).abs() < 1e-15);
@@ -87,6 +89,6 @@ mod tests {
         // Sideslip positive when moving to the left.
         let xb = SVector::<f64, NX>::from(rigid([20.0, 1.0, 0.0, 0.0, 0.0]));
         assert!(sideslip(&xb) > 0.0);
-        assert!((speed_from_wheels([w; 4], 0.35) - 20.0).abs() < 1e-12);
+        assert!((speed_from_wheels([w; 4], r) - 20.0).abs() < 1e-12);
     }
 }

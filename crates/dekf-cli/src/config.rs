@@ -151,6 +151,10 @@ pub struct TireSection {
     /// The tyres' carcass damping time [s] ([`VehicleParams::carcass_damping_time`]; default:
     /// the core's).
     pub carcass_damping_time: Option<f64>,
+    /// The wheels roll at the tyre's effective rolling radius of their load and speed
+    /// ([`VehicleParams::effective_rolling_radius`]; default: the core's). Needs the `.tir`'s
+    /// `VERTICAL_STIFFNESS` (and a positive `Q_RE0`); off, at `[vehicle] wheel_radius`.
+    pub effective_rolling_radius: Option<bool>,
 }
 
 /// `[filter]`.
@@ -484,11 +488,22 @@ impl ConfigFile {
                 "[tire] carcass_damping_time = {carcass_damping_time}: must be finite and >= 0 (s)"
             );
         }
+        let effective_rolling_radius = tire_sect
+            .effective_rolling_radius
+            .unwrap_or(VehicleParams::<f64>::default().effective_rolling_radius);
+        if effective_rolling_radius && !tire.has_effective_rolling_radius() {
+            bail!(
+                "[tire] effective_rolling_radius = true: the tyre ({tire_source}) has no \
+                 effective rolling radius (VERTICAL_STIFFNESS and Q_RE0 > 0 needed); set \
+                 effective_rolling_radius = false and wheel_radius to the measured rolling radius"
+            );
+        }
         let vehicle = VehicleParams {
             slip_mode,
             lateral_relaxation,
             longitudinal_relaxation,
             carcass_damping_time,
+            effective_rolling_radius,
             ..v.vehicle_params()
         };
         vehicle.validate().map_err(|e| anyhow::anyhow!("[vehicle] {e}"))?;
@@ -600,7 +615,7 @@ impl ConfigFile {
         let max_gap = std_or("max_gap", f.max_gap, 0.5, 60.0)?;
         let latency = self.latency.unwrap_or_default().checked()?;
         Ok(Config {
-            model: FourDof { vehicle, tire },
+            model: FourDof::new(vehicle, tire),
             settings,
             tire_source,
             max_gap,
@@ -658,7 +673,7 @@ pub fn default_toml() -> String {
 wheelbase = {wb:?}          # m, front to rear axle
 track_front = {tf:?}        # m
 track_rear = {tr:?}         # m
-wheel_radius = {r:?}        # m, effective rolling radius; also the height of the axle plane
+wheel_radius = {r:?}        # m, height of the axle plane; the rolling radius when [tire] effective_rolling_radius = false
 unsprung_mass = {mu:?}      # kg; the sprung mass is mass - unsprung_mass
 roll_stiffness = {k:?}   # N m/rad, total
 roll_damping = {c:?}      # N m s/rad, total
@@ -691,6 +706,7 @@ slip = "{slip}"          # "combined" (default) or "pure" (the thesis)
 relaxation = {relax}          # lateral tyre relaxation, length |K_ya(Fz)| / LATERAL_STIFFNESS of the .tir
 longitudinal_relaxation = {lrelax} # longitudinal tyre relaxation, length |K_xk(Fz)| / LONGITUDINAL_STIFFNESS
 carcass_damping_time = {cdt:?} # s, the carcass damper in the lateral relaxation (not in .tir files); 0: none
+effective_rolling_radius = {rreff} # wheels roll at the .tir's MF 6.2 effective rolling radius of their load and speed (Q_RE0, Q_V1, BREFF, DREFF, FREFF, VERTICAL_STIFFNESS); false: at wheel_radius (then the measured rolling radius)
 
 [filter]
 coupling = "parallel-axis" # "parallel-axis": estimate mass, b, hs and derive iz, ix; or "independent"
@@ -759,6 +775,7 @@ truth = "/truth"
         slip = core.slip_mode.name(),
         relax = core.lateral_relaxation,
         lrelax = core.longitudinal_relaxation,
+        rreff = core.effective_rolling_radius,
         cdt = core.carcass_damping_time,
         nyr = noise.yaw_rate,
         nay = noise.ay,
@@ -1037,6 +1054,31 @@ mod tests {
         let off = text.replace("longitudinal_relaxation = true", "longitudinal_relaxation = false");
         let c = ConfigFile::parse(&off, "v").unwrap().build(&dir, None).unwrap();
         assert!(!c.model.relaxes_longitudinally());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn effective_rolling_radius_key_and_its_tyre_data() {
+        let default = VehicleParams::<f64>::default().effective_rolling_radius;
+        assert!(default);
+        let key = format!("effective_rolling_radius = {default}");
+        for on in [false, true] {
+            let text = with(&key, &format!("effective_rolling_radius = {on}"));
+            let c = ConfigFile::parse(&text, "v").unwrap().build(Path::new("."), None).unwrap();
+            assert_eq!(c.model.vehicle.effective_rolling_radius, on);
+            assert_eq!(c.model.rolls_at_tyre_radius(), on);
+        }
+        let e = build_err(&with(&key, "effective_rolling_radius = \"yes\""));
+        assert!(e.contains("effective_rolling_radius"), "{e}");
+        // A tyre without VERTICAL_STIFFNESS: an error naming the tyre, unless it is off.
+        let dir = thesis_tir_without("VERTICAL_STIFFNESS", "rreff", "no_cz.tir");
+        let text = with("# tir = \"path/to/tyre.tir\"", "tir = \"no_cz.tir\"");
+        let e = ConfigFile::parse(&text, "v").unwrap().build(&dir, None).unwrap_err().to_string();
+        assert!(e.contains("VERTICAL_STIFFNESS") && e.contains("no_cz.tir"), "{e}");
+        let off = text.replace(&key, "effective_rolling_radius = false");
+        let c = ConfigFile::parse(&off, "v").unwrap().build(&dir, None).unwrap();
+        assert!(!c.model.rolls_at_tyre_radius());
+        assert_eq!(c.model.nominal_rolling_radius(), c.model.vehicle.wheel_radius);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -54,6 +54,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(n) = std::env::var("LTI").ok().and_then(|v| v.parse().ok()) {
         model.vehicle.load_transfer_iterations = n;
     }
+    // NORREFF_EST: the model's wheels roll at its wheel radius (NORREFF: the simulator's).
+    if env_set("NORREFF_EST") {
+        model.vehicle.effective_rolling_radius = false;
+    }
     // IMU_EST=x,y,z: the model's IMU position (IMU=x,y,z places the simulator's).
     if let Some(pos) = common::env_xyz("IMU_EST") {
         model.vehicle.imu_position = Some(pos);
@@ -105,6 +109,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // states, as the filter runs it (NOLONRELAX: off, kinematic slips); LONORACLE: the
         // model's longitudinal slips set to the simulator's effective ones instead.
         let dt = prev.map_or(0.0, |pr| r.t - pr.t);
+        // REFLOADS=acc: the rolling radius' reference loads from the true accelerations, as
+        // the filter takes them from the measured ones (default: the first-guess loads).
+        if std::env::var("REFLOADS").as_deref() == Ok("acc") {
+            model.reference_loads = Some(model.loads_for_accelerations(&x, &p, t.ax, t.ay));
+        }
         let kappa = if env_set("LONORACLE") {
             Some(t.kappa)
         } else if env_set("NOLONRELAX") {

@@ -714,14 +714,14 @@ fn steady_state_left_turn_roll_balance_and_load_transfer_coupled_form() {
 #[test]
 fn f32_model_agrees_with_f64() {
     let m64 = FourDof::<f64>::thesis_van();
-    let m32 = FourDof::<f32> {
-        vehicle: VehicleParams::<f64>::default().cast(),
-        tire: dekf_core::tire::MagicFormula {
+    let m32 = FourDof::<f32>::new(
+        VehicleParams::<f64>::default().cast(),
+        dekf_core::tire::MagicFormula {
             coeffs: m64.tire.coeffs.cast(),
             version: m64.tire.version,
             side: m64.tire.side,
         },
-    };
+    );
     let mut rng = Rng(5);
     for _ in 0..50 {
         let (x, u, p) = random_point(&mut rng);

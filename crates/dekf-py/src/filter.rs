@@ -52,12 +52,20 @@ pub fn model_and_settings(
     v.slip_mode = slip_mode(&settings.slip)?;
     v.lateral_relaxation = settings.relaxation;
     v.longitudinal_relaxation = settings.longitudinal_relaxation;
+    v.effective_rolling_radius = settings.effective_rolling_radius;
     // Checked with the other settings (`PySettings::core`, below).
     v.carcass_damping_time = settings.carcass_damping_time;
-    let model = FourDof { vehicle: v, tire: tire.mf.clone() };
+    let model = FourDof::new(v, tire.mf.clone());
     if settings.relaxation && !model.relaxes() {
         return Err(BindError::Value(
             "relaxation=True needs the tyre's LATERAL_STIFFNESS (the .tir file has none)".into(),
+        ));
+    }
+    if settings.effective_rolling_radius && !model.rolls_at_tyre_radius() {
+        return Err(BindError::Value(
+            "effective_rolling_radius=True needs the tyre's VERTICAL_STIFFNESS and Q_RE0 > 0 \
+             (the .tir file has none); set it False and wheel_radius to the rolling radius"
+                .into(),
         ));
     }
     if settings.longitudinal_relaxation && !model.relaxes_longitudinally() {
@@ -342,7 +350,7 @@ fn lin_dict<'py>(
 /// The model's one-step transition and measurement with their exact Jacobians at `(x, u, p)`
 /// over `dt` (see the type stubs for the keys).
 #[pyfunction]
-#[pyo3(signature = (x, u, p=None, dt=0.01, *, vehicle=None, tire=None, slip=None, integrator="euler", relaxation=None))]
+#[pyo3(signature = (x, u, p=None, dt=0.01, *, vehicle=None, tire=None, slip=None, integrator="euler", relaxation=None, effective_rolling_radius=None))]
 pub fn linearize<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
@@ -354,6 +362,7 @@ pub fn linearize<'py>(
     slip: Option<&str>,
     integrator: &str,
     relaxation: Option<bool>,
+    effective_rolling_radius: Option<bool>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let v = vehicle.map(|v| v.clone()).unwrap_or_else(PyVehicleParams::thesis);
     let mut core = v.core();
@@ -363,8 +372,11 @@ pub fn linearize<'py>(
     if let Some(on) = relaxation {
         core.lateral_relaxation = on;
     }
+    if let Some(on) = effective_rolling_radius {
+        core.effective_rolling_radius = on;
+    }
     let mf = tire.map(|t| t.mf.clone()).unwrap_or_else(dekf_core::tire::thesis_van);
-    let model = FourDof { vehicle: core, tire: mf };
+    let model = FourDof::new(core, mf);
     let p = match p {
         Some(p) => fixed::<NP>(p, "p")?,
         None => v.empty().to_array(),
@@ -428,6 +440,7 @@ impl PyDualEkf {
         let mut settings = PySettings::from_core(&cfg.settings, cfg.model.vehicle.slip_mode);
         settings.relaxation = cfg.model.vehicle.lateral_relaxation;
         settings.longitudinal_relaxation = cfg.model.vehicle.longitudinal_relaxation;
+        settings.effective_rolling_radius = cfg.model.vehicle.effective_rolling_radius;
         settings.carcass_damping_time = cfg.model.vehicle.carcass_damping_time;
         let tire = PyTire::from_model(cfg.model.tire.clone(), cfg.tire_source.clone());
         Ok(Self { est, vehicle, tire, freeze_on_reset: false, settings, last_t: None })

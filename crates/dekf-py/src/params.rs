@@ -492,6 +492,10 @@ pub struct PySettings {
     /// The tyres' carcass damping time [s] in the lateral relaxation (0: none).
     #[pyo3(get, set)]
     pub carcass_damping_time: f64,
+    /// The wheels roll at the tyre's effective rolling radius of their load and speed (needs
+    /// the tyre's `VERTICAL_STIFFNESS`); False: at the vehicle's `wheel_radius`.
+    #[pyo3(get, set)]
+    pub effective_rolling_radius: bool,
     /// Initial parameter guess `[mass, b, hs, iz, ix]`; None: the empty vehicle.
     #[pyo3(get, set)]
     pub initial: Option<[f64; NP]>,
@@ -522,7 +526,7 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 40] = [
+const SETTINGS_KEYS: [&str; 41] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
@@ -554,6 +558,7 @@ const SETTINGS_KEYS: [&str; 40] = [
     "relaxation",
     "longitudinal_relaxation",
     "carcass_damping_time",
+    "effective_rolling_radius",
     "initial",
     "qs",
     "state_std0",
@@ -651,6 +656,8 @@ impl PySettings {
                 .longitudinal_relaxation,
             carcass_damping_time: dekf_core::vehicle::VehicleParams::<f64>::default()
                 .carcass_damping_time,
+            effective_rolling_radius: dekf_core::vehicle::VehicleParams::<f64>::default()
+                .effective_rolling_radius,
             initial: Some(s.initial.to_array()),
             qs: s.qs,
             state_std0: s.state_std0,
@@ -809,6 +816,9 @@ impl PySettings {
                 self.longitudinal_relaxation.into_pyobject(py)?.to_owned().into_any()
             }
             "carcass_damping_time" => self.carcass_damping_time.into_pyobject(py)?.into_any(),
+            "effective_rolling_radius" => {
+                self.effective_rolling_radius.into_pyobject(py)?.to_owned().into_any()
+            }
             "initial" => self.initial.into_pyobject(py)?.into_any(),
             "qs" => self.qs.into_pyobject(py)?.into_any(),
             "state_std0" => self.state_std0.into_pyobject(py)?.into_any(),

@@ -164,6 +164,40 @@ impl PyTire {
         self.which(py, [&kappa, &alpha, &fz, &g, &v], combined, |_, _, m| m)
     }
 
+    /// The MF 6.2 effective rolling radius `Re` [m] at load `fz` [N] and spin `omega`
+    /// [rad/s] (Pacejka 2012 A3.1, A3.6; `dekf_core`'s `MagicFormula::effective_rolling_radius`):
+    /// the radius whose `Re omega` is a free-rolling wheel's speed. ValueError when the tyre
+    /// has none (no `VERTICAL_STIFFNESS`). Array-likes broadcast.
+    #[pyo3(signature = (fz, omega=None), text_signature = "(self, fz, omega=0.0)")]
+    fn effective_rolling_radius<'py>(
+        &self,
+        py: Python<'py>,
+        fz: Arg<'py>,
+        omega: Option<Arg<'py>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        if !self.mf.has_effective_rolling_radius() {
+            return Err(BindError::Value(format!(
+                "the tyre ({}) has no effective rolling radius (VERTICAL_STIFFNESS and Q_RE0 > 0 \
+                 needed)",
+                self.source
+            ))
+            .into());
+        }
+        let (omega, _) = defaults(py, omega, None)?;
+        let (a, b) = (fz.as_array(), omega.as_array());
+        let shape = broadcast_shape(&[a.shape(), b.shape()])?;
+        let dim = IxDyn(&shape);
+        let bad = || BindError::Value("operands could not be broadcast".into());
+        let (a, b) =
+            (a.broadcast(dim.clone()).ok_or_else(bad)?, b.broadcast(dim.clone()).ok_or_else(bad)?);
+        let mut out = ArrayD::<f64>::zeros(dim);
+        let mf = &self.mf;
+        Zip::from(&mut out).and(&a).and(&b).for_each(|o, &fz, &w| {
+            *o = mf.effective_rolling_radius(fz, w);
+        });
+        Ok(out.into_pyarray(py))
+    }
+
     /// A coefficient by its `.tir` name (upper case, SI units), e.g. `"FNOMIN"`.
     fn coefficient(&self, name: &str) -> PyResult<f64> {
         self.mf.coeffs.get(&name.to_ascii_uppercase()).ok_or_else(|| {

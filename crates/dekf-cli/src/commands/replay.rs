@@ -377,10 +377,12 @@ fn config_metadata(cfg: &Config, args: &ReplayArgs) -> BTreeMap<String, String> 
         (
             "model".into(),
             format!(
-                "slip={} lateral_relaxation={} longitudinal_relaxation={} front_roll_share={}",
+                "slip={} lateral_relaxation={} longitudinal_relaxation={} \
+                 effective_rolling_radius={} front_roll_share={}",
                 cfg.model.vehicle.slip_mode.name(),
                 cfg.model.relaxes(),
                 cfg.model.relaxes_longitudinally(),
+                cfg.model.rolls_at_tyre_radius(),
                 cfg.model.vehicle.front_roll_share
             ),
         ),
@@ -543,7 +545,7 @@ impl ReplayState {
             self.counts(topic).waiting_for_inputs += 1;
             return Ok(());
         };
-        let r = self.cfg.model.vehicle.wheel_radius;
+        let r = self.cfg.model.nominal_rolling_radius();
         let vx0 = boundary::speed_from_wheels(wheels, r);
         let u = boundary::input(swa, wheels, self.cfg.model.vehicle.steering_ratio);
         let Some(prev) = self.last_imu else {

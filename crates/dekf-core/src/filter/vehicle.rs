@@ -530,11 +530,12 @@ pub struct VehicleModel<T: Float, C> {
 
 impl<T: Float, C> VehicleModel<T, C> {
     /// Restarts the steering lag and the longitudinal tyre relaxation: both start settled at
-    /// the next step's measured input.
+    /// the next step's measured input; the rolling radius' reference loads are taken anew.
     pub fn restart_lags(&mut self) {
         self.steer_lagged = None;
         self.steer_measured = None;
         self.kappa_relaxed = None;
+        self.model.reference_loads = None;
     }
 
     /// The road-wheel angle the model sees for the measured `steer` [rad] after a step of
@@ -735,7 +736,7 @@ impl<T: Float> JointVehicle<T> {
             z[yx::AX],
         );
         let estimate = |f: &Self| (vehicle_state(f.state()), f.params5().0);
-        let inputs = (drive, z[yx::AX]);
+        let inputs = (drive, z[yx::AX], z[yx::AY]);
         step_through_model(self, JointEkf::model_mut, estimate, inputs, dt, u, |f, u| {
             f.step(dt, u, z)
         })
@@ -792,7 +793,7 @@ fn step_with_drive<T: Float, C: ParamMap<T, NPF>, const NPF: usize>(
     let estimate = |f: &DualEkf<T, VehicleModel<T, C>, NXA, NU, NY, NPF>| {
         (vehicle_state(f.state()), f.model().map.to_model(f.params()).0)
     };
-    let inputs = (drive, z[yx::AX]);
+    let inputs = (drive, z[yx::AX], z[yx::AY]);
     step_through_model(f, DualEkf::model_mut, estimate, inputs, dt, u, |f, u| f.step(dt, u, z))
 }
 
@@ -802,20 +803,33 @@ fn step_with_drive<T: Float, C: ParamMap<T, NPF>, const NPF: usize>(
 /// measured steer angle through the steering lag ([`VehicleModel::lagged_steer`]), and the
 /// wheel speeds that give the wheels' relaxed longitudinal slips ([`FourDof::relax_longitudinal`])
 /// predicted from the last estimate, carried to this step by the measured longitudinal
-/// acceleration `ax` [m/s^2] (`vx' = ax + vy r`; NaN: not carried). After a successful step
-/// the relaxed slips are taken at the new estimate; the lags' states advance only then.
+/// acceleration `ax` [m/s^2] (`vx' = ax + vy r`; NaN: not carried). When the wheels roll at
+/// the tyre's rolling radius, the model's reference loads ([`FourDof::reference_loads`]) are
+/// taken at the last estimate from the measured `ax` and `ay` (the specific force less the
+/// roll's gravity share; the first-guess loads when either is missing). After a successful
+/// step the relaxed slips are taken at the new estimate; the lags' states advance only then.
 fn step_through_model<F, T: Float, C, R>(
     f: &mut F,
     model: fn(&mut F) -> &mut VehicleModel<T, C>,
     estimate: fn(&F) -> ([T; NX], [T; NP]),
-    (drive, ax): (Option<[T; NW]>, T),
+    (drive, ax, ay): (Option<[T; NW]>, T, T),
     dt: T,
     u: &SVector<T, NU>,
     step: impl FnOnce(&mut F, &SVector<T, NU>) -> Result<R, Error>,
 ) -> Result<R, Error> {
-    // The estimate (and the parameter map's evaluation) only where the relaxation needs it.
-    let before = model(f).kappa_relaxed.map(|prev| (prev, estimate(f)));
+    let rolls = model(f).model.rolls_at_tyre_radius();
+    // The estimate (and the parameter map's evaluation) only where the relaxation or the
+    // reference loads need it.
+    let at_estimate = (rolls || model(f).kappa_relaxed.is_some()).then(|| estimate(f));
+    let before = model(f).kappa_relaxed.zip(at_estimate);
     let m = model(f);
+    let reference_before = m.model.reference_loads;
+    if let Some((x, p)) = at_estimate.filter(|_| rolls) {
+        m.model.reference_loads = (ax.is_finite() && ay.is_finite()).then(|| {
+            let ay_cog = ay - m.model.vehicle.gravity * Real::sin(x[sx::ROLL]);
+            m.model.loads_for_accelerations(&x, &p, ax, ay_cog)
+        });
+    }
     let mut u = arr(u);
     let measured = u[ux::STEER];
     u[ux::STEER] = m.lagged_steer(measured, dt);
@@ -832,6 +846,9 @@ fn step_through_model<F, T: Float, C, R>(
     m.drive = drive;
     let r = step(f, &SVector::from(seen));
     model(f).drive = None;
+    if r.is_err() {
+        model(f).model.reference_loads = reference_before;
+    }
     if r.is_ok() {
         let after = model(f).model.relaxes_longitudinally().then(|| estimate(f));
         let m = model(f);

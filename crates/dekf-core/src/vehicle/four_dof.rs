@@ -136,14 +136,22 @@
 //! A wheel's longitudinal slip is `kappa = (Re omega - Vcx) / D` with `Re` its tyre's MF 6.2
 //! effective rolling radius at its load and spin (Pacejka 2012 A3.1, A3.6;
 //! [`crate::tire::MagicFormula::effective_rolling_radius`]): the thesis tyre's is 2.9 % below
-//! its unloaded radius and shrinks with the load (0.3399 m at 5.4 kN, 0.3384 m at 9 kN). The
-//! slips of the kinematics (and the longitudinal relaxation's) are taken at one radius
-//! `R_k` ([`FourDof::nominal_rolling_radius`], the tyre's at `FNOMIN` at rest), and each
-//! load-transfer pass adds `omega (Re(Fz, omega) - R_k) / D` at the pass' loads, so the
-//! slips follow the lateral and longitudinal load transfer (a 2.5 kN lateral transfer moves
-//! a wheel's `Re` by 0.3 %, which is 0.003 of slip, a few hundred newtons). That share is
-//! not relaxed. The drive torques act at `Re` too (their lever arm), as in the truth
-//! simulator. Off: `Re = R_k =` [`VehicleParams::wheel_radius`].
+//! its unloaded radius and shrinks with the load (0.3399 m at 5.4 kN, 0.3384 m at 9 kN; a
+//! 2.5 kN lateral transfer moves a wheel's `Re` by 0.3 %, which is 0.003 of slip, a few
+//! hundred newtons). The kinematic slips (and the longitudinal relaxation's) are taken at
+//! reference radii `R_ref`, each wheel's `Re` at the load-transfer loop's first-guess loads
+//! (no longitudinal force, the lateral forces of `ay = vx r`, the vehicle's roll share), and
+//! each pass of the loop adds `omega (Re(Fz) - R_ref) / D` at the pass' loads: the
+//! relaxation then follows the lateral load transfer's share of the radius as the truth
+//! simulator's relaxed slip does (there the whole `Vsx = Vcx - Re omega` relaxes), and only
+//! the small remainder (longitudinal transfer, `ay` against `vx r`) acts at once. With the
+//! correction unrelaxed instead (`R_ref` one constant radius), the model on the simulator's
+//! double lane change with load 2 (true states) had a yaw-acceleration RMS error of 0.0122
+//! rad/s^2 (slope 0.967) against 0.0039 (1.002) with `R_ref`, 0.0023 with both at the wheel
+//! radius (docs/diagnosis.md section 19). The drive torques act at `Re` too (their lever arm),
+//! as in the truth simulator. Off: `Re = R_ref =` [`VehicleParams::wheel_radius`].
+//! [`FourDof::nominal_rolling_radius`] (the tyre's at `FNOMIN`) reads a first speed from the
+//! wheel speeds.
 //!
 //! # Drive torque (optional input; not in the thesis)
 //! The slip forces scale with the loads, and the loads with the mass: with the thesis tyre's
@@ -239,6 +247,11 @@ pub struct FourDof<T> {
     pub vehicle: VehicleParams<T>,
     /// The tyre (the same coefficients on every wheel; mirrored on the other side).
     pub tire: MagicFormula<T>,
+    /// The wheel loads [N] (layout [`wheel`]) the reference radii of the slips are taken at
+    /// (module docs, "Rolling radius"), data that the estimator sets each step from the
+    /// measured accelerations ([`Self::loads_for_accelerations`]); `None` (the default): the
+    /// load-transfer loop's first-guess loads at the evaluation's own state.
+    pub reference_loads: Option<[T; NW]>,
 }
 
 /// Everything one model evaluation computes, in ISO 8855 body axes, SI.
@@ -298,14 +311,14 @@ struct Kinematics<S: Real> {
     ys: [S; NW],
     /// Steer angle of each wheel as `(sin, cos)`; `None`: not steered.
     steer_sc: [Option<(S, S)>; NW],
-    /// Longitudinal slips `kappa = (omega R_k - Vcx) / D`.
+    /// Longitudinal slips `kappa = (omega R_ref - Vcx) / D`.
     kappa: [S; NW],
     /// Lateral slips `tan(alpha) = Vcy / D`.
     tan_alpha: [S; NW],
     /// Wheel-centre speeds along each wheel's heading `Vcx` [m/s].
     vcx: [S; NW],
-    /// The radius `R_k` of `kappa` ([`FourDof::nominal_rolling_radius`]) [m].
-    radius: <S as Real>::Prim,
+    /// The reference radii `R_ref` of `kappa` [m] (module docs, "Rolling radius").
+    radius: [S; NW],
     /// The regularised slip denominators `D` [m/s].
     den: [S; NW],
 }
@@ -322,7 +335,23 @@ struct TyreSet<S> {
 impl<T: Float> FourDof<T> {
     /// The thesis van with the thesis tyre.
     pub fn thesis_van() -> Self {
-        Self { vehicle: VehicleParams::default(), tire: crate::tire::thesis_van() }
+        Self::new(VehicleParams::default(), crate::tire::thesis_van())
+    }
+
+    /// The model of `vehicle` on `tire` (no reference loads).
+    pub fn new(vehicle: VehicleParams<T>, tire: MagicFormula<T>) -> Self {
+        Self { vehicle, tire, reference_loads: None }
+    }
+
+    /// The wheel loads [N] at state `x` and parameters `p` for the CoG accelerations `ax`,
+    /// `ay` [m/s^2] (no gravity): the load-transfer loop's loads for the force sums `m ax`
+    /// and the lateral force `m ay` split by the static axle loads, with the vehicle's roll
+    /// share. The estimator's [`Self::reference_loads`] from the measured accelerations.
+    pub fn loads_for_accelerations(&self, x: &[T; NX], p: &[T; NP], ax: T, ay: T) -> [T; NW] {
+        let (m, b) = (p[px::MASS], p[px::B]);
+        let l = self.vehicle.wheelbase;
+        let share = self.vehicle.front_roll_share;
+        self.loads(x, p, share, m * ax, m * ay * (l - b) / l, m * ay * b / l)
     }
 
     /// Whether the tyres' lateral relaxation is on: the coupled form with
@@ -352,8 +381,8 @@ impl<T: Float> FourDof<T> {
             && self.tire.has_effective_rolling_radius()
     }
 
-    /// The radius `R_k` [m] the kinematic slips are taken at, and the one to read a speed from
-    /// wheel speeds with before the loads are known: the tyre's effective rolling radius at
+    /// The radius [m] to read a speed from wheel speeds with before the loads are known (the
+    /// filter's first `vx`, its torque noise scale): the tyre's effective rolling radius at
     /// its nominal load `FNOMIN` at rest when [`Self::rolls_at_tyre_radius`] (0.3405 m for the
     /// thesis tyre), else [`VehicleParams::wheel_radius`].
     pub fn nominal_rolling_radius(&self) -> T {
@@ -362,6 +391,66 @@ impl<T: Float> FourDof<T> {
         } else {
             self.vehicle.wheel_radius
         }
+    }
+
+    /// The vertical loads [N] (layout [`wheel`]) at `(x, p)` for the force sums `fx` (total
+    /// longitudinal) and `fy_front`, `fy_rear` (each axle's lateral) [N], the load-transfer
+    /// loop's unknowns (module docs, "Vertical loads"), with the front axle's roll share
+    /// `share`.
+    fn loads<S: Real<Prim = T>>(
+        &self,
+        x: &[S; NX],
+        p: &[S; NP],
+        share: S,
+        fx: S,
+        fy_front: S,
+        fy_rear: S,
+    ) -> [S; NW] {
+        let v = &self.vehicle;
+        let k = |c: T| S::cst(c);
+        let (m, b) = (p[px::MASS], p[px::B]);
+        let l = k(v.wheelbase);
+        let c = l - b;
+        let h = p[px::HS] + k(v.wheel_radius);
+        let (tf, tr) = (k(v.track_front), k(v.track_rear));
+        let mg = m.scale(v.gravity);
+        let front_static = mg * c / (l + l);
+        let rear_static = mg * b / (l + l);
+        // Longitudinal transfer through the total CoG height h (NOTES item 11).
+        let long = fx * h / (l + l);
+        let (lat_f, lat_r) = match v.form {
+            ModelForm::Thesis => {
+                // Eq. 4.19-4.22: m ay h split by the static axle loads.
+                let ay = fy_front + fy_rear;
+                (ay * h * c / (l * tf), ay * h * b / (l * tr))
+            }
+            ModelForm::Coupled => {
+                // Per axle: elastic part through the springs and dampers (roll stiffness
+                // share), geometric part through the roll centre in the axle plane.
+                let elastic =
+                    x[sx::ROLL].scale(v.roll_stiffness) + x[sx::ROLL_RATE].scale(v.roll_damping);
+                let r_w = k(v.wheel_radius);
+                (
+                    (elastic * share + r_w * fy_front) / tf,
+                    (elastic * (S::one() - share) + r_w * fy_rear) / tr,
+                )
+            }
+        };
+        [
+            front_static - long - lat_f,
+            front_static - long + lat_f,
+            rear_static + long - lat_r,
+            rear_static + long + lat_r,
+        ]
+    }
+
+    /// The load-transfer loop's kinematic first guess [N]: no longitudinal force, the lateral
+    /// forces of a steady turn (`ay = vx r`, split by the static axle loads).
+    fn first_guess_loads<S: Real<Prim = T>>(&self, x: &[S; NX], p: &[S; NP], share: S) -> [S; NW] {
+        let (m, b) = (p[px::MASS], p[px::B]);
+        let l = S::cst(self.vehicle.wheelbase);
+        let may = m * x[sx::VX] * x[sx::YAW_RATE];
+        self.loads(x, p, share, S::zero(), may * (l - b) / l, may * b / l)
     }
 
     /// Longitudinal tyre relaxation over one step of `dt` [s] (module docs, "Longitudinal tyre
@@ -379,7 +468,7 @@ impl<T: Float> FourDof<T> {
         prev: Option<&[T; NW]>,
         dt: T,
     ) -> [T; NW] {
-        self.relaxed_slips(&self.kinematics(x, u, p[px::B]), x, p, prev, dt)
+        self.relaxed_slips(&self.kinematics(x, u, p), x, p, prev, dt)
     }
 
     /// The input `u` with each wheel speed replaced by the one whose kinematic slip at
@@ -401,7 +490,7 @@ impl<T: Float> FourDof<T> {
         if !self.relaxes_longitudinally() {
             return *u;
         }
-        self.seen_input(&self.kinematics(x, u, p[px::B]), u, kappa)
+        self.seen_input(&self.kinematics(x, u, p), u, kappa)
     }
 
     /// [`Self::input_with_slips`] of [`Self::relax_longitudinal`]'s slips at the same point,
@@ -417,7 +506,7 @@ impl<T: Float> FourDof<T> {
         if !self.relaxes_longitudinally() {
             return *u;
         }
-        let kin = self.kinematics(x, u, p[px::B]);
+        let kin = self.kinematics(x, u, p);
         let kappa = self.relaxed_slips(&kin, x, p, prev, dt);
         self.seen_input(&kin, u, &kappa)
     }
@@ -469,18 +558,23 @@ impl<T: Float> FourDof<T> {
 
     fn seen_input(&self, kin: &Kinematics<T>, u: &[T; NU], kappa: &[T; NW]) -> [T; NU] {
         let mut seen = *u;
-        let radius = self.nominal_rolling_radius();
         for i in 0..NW {
             let shift = (kappa[i] - kin.kappa[i]) * kin.den[i];
-            seen[ux::OMEGA[i]] += shift / radius;
+            seen[ux::OMEGA[i]] += shift / kin.radius[i];
         }
         seen
     }
 
     /// The wheels' geometry and kinematic slips at `(x, u)` with the CoG `b` behind the front
     /// axle (module docs: wheel velocities, slips, steering).
-    fn kinematics<S: Real<Prim = T>>(&self, x: &[S; NX], u: &[S; NU], b: S) -> Kinematics<S> {
+    fn kinematics<S: Real<Prim = T>>(
+        &self,
+        x: &[S; NX],
+        u: &[S; NU],
+        p: &[S; NP],
+    ) -> Kinematics<S> {
         let v = &self.vehicle;
+        let b = p[px::B];
         let k = |c: T| S::cst(c);
         let half = T::of(0.5);
         let (vx, vy, r) = (x[sx::VX], x[sx::VY], x[sx::YAW_RATE]);
@@ -518,7 +612,17 @@ impl<T: Float> FourDof<T> {
             }
         };
         let omegas = ux::OMEGA.map(|j| u[j]);
-        let radius = self.nominal_rolling_radius();
+        // The reference radii (module docs, "Rolling radius"): each wheel's rolling radius at
+        // the load-transfer loop's first-guess loads, with the vehicle's roll share.
+        let radius: [S; NW] = if self.rolls_at_tyre_radius() {
+            let fz = match &self.reference_loads {
+                Some(fz) => fz.map(S::cst),
+                None => self.first_guess_loads(x, p, S::cst(v.front_roll_share)),
+            };
+            core::array::from_fn(|i| self.tire.effective_rolling_radius(fz[i], omegas[i]))
+        } else {
+            [S::cst(v.wheel_radius); NW]
+        };
         let v0_4 = k(v.low_speed * v.low_speed * v.low_speed * v.low_speed);
 
         // Slips in each wheel's own axes (they do not depend on the loads).
@@ -536,7 +640,7 @@ impl<T: Float> FourDof<T> {
             };
             den[i] = (vxw.sq().sq() + v0_4).sqrt().sqrt();
             let inv_d = S::one() / den[i];
-            kappa[i] = (omegas[i].scale(radius) - vxw) * inv_d;
+            kappa[i] = (omegas[i] * radius[i] - vxw) * inv_d;
             tan_alpha[i] = vyw * inv_d;
             vcx[i] = vxw;
         }
@@ -602,12 +706,11 @@ impl<T: Float> FourDof<T> {
         let (m, b, hs, iz, ix) = (p[px::MASS], p[px::B], p[px::HS], p[px::IZ], p[px::IX]);
         let l = k(v.wheelbase);
         let c = l - b;
-        let h = hs + k(v.wheel_radius);
         let g = k(v.gravity);
 
         let Kinematics { xs, ys, steer_sc, kappa, mut tan_alpha, vcx, den, radius } =
-            self.kinematics(x, u, b);
-        // Rolling radius (module docs): each pass' slips add `omega (Re(Fz) - R_k) / D`.
+            self.kinematics(x, u, p);
+        // Rolling radius (module docs): each pass' slips add `omega (Re(Fz) - R_ref) / D`.
         let rolls = self.rolls_at_tyre_radius();
         let omegas = ux::OMEGA.map(|j| u[j]);
         let spin_per_den: [S; NW] =
@@ -616,7 +719,7 @@ impl<T: Float> FourDof<T> {
             if rolls {
                 self.tire.effective_rolling_radius(fz, omegas[i])
             } else {
-                S::cst(radius)
+                radius[i]
             }
         };
 
@@ -669,7 +772,7 @@ impl<T: Float> FourDof<T> {
             for i in 0..NW {
                 let sign = if mirror(i) { -S::one() } else { S::one() };
                 let kappa = if rolls {
-                    kappa[i] + spin_per_den[i] * (rolling_radius(fz[i], i) - S::cst(radius))
+                    kappa[i] + spin_per_den[i] * (rolling_radius(fz[i], i) - radius[i])
                 } else {
                     kappa[i]
                 };
@@ -710,40 +813,9 @@ impl<T: Float> FourDof<T> {
             (fx, fy, fy_front, fy_rear)
         };
 
-        let (tf, tr) = (k(v.track_front), k(v.track_rear));
         let ms = m - k(v.unsprung_mass);
-        // Vertical loads for given force sums (the load-transfer loop's unknowns).
-        let loads = |fx: S, fy_front: S, fy_rear: S| -> [S; NW] {
-            // Longitudinal transfer through the total CoG height h (NOTES item 11).
-            let long = fx * h / (l + l);
-            let (lat_f, lat_r) = match v.form {
-                ModelForm::Thesis => {
-                    // Eq. 4.19-4.22: m ay h split by the static axle loads.
-                    let ay = fy_front + fy_rear;
-                    (ay * h * c / (l * tf), ay * h * b / (l * tr))
-                }
-                ModelForm::Coupled => {
-                    // Per axle: elastic part through the springs and dampers (roll stiffness
-                    // share), geometric part through the roll centre in the axle plane.
-                    let elastic = phi.scale(v.roll_stiffness) + roll_rate.scale(v.roll_damping);
-                    let r_w = k(v.wheel_radius);
-                    (
-                        (elastic * share + r_w * fy_front) / tf,
-                        (elastic * (S::one() - share) + r_w * fy_rear) / tr,
-                    )
-                }
-            };
-            [
-                front_static - long - lat_f,
-                front_static - long + lat_f,
-                rear_static + long - lat_r,
-                rear_static + long + lat_r,
-            ]
-        };
-
-        // Kinematic first guess: no longitudinal force, lateral forces of a steady turn.
-        let ay_guess = vx * r;
-        let mut fz = loads(S::zero(), m * ay_guess * c / l, m * ay_guess * b / l);
+        let loads = |fx: S, fy_front: S, fy_rear: S| self.loads(x, p, share, fx, fy_front, fy_rear);
+        let mut fz = self.first_guess_loads(x, p, share);
         let passes = v.load_transfer_iterations;
         let mut set = tyres(&fz, passes == 0);
         for pass in 1..=passes {
@@ -766,7 +838,7 @@ impl<T: Float> FourDof<T> {
                 if rolls {
                     S::one() / rolling_radius(fz[i], i)
                 } else {
-                    k(T::ONE / radius)
+                    S::one() / radius[i]
                 }
             });
             let f_r = (S::one() + vx.abs().scale(T::ONE / v.rolling_resistance_speed))
