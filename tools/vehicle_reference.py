@@ -20,6 +20,11 @@ Scope: MF 6.x tyre files, zero camber, pure slip (dekf's default, `SlipMode::Pur
 coupled model form (dekf's default, `ModelForm::Coupled`), forward-Euler discretisation. The
 non-analytic pieces (|x|, sgn, min) act on the real part, so the complex step stays exact.
 
+Rolling radius (`rolling_radius=True`, the default as dekf's, four_dof.rs module docs): each
+wheel's slip is (omega R_ref - Vcx) / D with R_ref its tyre's effective rolling radius
+(Pacejka 2012 A3.1, A3.6) at the load-transfer loop's first-guess loads, plus, in each pass,
+omega (Re(Fz) - R_ref) / D at the pass' loads.
+
 Lateral tyre relaxation (`relaxation=True`, four_dof.rs module docs): per axle a relaxed
 slip s_a, s_a' = D_a (tan(alpha_a) - s_a) / sigma_a with sigma_a = |K_ya(Fz_static)| / C_y
 (Pacejka 2012 sec. 7.2; C_y the .tir's LATERAL_STIFFNESS), each wheel seeing its kinematic
@@ -108,8 +113,24 @@ class PureTyre:
         # Not through c(): its fallback for an absent key starting with "L" is a scale
         # factor's 1.
         self.c_y = float(t.values.get("LATERAL_STIFFNESS", 0.0))
+        # The effective rolling radius (Pacejka 2012 A3.1, A3.6): MF 6.x's Q_RE0 (default 1)
+        # and Q_V1, BREFF, DREFF, FREFF, and the vertical stiffness at the inflation pressure
+        # Cz = VERTICAL_STIFFNESS (1 + PFZ1 dpi).
+        val = lambda key, default: float(t.values.get(key, default))  # noqa: E731
+        self.q_re0, self.q_v1 = val("Q_RE0", 1.0), val("Q_V1", 0.0)
+        self.breff, self.dreff, self.freff = val("BREFF", 0.0), val("DREFF", 0.0), val("FREFF", 0.0)
+        self.cz = val("VERTICAL_STIFFNESS", 0.0) * (1.0 + val("PFZ1", 0.0) * dpi)
+        self.fnomin, self.v0 = c("FNOMIN"), c("LONGVL")
         if c("LMUV") != 0.0:
             raise ValueError(f"{path}: LMUV != 0 (slip-speed friction decay) is not supported")
+
+    def rolling_radius(self, fz, omega):
+        """Effective rolling radius Re [m] at load fz [N] and spin omega [rad/s]: (A3.1) the
+        free radius R0 (Q_RE0 + Q_V1 (R0 omega / V0)^2), (A3.6) less (Fz0 / Cz) (FREFF x +
+        DREFF atan(BREFF x)), x = Fz / Fz0 with Fz0 = FNOMIN; a negative load counts as none."""
+        x = np.where(np.real(fz) > 0.0, fz, 0.0 * fz) / self.fnomin
+        free = self.r0 * (self.q_re0 + self.q_v1 * (self.r0 * omega / self.v0) ** 2)
+        return free - (self.fnomin / self.cz) * (self.freff * x + self.dreff * np.arctan(self.breff * x))
 
     def cornering_stiffness(self, fz):
         """K_ya at zero camber (4.E25)."""
@@ -175,12 +196,15 @@ class FourDof:
     """The coupled 4-DOF model (four_dof.rs module docs) over a leading batch axis."""
 
     def __init__(self, vehicle: dict, tyre: PureTyre, side: str,
-                 relaxation: bool = False) -> None:
+                 relaxation: bool = False, rolling_radius: bool = True) -> None:
         """`vehicle`: the keys of `dekf.VehicleParams().to_dict()`; missing ones of
         MODEL_CONSTANTS take its values. `side`: the side the tyre file is fitted for.
-        `relaxation`: the tyres' lateral relaxation."""
+        `relaxation`: the tyres' lateral relaxation. `rolling_radius`: the wheels roll at the
+        tyre's effective rolling radius of their load (four_dof.rs, "Rolling radius"), else at
+        the wheel radius."""
         v = {**MODEL_CONSTANTS, **vehicle}
         self.relaxation = relaxation and tyre.c_y > 0.0
+        self.rolling_radius = rolling_radius and tyre.cz > 0.0 and tyre.q_re0 > 0.0
         if v.get("form", "coupled") != "coupled" or v.get("slip_mode", "pure") != "pure":
             raise ValueError("only the coupled form with pure slip is implemented")
         self.v = v
@@ -222,11 +246,28 @@ class FourDof:
         vxw = vxb * co + vyb * s
         vyw = vyb * co - vxb * s
         den = np.sqrt(np.sqrt(vxw**4 + v["low_speed"] ** 4))
-        kappa = (omega * v["wheel_radius"] - vxw) / den
         slip = vyw / den  # vehicle side (the left wheel's ISO-W sign)
 
         fs = m * g * c / (2.0 * lw)
         rs = m * g * b / (2.0 * lw)
+        elastic = phi * v["roll_stiffness"] + rr * v["roll_damping"]
+        sf = v["front_roll_share"]
+        rw = v["wheel_radius"]
+
+        def loads(fx, fy_f, fy_r):
+            long = fx * h / (2.0 * lw)
+            lat_f = (elastic * sf + rw * fy_f) / tf
+            lat_r = (elastic * (1.0 - sf) + rw * fy_r) / tr
+            return np.concatenate([fs - long - lat_f, fs - long + lat_f,
+                                   rs + long - lat_r, rs + long + lat_r], axis=1)
+
+        # the first guess of the load-transfer loop: no Fx, the lateral forces of ay = vx r
+        ay_guess = vx * r
+        fz_guess = loads(0.0, m * ay_guess * c / lw, m * ay_guess * b / lw)
+        # slips at the reference radii (the rolling radius at the first-guess loads); each
+        # pass adds omega (Re(Fz) - R_ref) / D at its loads
+        r_ref = self.tyre.rolling_radius(fz_guess, omega) if self.rolling_radius else rw
+        kappa = (omega * r_ref - vxw) / den
         # lateral relaxation per axle: the lag of the axle's mean slip
         slip_dot = []
         if self.relaxation:
@@ -246,23 +287,14 @@ class FourDof:
         tan_alpha = slip * self.mirror
 
         def tyres(fz):
-            fx, fy, mz = self.tyre.forces(kappa, tan_alpha, fz, vxw)
+            k = kappa
+            if self.rolling_radius:
+                k = kappa + omega * (self.tyre.rolling_radius(fz, omega) - r_ref) / den
+            fx, fy, mz = self.tyre.forces(k, tan_alpha, fz, vxw)
             fy = fy * self.mirror
             return fx * co - fy * s, fx * s + fy * co, mz * self.mirror
 
-        elastic = phi * v["roll_stiffness"] + rr * v["roll_damping"]
-        sf = v["front_roll_share"]
-        rw = v["wheel_radius"]
-
-        def loads(fx, fy_f, fy_r):
-            long = fx * h / (2.0 * lw)
-            lat_f = (elastic * sf + rw * fy_f) / tf
-            lat_r = (elastic * (1.0 - sf) + rw * fy_r) / tr
-            return np.concatenate([fs - long - lat_f, fs - long + lat_f,
-                                   rs + long - lat_r, rs + long + lat_r], axis=1)
-
-        ay_guess = vx * r
-        fz = loads(0.0, m * ay_guess * c / lw, m * ay_guess * b / lw)
+        fz = fz_guess
         fxb, fyb, mz = tyres(fz)
         for _ in range(int(v["load_transfer_iterations"])):
             fz = loads(fxb.sum(axis=1, keepdims=True), fyb[:, 0:1] + fyb[:, 1:2],

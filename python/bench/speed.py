@@ -52,7 +52,7 @@ def inputs(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     z = np.tile(sim["z"], (reps, 1))[:n].copy()
     dt = float(sim["t"][1] - sim["t"][0])
     t = np.arange(n) * dt
-    vx0 = float(np.mean(u[0, 1:]) * dekf.VehicleParams().wheel_radius)
+    vx0 = dekf.speed_from_wheels(u[0, 1:])
     return t, u, z, vx0
 
 

@@ -31,6 +31,7 @@ from ._dekf import (
     read_log,
     replay,
     simulate,
+    speed_from_wheels,
     validate,
 )
 
@@ -61,5 +62,6 @@ __all__ = [
     "read_log",
     "replay",
     "simulate",
+    "speed_from_wheels",
     "validate",
 ]

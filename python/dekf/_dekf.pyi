@@ -30,6 +30,7 @@ __all__ = [
     "read_log",
     "replay",
     "simulate",
+    "speed_from_wheels",
     "validate",
 ]
 
@@ -294,6 +295,16 @@ class DualEkf:
     def tire(self) -> Tire: ...
     @property
     def settings(self) -> Settings: ...
+
+def speed_from_wheels(
+    omega: Sequence[float],
+    *,
+    vehicle: Optional[VehicleParams] = None,
+    tire: Optional[Tire] = None,
+    settings: Optional[Settings] = None,
+) -> float:
+    """A first speed [m/s] from the four wheel speeds [rad/s]: their mean times the model's
+    nominal rolling radius, as ``dekf replay`` and ``dekf.validate`` start the filter."""
 
 def linearize(
     x: Sequence[float],

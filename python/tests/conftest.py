@@ -26,4 +26,4 @@ def dlc() -> dict:
 
 def vx0_of(sim: dict) -> float:
     """The initial speed from the wheel speeds (as the replay starts the filter)."""
-    return float(np.mean(sim["u"][0, 1:]) * dekf.VehicleParams().wheel_radius)
+    return dekf.speed_from_wheels(sim["u"][0, 1:])

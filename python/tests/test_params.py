@@ -11,6 +11,8 @@ import pytest
 import dekf
 from conftest import vx0_of
 
+REPO = pathlib.Path(__file__).resolve().parents[2]
+
 VEHICLE_KEYS = [
     "wheelbase", "track_front", "track_rear", "wheel_radius", "unsprung_mass",
     "roll_stiffness", "roll_damping", "steering_ratio", "pitch_stiffness", "front_roll_share",
@@ -240,3 +242,37 @@ def test_settings_tyre_transients(dlc: dict) -> None:
     d = dekf.Settings(longitudinal_relaxation=False, carcass_damping_time=0.001).to_dict()
     assert d["longitudinal_relaxation"] is False and d["carcass_damping_time"] == 0.001
     assert dekf.Settings.from_dict(d).to_dict() == d
+
+
+def test_settings_effective_rolling_radius(dlc: dict, tmp_path: pathlib.Path) -> None:
+    """The wheels roll at the tyre's effective rolling radius of their load (four_dof.rs,
+    "Rolling radius"): a setting, on by default; off, the model rolls at wheel_radius, which
+    changes the estimates; a tyre without VERTICAL_STIFFNESS needs it off. The first speed from
+    the wheel speeds follows the same radius."""
+    assert dekf.Settings().effective_rolling_radius
+    t, u, z = dlc["t"][:600], dlc["u"][:600], dlc["z"][:600]
+    on = dekf.DualEkf(vx0=vx0_of(dlc))
+    assert on.run(t, u, z)["ok"].all()
+    off_settings = dekf.Settings(effective_rolling_radius=False)
+    vx0_off = dekf.speed_from_wheels(u[0, 1:], settings=off_settings)
+    assert vx0_off == pytest.approx(np.mean(u[0, 1:]) * dekf.VehicleParams().wheel_radius, rel=1e-14)
+    r_nominal = float(dekf.Tire.thesis().effective_rolling_radius(4000.0))
+    assert vx0_of(dlc) == pytest.approx(np.mean(u[0, 1:]) * r_nominal, rel=1e-14)
+    off = dekf.DualEkf(settings=off_settings, vx0=vx0_off)
+    assert off.run(t, u, z)["ok"].all()
+    assert not np.allclose(off.params, on.params, rtol=1e-6, atol=0.0)
+    d = off_settings.to_dict()
+    assert d["effective_rolling_radius"] is False
+    assert dekf.Settings.from_dict(d) == off_settings
+    # linearize follows the keyword: the slips at the two radii differ.
+    x, uu = [20.0, 0.0, 0.0, 0.0, 0.0], [0.0] + [20.0 / 0.34] * 4
+    assert dekf.linearize(x, uu)["f"][0] != dekf.linearize(x, uu, effective_rolling_radius=False)["f"][0]
+    # A tyre without the vertical stiffness: an error naming the setting, unless it is off.
+    text = (REPO / "data" / "tires" / "thesis_van_205_60R15_MF62.tir").read_text(encoding="latin-1")
+    bare = tmp_path / "no_cz.tir"
+    bare.write_text("\n".join(
+        line for line in text.splitlines() if not line.strip().startswith("VERTICAL_STIFFNESS")))
+    tire = dekf.Tire.from_tir(bare)
+    with pytest.raises(ValueError, match="effective_rolling_radius"):
+        dekf.DualEkf(tire=tire, vx0=20.0)
+    dekf.DualEkf(tire=tire, settings=off_settings, vx0=20.0)

@@ -134,7 +134,7 @@ def test_replay_summary(log: tuple[pathlib.Path, dict], tmp_path: pathlib.Path) 
     # samples, same first sample only initialising).
     r = dekf.read_log(p)
     v = r["valid"]
-    vx0 = float(np.sum(r["u"][v][0, 1:]) * 0.25 * dekf.VehicleParams().wheel_radius)
+    vx0 = dekf.speed_from_wheels(r["u"][v][0, 1:])
     est = dekf.DualEkf(vx0=vx0).run(r["t"][v], r["u"][v], r["z"][v])
     assert s["steps"] == int(v.sum()) - 1
     for i, name in enumerate(dekf.PARAM_NAMES):

@@ -114,3 +114,34 @@ def test_tir_errors(tmp_path: pathlib.Path) -> None:
     bad.write_text("[MODEL]\nFITTYP = 'x\n")
     with pytest.raises(dekf.TireFileError):
         dekf.Tire.from_tir(bad)
+
+
+def test_effective_rolling_radius(tmp_path: pathlib.Path) -> None:
+    """Pacejka 2012 (A3.1) and (A3.6) typed out here from the .tir's coefficients (the
+    vehicle reference model's formula, tools/vehicle_reference.py, is a third copy): R0 (Q_RE0
+    + Q_V1 (R0 omega / LONGVL)^2) - (FNOMIN / Cz) (FREFF x + DREFF atan(BREFF x)), x = Fz /
+    FNOMIN; 1e-14 relative, broadcasting like the forces; the thesis tyre's 0.33988 m at the
+    unladen van's static load (the Rust test's number); a tyre without VERTICAL_STIFFNESS has
+    none."""
+    t = dekf.Tire.thesis()
+    c = t.coefficient
+    fz = np.array([[0.0], [2000.0], [5396.4], [9000.0]])
+    omega = np.array([0.0, 30.0, -60.0])
+    x = fz / c("FNOMIN")
+    r0 = c("UNLOADED_RADIUS")
+    want = r0 * (c("Q_RE0") + c("Q_V1") * (r0 * omega / c("LONGVL")) ** 2) - (
+        c("FNOMIN") / c("VERTICAL_STIFFNESS")) * (c("FREFF") * x + c("DREFF") * np.arctan(c("BREFF") * x))
+    got = t.effective_rolling_radius(fz, omega)
+    assert got.shape == (4, 3) and got.dtype == np.float64
+    np.testing.assert_allclose(got, want, rtol=1e-14, atol=0.0)
+    assert float(t.effective_rolling_radius(5396.4)) == pytest.approx(0.3398786178103533, rel=1e-14)
+    # Heavier loads roll on smaller radii; spin grows the free radius.
+    assert np.all(np.diff(got[:, 0]) < 0.0) and got[2, 2] > got[2, 0]
+    text = TIRS["thesis"].read_text(encoding="latin-1")
+    bare = tmp_path / "no_cz.tir"
+    bare.write_text("\n".join(
+        line for line in text.splitlines() if not line.strip().startswith("VERTICAL_STIFFNESS")))
+    with pytest.raises(ValueError, match="effective rolling radius"):
+        dekf.Tire.from_tir(bare).effective_rolling_radius(4000.0)
+    with pytest.raises(ValueError, match="broadcast"):
+        t.effective_rolling_radius(np.zeros(3), np.zeros(4))

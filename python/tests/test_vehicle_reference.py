@@ -34,7 +34,8 @@ def model() -> ref.FourDof:
 
 
 def omegas(vx: float, slip: tuple[float, float, float, float]) -> list[float]:
-    r = dekf.VehicleParams().wheel_radius
+    # About the thesis tyre's effective rolling radius (0.340 m at the unladen static load).
+    r = float(dekf.Tire.thesis().effective_rolling_radius(5400.0))
     return [vx * (1.0 + s) / r for s in slip]
 
 

@@ -57,7 +57,7 @@ def series(run: dict, sim: dict, key: str, truth_key: str) -> tuple[np.ndarray, 
 
 def run_case(maneuver: str, load: str, seed: int) -> dict:
     sim = dekf.simulate(maneuver, load, seed=seed)
-    vx0 = float(np.mean(sim["u"][0, 1:]) * dekf.VehicleParams().wheel_radius)
+    vx0 = dekf.speed_from_wheels(sim["u"][0, 1:])
     out = {"sim": sim, "scores": dekf.validate(maneuver, load, seed=seed)}
     for tag, freeze in (("without", True), ("with", False)):
         f = dekf.DualEkf(settings=dekf.Settings(freeze=freeze), vx0=vx0)

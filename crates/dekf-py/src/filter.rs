@@ -347,6 +347,25 @@ fn lin_dict<'py>(
     Ok(d)
 }
 
+/// A first speed [m/s] from four wheel speeds `omega` [rad/s] (fl, fr, rl, rr): their mean
+/// times the model's nominal rolling radius (the tyre's effective rolling radius at its
+/// nominal load, or the vehicle's `wheel_radius` with `effective_rolling_radius=False`), as
+/// `dekf replay` and `dekf.validate` start the filter.
+#[pyfunction]
+#[pyo3(signature = (omega, *, vehicle=None, tire=None, settings=None))]
+pub fn speed_from_wheels(
+    omega: [f64; 4],
+    vehicle: Option<PyRef<'_, PyVehicleParams>>,
+    tire: Option<PyRef<'_, PyTire>>,
+    settings: Option<PyRef<'_, PySettings>>,
+) -> PyResult<f64> {
+    let v = vehicle.map(|v| v.clone()).unwrap_or_else(PyVehicleParams::thesis);
+    let t = tire.map(|t| t.clone()).unwrap_or_else(PyTire::thesis_tire);
+    let s = settings.map(|s| s.clone()).unwrap_or_else(PySettings::defaults);
+    let (model, _) = model_and_settings(&v, &t, &s)?;
+    Ok(omega.iter().sum::<f64>() * 0.25 * model.nominal_rolling_radius())
+}
+
 /// The model's one-step transition and measurement with their exact Jacobians at `(x, u, p)`
 /// over `dt` (see the type stubs for the keys).
 #[pyfunction]

@@ -31,6 +31,7 @@ fn dekf_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<tire::PyTire>()?;
     m.add_class::<filter::PyDualEkf>()?;
     m.add_function(wrap_pyfunction!(filter::linearize, m)?)?;
+    m.add_function(wrap_pyfunction!(filter::speed_from_wheels, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sim::validate, m)?)?;
     m.add_function(wrap_pyfunction!(log::read_log, m)?)?;

@@ -670,7 +670,8 @@ impl PySettings {
         }
     }
 
-    fn defaults() -> Self {
+    /// The defaults of `Settings()` (the bounds and the initial guess from the vehicle).
+    pub fn defaults() -> Self {
         let slip = dekf_core::vehicle::VehicleParams::<f64>::default().slip_mode;
         // The bounds and the initial guess follow the vehicle (None: from its empty vehicle).
         Self {
