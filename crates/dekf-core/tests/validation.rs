@@ -181,20 +181,20 @@ fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
 }
 
 #[test]
-#[ignore = "target not met (issue 4): 3 seeds, ix +5.50 % load 1 seed 2 (limit 5 %; the \
-            load-shape prior's k_roll^2 0.12 against load 1's 0.083 is +3.9 % of ix by \
-            itself), every other parameter within its target (worst mass 1.24 %, b 1.06 %, hs \
-            1.78 %; the unladen seed 2's mass, -2.36 % in session 10, met since the \
-            longitudinal tyre relaxation); 20 seeds reach mass 6.3 / 3.0 / 5.7 %, the torque \
-            sensor's gain errors (docs/diagnosis.md sections 14, 15)"]
+#[ignore = "target not met (issue 4): 3 seeds, ix +5.56 % load 1 seed 2 (limit 5 %; +5.50 % \
+            in session 12; the load-shape prior's k_roll^2 0.12 against load 1's 0.083 is \
+            +3.9 % of ix by itself), every other parameter within its target (worst mass \
+            1.19 %, b 0.97 %, hs 1.93 %); 20 seeds reach mass 6.6 / 2.9 / 5.6 %, the torque \
+            sensor's gain errors (docs/diagnosis.md sections 14, 15, 19)"]
 fn route_parameters_within_targets() {
     check_params("route", route(), &[0, 1, 2, 3, 4], ROUTE_LIMITS);
 }
 
+/// Met since session 13 (the wheels at their tyre's effective rolling radius of their load):
+/// load 2's yaw rate RMS 0.00131 with the update against 0.00142 without (0.00133 against
+/// 0.00130 in session 12); in the 20 seeds of docs/validation.md every loaded state is as
+/// good or better with the update.
 #[test]
-#[ignore = "target not met (issue 4): load 2 yaw rate RMS 0.00133 with vs 0.00130 without \
-            (0.00151 vs 0.00145 in session 10); load 1 and every other state better with the \
-            update"]
 fn route_update_never_worsens_a_state() {
     check_update_not_worse("route", route(), &["load 1", "load 2"]);
 }
