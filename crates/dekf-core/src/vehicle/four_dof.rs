@@ -324,6 +324,39 @@ struct Kinematics<S: Real> {
 }
 
 /// Forces of the four tyres for given loads.
+/// The load-transfer loop's loads as a function of its unknowns ([`FourDof::load_transfer`]).
+struct LoadTransfer<S> {
+    /// The static loads of a front and a rear wheel [N].
+    statics: [S; 2],
+    /// Each wheel's longitudinal transfer per newton of total longitudinal force [-].
+    long_per_fx: S,
+    /// The front and rear lateral transfers without lateral forces (the springs' and
+    /// dampers') [N].
+    lateral0: [S; 2],
+    /// The front and rear lateral transfers per newton of lateral force [-]: of the axle's own
+    /// (coupled form) or of the total (thesis form, `summed`).
+    per_fy: [S; 2],
+    summed: bool,
+}
+
+impl<S: Real> LoadTransfer<S> {
+    /// The loads [N] (layout [`wheel`]) for the force sums `fx` (total longitudinal) and
+    /// `fy_front`, `fy_rear` (each axle's lateral) [N].
+    fn at(&self, fx: S, fy_front: S, fy_rear: S) -> [S; NW] {
+        let long = fx * self.long_per_fx;
+        let (fy_f, fy_r) = if self.summed {
+            let fy = fy_front + fy_rear;
+            (fy, fy)
+        } else {
+            (fy_front, fy_rear)
+        };
+        let lat_f = self.lateral0[0] + fy_f * self.per_fy[0];
+        let lat_r = self.lateral0[1] + fy_r * self.per_fy[1];
+        let [front, rear] = self.statics;
+        [front - long - lat_f, front - long + lat_f, rear + long - lat_r, rear + long + lat_r]
+    }
+}
+
 struct TyreSet<S> {
     /// The longitudinal slips the tyres saw (module docs, "Rolling radius").
     kappa: [S; NW],
@@ -351,7 +384,7 @@ impl<T: Float> FourDof<T> {
         let (m, b) = (p[px::MASS], p[px::B]);
         let l = self.vehicle.wheelbase;
         let share = self.vehicle.front_roll_share;
-        self.loads(x, p, share, m * ax, m * ay * (l - b) / l, m * ay * b / l)
+        self.load_transfer(x, p, share).at(m * ax, m * ay * (l - b) / l, m * ay * b / l)
     }
 
     /// Whether the tyres' lateral relaxation is on: the coupled form with
@@ -393,64 +426,64 @@ impl<T: Float> FourDof<T> {
         }
     }
 
-    /// The vertical loads [N] (layout [`wheel`]) at `(x, p)` for the force sums `fx` (total
-    /// longitudinal) and `fy_front`, `fy_rear` (each axle's lateral) [N], the load-transfer
-    /// loop's unknowns (module docs, "Vertical loads"), with the front axle's roll share
-    /// `share`.
-    fn loads<S: Real<Prim = T>>(
+    /// The load-transfer loop's loads at `(x, p)` with the front axle's roll share `share`,
+    /// as a function of its unknowns (module docs, "Vertical loads"): what does not depend on
+    /// them, computed once.
+    fn load_transfer<S: Real<Prim = T>>(
         &self,
         x: &[S; NX],
         p: &[S; NP],
         share: S,
-        fx: S,
-        fy_front: S,
-        fy_rear: S,
-    ) -> [S; NW] {
+    ) -> LoadTransfer<S> {
         let v = &self.vehicle;
-        let k = |c: T| S::cst(c);
         let (m, b) = (p[px::MASS], p[px::B]);
-        let l = k(v.wheelbase);
-        let c = l - b;
-        let h = p[px::HS] + k(v.wheel_radius);
-        let (tf, tr) = (k(v.track_front), k(v.track_rear));
-        let mg = m.scale(v.gravity);
-        let front_static = mg * c / (l + l);
-        let rear_static = mg * b / (l + l);
-        // Longitudinal transfer through the total CoG height h (NOTES item 11).
-        let long = fx * h / (l + l);
-        let (lat_f, lat_r) = match v.form {
+        let l = v.wheelbase;
+        let c = S::cst(l) - b;
+        let h = p[px::HS] + S::cst(v.wheel_radius);
+        let half_mg_per_l = m.scale(T::of(0.5) * v.gravity / l);
+        let (tf, tr) = (v.track_front, v.track_rear);
+        let (lateral0, per_fy) = match v.form {
+            // Eq. 4.19-4.22: m ay h split by the static axle loads.
             ModelForm::Thesis => {
-                // Eq. 4.19-4.22: m ay h split by the static axle loads.
-                let ay = fy_front + fy_rear;
-                (ay * h * c / (l * tf), ay * h * b / (l * tr))
+                let hl = h.scale(T::ONE / l);
+                ([S::zero(); 2], [hl * c.scale(T::ONE / tf), hl * b.scale(T::ONE / tr)])
             }
+            // Per axle: elastic part through the springs and dampers (roll stiffness share),
+            // geometric part through the roll centre in the axle plane.
             ModelForm::Coupled => {
-                // Per axle: elastic part through the springs and dampers (roll stiffness
-                // share), geometric part through the roll centre in the axle plane.
                 let elastic =
                     x[sx::ROLL].scale(v.roll_stiffness) + x[sx::ROLL_RATE].scale(v.roll_damping);
-                let r_w = k(v.wheel_radius);
+                let rw = v.wheel_radius;
                 (
-                    (elastic * share + r_w * fy_front) / tf,
-                    (elastic * (S::one() - share) + r_w * fy_rear) / tr,
+                    [
+                        (elastic * share).scale(T::ONE / tf),
+                        (elastic * (S::one() - share)).scale(T::ONE / tr),
+                    ],
+                    [S::cst(rw / tf), S::cst(rw / tr)],
                 )
             }
         };
-        [
-            front_static - long - lat_f,
-            front_static - long + lat_f,
-            rear_static + long - lat_r,
-            rear_static + long + lat_r,
-        ]
+        LoadTransfer {
+            statics: [half_mg_per_l * c, half_mg_per_l * b],
+            // Longitudinal transfer through the total CoG height h (NOTES item 11).
+            long_per_fx: h.scale(T::of(0.5) / l),
+            lateral0,
+            per_fy,
+            summed: v.form == ModelForm::Thesis,
+        }
     }
 
     /// The load-transfer loop's kinematic first guess [N]: no longitudinal force, the lateral
     /// forces of a steady turn (`ay = vx r`, split by the static axle loads).
     fn first_guess_loads<S: Real<Prim = T>>(&self, x: &[S; NX], p: &[S; NP], share: S) -> [S; NW] {
         let (m, b) = (p[px::MASS], p[px::B]);
-        let l = S::cst(self.vehicle.wheelbase);
+        let l = self.vehicle.wheelbase;
         let may = m * x[sx::VX] * x[sx::YAW_RATE];
-        self.loads(x, p, share, S::zero(), may * (l - b) / l, may * b / l)
+        self.load_transfer(x, p, share).at(
+            S::zero(),
+            (may * (S::cst(l) - b)).scale(T::ONE / l),
+            (may * b).scale(T::ONE / l),
+        )
     }
 
     /// Longitudinal tyre relaxation over one step of `dt` [s] (module docs, "Longitudinal tyre
@@ -814,8 +847,11 @@ impl<T: Float> FourDof<T> {
         };
 
         let ms = m - k(v.unsprung_mass);
-        let loads = |fx: S, fy_front: S, fy_rear: S| self.loads(x, p, share, fx, fy_front, fy_rear);
-        let mut fz = self.first_guess_loads(x, p, share);
+        let transfer = self.load_transfer(x, p, share);
+        let loads = |fx: S, fy_front: S, fy_rear: S| transfer.at(fx, fy_front, fy_rear);
+        // Kinematic first guess: no longitudinal force, lateral forces of a steady turn.
+        let may = m * vx * r;
+        let mut fz = loads(S::zero(), may * c / l, may * b / l);
         let passes = v.load_transfer_iterations;
         let mut set = tyres(&fz, passes == 0);
         for pass in 1..=passes {
