@@ -1033,53 +1033,60 @@ mod tests {
         }
     }
 
+    /// A `[tire]` switch `name` (default `default`) that needs the `.tir` key `tir_key`: both
+    /// values reach the model (`set` reads the switch back, `acts` whether it acts), a value of
+    /// the wrong type `bad` is an error naming the switch, and on with a tyre without the key
+    /// is an error naming the key and the file (`file`, in a directory tagged `tag`) while off
+    /// builds. Returns the configuration built with it off.
+    fn check_tyre_switch(
+        (name, default, bad): (&str, bool, &str),
+        (tir_key, tag, file): (&str, &str, &str),
+        set: fn(&Config) -> bool,
+        acts: fn(&Config) -> bool,
+    ) -> Config {
+        let key = format!("{name} = {default}");
+        for on in [false, true] {
+            let text = with(&key, &format!("{name} = {on}"));
+            let c = ConfigFile::parse(&text, "v").unwrap().build(Path::new("."), None).unwrap();
+            assert_eq!(set(&c), on);
+            assert_eq!(acts(&c), on);
+        }
+        let e = build_err(&with(&key, &format!("{name} = {bad}")));
+        assert!(e.contains(name), "{e}");
+        let dir = thesis_tir_without(tir_key, tag, file);
+        let text = with("# tir = \"path/to/tyre.tir\"", &format!("tir = \"{file}\""))
+            .replace(&key, &format!("{name} = true"));
+        let e = ConfigFile::parse(&text, "v").unwrap().build(&dir, None).unwrap_err().to_string();
+        assert!(e.contains(tir_key) && e.contains(file), "{e}");
+        let off = text.replace(&format!("{name} = true"), &format!("{name} = false"));
+        let c = ConfigFile::parse(&off, "v").unwrap().build(&dir, None).unwrap();
+        assert!(!acts(&c));
+        std::fs::remove_dir_all(&dir).unwrap();
+        c
+    }
+
     #[test]
     fn longitudinal_relaxation_key_and_its_tyre_data() {
         let default = VehicleParams::<f64>::default().longitudinal_relaxation;
-        let key = format!("longitudinal_relaxation = {default}");
-        for on in [false, true] {
-            let text = with(&key, &format!("longitudinal_relaxation = {on}"));
-            let c = ConfigFile::parse(&text, "v").unwrap().build(Path::new("."), None).unwrap();
-            assert_eq!(c.model.vehicle.longitudinal_relaxation, on);
-            assert_eq!(c.model.relaxes_longitudinally(), on);
-        }
-        let e = build_err(&with(&key, "longitudinal_relaxation = 1"));
-        assert!(e.contains("longitudinal_relaxation"), "{e}");
-        // A tyre without LONGITUDINAL_STIFFNESS: an error naming the tyre, unless it is off.
-        let dir = thesis_tir_without("LONGITUDINAL_STIFFNESS", "lrelax", "no_cx.tir");
-        let text = with("# tir = \"path/to/tyre.tir\"", "tir = \"no_cx.tir\"")
-            .replace(&key, "longitudinal_relaxation = true");
-        let e = ConfigFile::parse(&text, "v").unwrap().build(&dir, None).unwrap_err().to_string();
-        assert!(e.contains("LONGITUDINAL_STIFFNESS") && e.contains("no_cx.tir"), "{e}");
-        let off = text.replace("longitudinal_relaxation = true", "longitudinal_relaxation = false");
-        let c = ConfigFile::parse(&off, "v").unwrap().build(&dir, None).unwrap();
-        assert!(!c.model.relaxes_longitudinally());
-        std::fs::remove_dir_all(&dir).unwrap();
+        check_tyre_switch(
+            ("longitudinal_relaxation", default, "1"),
+            ("LONGITUDINAL_STIFFNESS", "lrelax", "no_cx.tir"),
+            |c| c.model.vehicle.longitudinal_relaxation,
+            |c| c.model.relaxes_longitudinally(),
+        );
     }
 
     #[test]
     fn effective_rolling_radius_key_and_its_tyre_data() {
         let default = VehicleParams::<f64>::default().effective_rolling_radius;
         assert!(default);
-        let key = format!("effective_rolling_radius = {default}");
-        for on in [false, true] {
-            let text = with(&key, &format!("effective_rolling_radius = {on}"));
-            let c = ConfigFile::parse(&text, "v").unwrap().build(Path::new("."), None).unwrap();
-            assert_eq!(c.model.vehicle.effective_rolling_radius, on);
-            assert_eq!(c.model.rolls_at_tyre_radius(), on);
-        }
-        let e = build_err(&with(&key, "effective_rolling_radius = \"yes\""));
-        assert!(e.contains("effective_rolling_radius"), "{e}");
-        // A tyre without VERTICAL_STIFFNESS: an error naming the tyre, unless it is off.
-        let dir = thesis_tir_without("VERTICAL_STIFFNESS", "rreff", "no_cz.tir");
-        let text = with("# tir = \"path/to/tyre.tir\"", "tir = \"no_cz.tir\"");
-        let e = ConfigFile::parse(&text, "v").unwrap().build(&dir, None).unwrap_err().to_string();
-        assert!(e.contains("VERTICAL_STIFFNESS") && e.contains("no_cz.tir"), "{e}");
-        let off = text.replace(&key, "effective_rolling_radius = false");
-        let c = ConfigFile::parse(&off, "v").unwrap().build(&dir, None).unwrap();
-        assert!(!c.model.rolls_at_tyre_radius());
-        assert_eq!(c.model.nominal_rolling_radius(), c.model.vehicle.wheel_radius);
-        std::fs::remove_dir_all(&dir).unwrap();
+        let off = check_tyre_switch(
+            ("effective_rolling_radius", default, "\"yes\""),
+            ("VERTICAL_STIFFNESS", "rreff", "no_cz.tir"),
+            |c| c.model.vehicle.effective_rolling_radius,
+            |c| c.model.rolls_at_tyre_radius(),
+        );
+        assert_eq!(off.model.nominal_rolling_radius(), off.model.vehicle.wheel_radius);
     }
 
     #[test]

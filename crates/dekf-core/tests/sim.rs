@@ -42,6 +42,15 @@ fn no_offsets(p: &mut PlantParams) {
     }
 }
 
+/// A lossless coast's configuration: ideal sensors, no drag, no rolling resistance, no tyre
+/// offsets ([`no_offsets`]).
+fn lossless(c: &mut SimConfig) {
+    c.sensors = SensorSpec::ideal();
+    c.vehicle.drag_area = 0.0;
+    c.vehicle.rolling_resistance = 0.0;
+    no_offsets(&mut c.vehicle);
+}
+
 #[test]
 fn steady_cornering_lateral_acceleration_and_roll_gradient() {
     // Constant speed on the 100 m circle: ay = v^2 / R (2 %), and the roll angle per unit
@@ -95,11 +104,8 @@ fn the_wheels_roll_at_the_tyre_s_effective_rolling_radius() {
             Maneuver::Coast { speed: 20.0, duration: 4.0, wheel_slip: 0.0 },
             LoadCase::Load1,
             |c| {
-                c.sensors = SensorSpec::ideal();
-                c.vehicle.drag_area = 0.0;
-                c.vehicle.rolling_resistance = 0.0;
+                lossless(c);
                 c.vehicle.effective_rolling_radius = effective;
-                no_offsets(&mut c.vehicle);
             },
         );
         let tire = &r.config.vehicle.tire;
@@ -148,12 +154,7 @@ fn coasting_never_gains_energy() {
     let r = run(
         Maneuver::Coast { speed: 20.0, duration: 5.0, wheel_slip: 0.02 },
         LoadCase::Unladen,
-        |c| {
-            c.sensors = SensorSpec::ideal();
-            c.vehicle.drag_area = 0.0;
-            c.vehicle.rolling_resistance = 0.0;
-            no_offsets(&mut c.vehicle);
-        },
+        lossless,
     );
     // Kinetic energy plus the carcasses' elastic energy (which the relaxed slips store).
     let ke: Vec<f64> =

@@ -3,6 +3,8 @@
 
 #![allow(clippy::cast_possible_truncation)] // f64 -> f32 and step counts, on purpose
 
+mod common;
+
 use dekf_core::dual::Dual;
 use dekf_core::tire::{SlipMode, TireInput};
 use dekf_core::vehicle::state::{px, sx, ux, wheel, yx, NP, NU, NV, NX};
@@ -397,27 +399,10 @@ fn rolling_at(
     vx: f64,
     steer: f64,
 ) -> ([f64; NX], [f64; NU]) {
-    let w = free_rolling(model, p, vx);
+    let w = common::free_rolling_spins(model, p, vx);
     let mut x = [0.0; NX];
     x[sx::VX] = vx;
     (x, [steer, w[0], w[1], w[2], w[3]])
-}
-
-/// The wheel spins of free rolling at `vx` under the static loads of `p`, at `model`'s
-/// rolling radius (`omega Re(Fz, omega) = vx` by fixed-point iteration).
-fn free_rolling(model: &FourDof<f64>, p: &Inertial<f64>, vx: f64) -> [f64; 4] {
-    let v = &model.vehicle;
-    let l = v.wheelbase;
-    let loads = [p.mass * v.gravity * (l - p.b) / (2.0 * l), p.mass * v.gravity * p.b / (2.0 * l)];
-    core::array::from_fn(|i| {
-        let mut w = vx / model.nominal_rolling_radius();
-        if model.rolls_at_tyre_radius() {
-            for _ in 0..4 {
-                w = vx / model.tire.effective_rolling_radius(loads[i / 2], w);
-            }
-        }
-        w
-    })
 }
 
 #[test]

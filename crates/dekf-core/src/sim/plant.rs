@@ -504,15 +504,15 @@ impl Plant {
     }
 
     /// The spin [rad/s] at which wheel `i` rolls freely at ground speed `v` [m/s] under its
-    /// static load: `omega Re(Fz, omega) = v`, solved by fixed-point iteration (the speed
-    /// term of `Re` is small: three passes reach 1e-12 relative).
+    /// static load: `omega Re(Fz, omega) = v` ([`MagicFormula::free_rolling_spin`]), or `v /
+    /// R` at the wheel radius ([`Self::rolling_radius`]).
     pub fn free_rolling_spin(&self, i: usize, v: f64) -> f64 {
-        let fz = self.static_load(i);
-        let mut omega = v / self.rolling_radius(fz, 0.0);
-        for _ in 0..4 {
-            omega = v / self.rolling_radius(fz, omega);
+        let tire = &self.params.tire;
+        if self.params.effective_rolling_radius && tire.has_effective_rolling_radius() {
+            tire.free_rolling_spin(self.static_load(i), v)
+        } else {
+            v / self.params.vehicle.wheel_radius
         }
-        omega
     }
 
     /// Relaxation lengths `(sigma_kappa, sigma_alpha)` at load `fz` [m]: `K_slip / C_carcass`
@@ -599,8 +599,8 @@ impl Plant {
         // Vertical loads from the lagged tyre forces (module docs).
         let (fx_lt, fyf_lt, fyr_lt) = (x[ix::FX_LT], x[ix::FYF_LT], x[ix::FYR_LT]);
         let ay_lt = (fyf_lt + fyr_lt) / m;
-        let front_static = 0.5 * m * g * self.c / l;
-        let rear_static = 0.5 * m * g * self.b / l;
+        let (front_static, rear_static) =
+            (self.static_load(wheel::FL), self.static_load(wheel::RL));
         let long = 0.5 * self.h * fx_lt / l;
         let kf = p.front_roll_share;
         let shares = [kf, 1.0 - kf];

@@ -1024,6 +1024,18 @@ impl<T: Float> MagicFormula<T> {
         S::chain_grad(re, &grad, &[fz, omega])
     }
 
+    /// The spin [rad/s] at which a wheel under load `fz` [N] rolls freely at ground speed `v`
+    /// [m/s]: `omega Re(fz, omega) = v` ([`Self::effective_rolling_radius`]), by fixed-point
+    /// iteration from `omega = v / Re(fz, 0)` (the speed term of `Re` is small: four passes
+    /// reach 1e-12 relative).
+    pub fn free_rolling_spin(&self, fz: T, v: T) -> T {
+        let mut omega = v / self.effective_rolling_radius(fz, T::ZERO);
+        for _ in 0..4 {
+            omega = v / self.effective_rolling_radius(fz, omega);
+        }
+        omega
+    }
+
     /// [`Self::effective_rolling_radius`]'s value and its derivatives `[d/d fz, d/d omega]`.
     fn effective_rolling_radius_grad(&self, fz: T, omega: T) -> (T, [T; 2]) {
         let c = &self.coeffs;

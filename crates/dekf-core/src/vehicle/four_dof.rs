@@ -381,10 +381,9 @@ impl<T: Float> FourDof<T> {
     /// and the lateral force `m ay` split by the static axle loads, with the vehicle's roll
     /// share. The estimator's [`Self::reference_loads`] from the measured accelerations.
     pub fn loads_for_accelerations(&self, x: &[T; NX], p: &[T; NP], ax: T, ay: T) -> [T; NW] {
-        let (m, b) = (p[px::MASS], p[px::B]);
-        let l = self.vehicle.wheelbase;
-        let share = self.vehicle.front_roll_share;
-        self.load_transfer(x, p, share).at(m * ax, m * ay * (l - b) / l, m * ay * b / l)
+        let m = p[px::MASS];
+        let transfer = self.load_transfer(x, p, self.vehicle.front_roll_share);
+        self.loads_split(&transfer, p, m * ax, m * ay)
     }
 
     /// Whether the tyres' lateral relaxation is on: the coupled form with
@@ -423,6 +422,18 @@ impl<T: Float> FourDof<T> {
             self.tire.effective_rolling_radius(self.tire.coeffs.fnomin, T::ZERO)
         } else {
             self.vehicle.wheel_radius
+        }
+    }
+
+    /// The spin [rad/s] at which a wheel under load `fz` [N] rolls freely at ground speed `v`
+    /// [m/s] in this model: at the tyre's effective rolling radius
+    /// ([`crate::tire::MagicFormula::free_rolling_spin`]) when [`Self::rolls_at_tyre_radius`],
+    /// else `v /` [`VehicleParams::wheel_radius`].
+    pub fn free_rolling_spin(&self, fz: T, v: T) -> T {
+        if self.rolls_at_tyre_radius() {
+            self.tire.free_rolling_spin(fz, v)
+        } else {
+            v / self.vehicle.wheel_radius
         }
     }
 
@@ -473,17 +484,31 @@ impl<T: Float> FourDof<T> {
         }
     }
 
-    /// The load-transfer loop's kinematic first guess [N]: no longitudinal force, the lateral
-    /// forces of a steady turn (`ay = vx r`, split by the static axle loads).
-    fn first_guess_loads<S: Real<Prim = T>>(&self, x: &[S; NX], p: &[S; NP], share: S) -> [S; NW] {
-        let (m, b) = (p[px::MASS], p[px::B]);
-        let l = self.vehicle.wheelbase;
-        let may = m * x[sx::VX] * x[sx::YAW_RATE];
-        self.load_transfer(x, p, share).at(
-            S::zero(),
-            (may * (S::cst(l) - b)).scale(T::ONE / l),
-            (may * b).scale(T::ONE / l),
-        )
+    /// The loads of `transfer` for the total longitudinal force `fx` and the total lateral
+    /// force `fy` [N], split between the axles by the static axle loads.
+    fn loads_split<S: Real<Prim = T>>(
+        &self,
+        transfer: &LoadTransfer<S>,
+        p: &[S; NP],
+        fx: S,
+        fy: S,
+    ) -> [S; NW] {
+        let b = p[px::B];
+        let inv_l = T::ONE / self.vehicle.wheelbase;
+        let c = S::cst(self.vehicle.wheelbase) - b;
+        transfer.at(fx, (fy * c).scale(inv_l), (fy * b).scale(inv_l))
+    }
+
+    /// The load-transfer loop's kinematic first guess [N] of `transfer` at `(x, p)`: no
+    /// longitudinal force, the lateral force of a steady turn (`ay = vx r`).
+    fn first_guess_loads<S: Real<Prim = T>>(
+        &self,
+        transfer: &LoadTransfer<S>,
+        x: &[S; NX],
+        p: &[S; NP],
+    ) -> [S; NW] {
+        let may = p[px::MASS] * x[sx::VX] * x[sx::YAW_RATE];
+        self.loads_split(transfer, p, S::zero(), may)
     }
 
     /// Longitudinal tyre relaxation over one step of `dt` [s] (module docs, "Longitudinal tyre
@@ -646,11 +671,15 @@ impl<T: Float> FourDof<T> {
         };
         let omegas = ux::OMEGA.map(|j| u[j]);
         // The reference radii (module docs, "Rolling radius"): each wheel's rolling radius at
-        // the load-transfer loop's first-guess loads, with the vehicle's roll share.
+        // the reference loads, or at the load-transfer loop's first-guess loads with the
+        // vehicle's roll share.
         let radius: [S; NW] = if self.rolls_at_tyre_radius() {
             let fz = match &self.reference_loads {
                 Some(fz) => fz.map(S::cst),
-                None => self.first_guess_loads(x, p, S::cst(v.front_roll_share)),
+                None => {
+                    let transfer = self.load_transfer(x, p, S::cst(v.front_roll_share));
+                    self.first_guess_loads(&transfer, x, p)
+                }
             };
             core::array::from_fn(|i| self.tire.effective_rolling_radius(fz[i], omegas[i]))
         } else {
@@ -849,9 +878,7 @@ impl<T: Float> FourDof<T> {
         let ms = m - k(v.unsprung_mass);
         let transfer = self.load_transfer(x, p, share);
         let loads = |fx: S, fy_front: S, fy_rear: S| transfer.at(fx, fy_front, fy_rear);
-        // Kinematic first guess: no longitudinal force, lateral forces of a steady turn.
-        let may = m * vx * r;
-        let mut fz = loads(S::zero(), may * c / l, may * b / l);
+        let mut fz = self.first_guess_loads(&transfer, x, p);
         let passes = v.load_transfer_iterations;
         let mut set = tyres(&fz, passes == 0);
         for pass in 1..=passes {
@@ -870,13 +897,7 @@ impl<T: Float> FourDof<T> {
         // I_w omega_i' / r_i) - sin(delta_i) Fy_i] - drag` with `omega_i' = ax / r_i`, `r_i`
         // the wheel's rolling radius (module docs, "Rolling radius").
         let ax_drive = torque.map(|t| {
-            let inv_r: [S; NW] = core::array::from_fn(|i| {
-                if rolls {
-                    S::one() / rolling_radius(fz[i], i)
-                } else {
-                    S::one() / radius[i]
-                }
-            });
+            let inv_r: [S; NW] = core::array::from_fn(|i| S::one() / rolling_radius(fz[i], i));
             let f_r = (S::one() + vx.abs().scale(T::ONE / v.rolling_resistance_speed))
                 .scale(v.rolling_resistance);
             let mut force = S::zero();

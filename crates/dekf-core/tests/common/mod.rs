@@ -100,23 +100,13 @@ pub fn dlc_4dof_noise(
 }
 
 /// The wheel spins [rad/s] of free rolling straight ahead at `vx` [m/s] under the static
-/// loads of `truth`, at `model`'s rolling radius (`omega Re(Fz, omega) = vx`, by fixed-point
-/// iteration; the speed term of `Re` is small).
+/// loads of `truth`, at `model`'s rolling radius (`FourDof::free_rolling_spin`).
 pub fn free_rolling_spins(model: &FourDof<f64>, truth: &Inertial<f64>, vx: f64) -> [f64; 4] {
     let v = &model.vehicle;
     let l = v.wheelbase;
     let front = truth.mass * v.gravity * (l - truth.b) / (2.0 * l);
     let rear = truth.mass * v.gravity * truth.b / (2.0 * l);
-    core::array::from_fn(|i| {
-        let fz = if i < 2 { front } else { rear };
-        let mut w = vx / model.nominal_rolling_radius();
-        if model.rolls_at_tyre_radius() {
-            for _ in 0..4 {
-                w = vx / model.tire.effective_rolling_radius(fz, w);
-            }
-        }
-        w
-    })
+    core::array::from_fn(|i| model.free_rolling_spin(if i < 2 { front } else { rear }, vx))
 }
 
 /// The estimator's state and input at a true sample of the simulator: the rigid-body states
