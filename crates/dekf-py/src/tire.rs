@@ -2,7 +2,7 @@
 
 use crate::error::{BindError, BindResult};
 use dekf_core::tire::{MagicFormula, MfVersion, SlipMode, TireInput, TireSide};
-use numpy::ndarray::{ArrayD, IxDyn, Zip};
+use numpy::ndarray::{ArrayD, ArrayViewD, IxDyn, Zip};
 use numpy::{AllowTypeChange, IntoPyArray, PyArrayDyn, PyArrayLikeDyn};
 use pyo3::prelude::*;
 use std::path::PathBuf;
@@ -17,6 +17,22 @@ pub struct PyTire {
 }
 
 type Arg<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
+
+/// The arguments' views broadcast to their common shape (NumPy rules), with that shape.
+fn broadcast<'a>(
+    views: &'a [ArrayViewD<'a, f64>],
+) -> BindResult<(IxDyn, Vec<ArrayViewD<'a, f64>>)> {
+    let shapes: Vec<&[usize]> = views.iter().map(|v| v.shape()).collect();
+    let dim = IxDyn(&broadcast_shape(&shapes)?);
+    let b = views
+        .iter()
+        .map(|v| {
+            v.broadcast(dim.clone())
+                .ok_or_else(|| BindError::Value("operands could not be broadcast".into()))
+        })
+        .collect::<BindResult<_>>()?;
+    Ok((dim, b))
+}
 
 /// The broadcast shape of several shapes (NumPy rules), or an error naming them.
 fn broadcast_shape(shapes: &[&[usize]]) -> BindResult<Vec<usize>> {
@@ -57,16 +73,7 @@ impl PyTire {
         pick: fn(f64, f64, f64) -> f64,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let views: Vec<_> = args.iter().map(|a| a.as_array()).collect();
-        let shapes: Vec<&[usize]> = views.iter().map(|v| v.shape()).collect();
-        let shape = broadcast_shape(&shapes)?;
-        let dim = IxDyn(&shape);
-        let b: Vec<_> = views
-            .iter()
-            .map(|v| {
-                v.broadcast(dim.clone())
-                    .ok_or_else(|| BindError::Value("operands could not be broadcast".into()))
-            })
-            .collect::<BindResult<_>>()?;
+        let (dim, b) = broadcast(&views)?;
         let mode = if combined { SlipMode::Combined } else { SlipMode::Pure };
         let mf = &self.mf;
         let mut out = ArrayD::<f64>::zeros(dim);
@@ -183,16 +190,15 @@ impl PyTire {
             ))
             .into());
         }
-        let (omega, _) = defaults(py, omega, None)?;
-        let (a, b) = (fz.as_array(), omega.as_array());
-        let shape = broadcast_shape(&[a.shape(), b.shape()])?;
-        let dim = IxDyn(&shape);
-        let bad = || BindError::Value("operands could not be broadcast".into());
-        let (a, b) =
-            (a.broadcast(dim.clone()).ok_or_else(bad)?, b.broadcast(dim.clone()).ok_or_else(bad)?);
+        let omega = match omega {
+            Some(w) => w,
+            None => scalar(py, 0.0)?,
+        };
+        let views = [fz.as_array(), omega.as_array()];
+        let (dim, b) = broadcast(&views)?;
         let mut out = ArrayD::<f64>::zeros(dim);
         let mf = &self.mf;
-        Zip::from(&mut out).and(&a).and(&b).for_each(|o, &fz, &w| {
+        Zip::from(&mut out).and(&b[0]).and(&b[1]).for_each(|o, &fz, &w| {
             *o = mf.effective_rolling_radius(fz, w);
         });
         Ok(out.into_pyarray(py))
@@ -237,22 +243,24 @@ impl PyTire {
 /// Default wheel-centre speed of the vectorised tyre functions [m/s] (above any VXLOW).
 pub const DEFAULT_VCX: f64 = 20.0;
 
+/// A 0-d array of `v`, as an argument.
+fn scalar<'py>(py: Python<'py>, v: f64) -> PyResult<Arg<'py>> {
+    let a = PyArrayDyn::from_owned_array(py, numpy::ndarray::arr0(v).into_dyn());
+    a.into_any().extract::<Arg<'py>>()
+}
+
 fn defaults<'py>(
     py: Python<'py>,
     gamma: Option<Arg<'py>>,
     vcx: Option<Arg<'py>>,
 ) -> PyResult<(Arg<'py>, Arg<'py>)> {
-    let scalar = |v: f64| -> PyResult<Arg<'py>> {
-        let a = PyArrayDyn::from_owned_array(py, numpy::ndarray::arr0(v).into_dyn());
-        a.into_any().extract::<Arg<'py>>()
-    };
     let g = match gamma {
         Some(g) => g,
-        None => scalar(0.0)?,
+        None => scalar(py, 0.0)?,
     };
     let v = match vcx {
         Some(v) => v,
-        None => scalar(DEFAULT_VCX)?,
+        None => scalar(py, DEFAULT_VCX)?,
     };
     Ok((g, v))
 }
