@@ -127,6 +127,8 @@ class Settings:
     slip_ax_params: bool
     roll_share: bool
     roll_share_std: float
+    rolling_radius_scale: bool
+    rolling_radius_scale_std: float
     torque_gain: bool
     torque_gain_std: list[float]
     torque_gain_estimate: bool
@@ -223,7 +225,9 @@ class DualEkf:
     and ``torque_gain_std (n,2)`` (the torque sensor's drive and brake gains),
     ``roll_share (n,)`` and ``roll_share_std (n,)`` (the front axle's share of the roll
     stiffness, estimated from ``VehicleParams.front_roll_share`` unless
-    ``Settings.roll_share = False``, then with std 0); with
+    ``Settings.roll_share = False``, then with std 0), ``rolling_radius_scale (n,)`` and
+    ``rolling_radius_scale_std (n,)`` (the wheels roll at this times the tyre's radius:
+    estimated with ``Settings.rolling_radius_scale = True``, else 1 with std 0); with
     ``outputs=True`` also ``ax``, ``ay``, ``ay_sensor``, ``ax_sensor``, ``pitch``,
     ``ltr (n,)`` and ``fz (n,4)`` of the model at the estimate.
 

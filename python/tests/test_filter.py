@@ -21,6 +21,7 @@ KEYS = {
     "accel_bias": ((2,), np.float64), "accel_bias_std": ((2,), np.float64),
     "torque_gain": ((2,), np.float64), "torque_gain_std": ((2,), np.float64),
     "roll_share": ((), np.float64), "roll_share_std": ((), np.float64),
+    "rolling_radius_scale": ((), np.float64), "rolling_radius_scale_std": ((), np.float64),
 }
 
 
@@ -233,7 +234,8 @@ def test_settings_take_effect(dlc: dict) -> None:
     assert dekf.Settings().slip == "combined" and dekf.Settings().roll_share
     for kw in [dict(coupling="independent"), dict(integrator="rk4"), dict(slip="pure"),
                dict(param_jacobian="one-step"), dict(ay_std=0.3), dict(gate=4.0),
-               dict(roll_share=False), dict(roll_share_std=0.1)]:
+               dict(roll_share=False), dict(roll_share_std=0.1),
+               dict(rolling_radius_scale=True)]:
         r = dekf.DualEkf(settings=dekf.Settings(**kw), vx0=vx0_of(dlc)).run(t, u, z)
         assert r["ok"].all()
         assert not np.array_equal(r["state"], base["state"]), kw

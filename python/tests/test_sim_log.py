@@ -269,6 +269,35 @@ def test_torque_gains_are_parameters_with_honest_uncertainty() -> None:
         dekf.DualEkf(settings=dekf.Settings(torque_gain=True, torque_gain_std=[0.0, 0.05]))
 
 
+def test_rolling_radius_scale_is_estimated_when_asked() -> None:
+    """The rolling-radius scale (``Settings.rolling_radius_scale``, off by default, prior std
+    ``rolling_radius_scale_std`` 0.02): on the simulated double lane change, unladen, with
+    every wheel speed 1 % low (tyres rolling 1 % larger than the estimator's), estimated it
+    ends within half a percent of 1.01 with its 2-sigma bound holding it, and the final speed
+    is closer to the truth than with the scale off, which reports exactly 1 with std 0."""
+    sim = dekf.simulate("dlc", "unladen", seed=1)
+    u = sim["u"].copy()
+    u[:, 1:] /= 1.01
+    s = dekf.Settings()
+    assert not s.rolling_radius_scale and s.rolling_radius_scale_std == 0.02
+
+    def run(settings: dekf.Settings) -> dict:
+        return dekf.DualEkf(settings=settings, vx0=vx0_of(sim)).run(
+            sim["t"], u, sim["z"], torques=sim["wheel_torques"])
+
+    off = run(s)
+    np.testing.assert_array_equal(off["rolling_radius_scale"], 1.0)
+    np.testing.assert_array_equal(off["rolling_radius_scale_std"], 0.0)
+    s.rolling_radius_scale = True
+    on = run(s)
+    c, sd = on["rolling_radius_scale"][-1], on["rolling_radius_scale_std"][-1]
+    assert abs(c - 1.01) < 0.005 and abs(c - 1.01) <= 2.0 * sd and sd < 0.02, (c, sd)
+    vx = sim["truth_state"][-1, 0]
+    assert abs(on["state"][-1, 0] - vx) < abs(off["state"][-1, 0] - vx)
+    with pytest.raises(ValueError, match="rolling_radius_scale_std"):
+        dekf.DualEkf(settings=dekf.Settings(rolling_radius_scale_std=0.0))
+
+
 def test_roll_stiffness_share_is_estimated_with_honest_uncertainty() -> None:
     """The front axle's roll-stiffness share (``Settings.roll_share``, on by default) starts at
     ``VehicleParams.front_roll_share`` (0.5) with ``Settings.roll_share_std`` (0.05); the

@@ -9,7 +9,8 @@
 use crate::log::read::{Latency, REORDER_WINDOW_NS};
 use anyhow::{bail, Context, Result};
 use dekf_core::filter::{
-    AccelBias, Coupling, DriveTorque, RollShare, StepLinearization, TorqueGain, VehicleSettings,
+    AccelBias, Coupling, DriveTorque, RollShare, RollingRadius, StepLinearization, TorqueGain,
+    VehicleSettings,
 };
 use dekf_core::tire::{MagicFormula, SlipMode};
 use dekf_core::vehicle::params::MAX_IMU_OFFSET;
@@ -219,6 +220,12 @@ pub struct FilterSection {
     /// Prior standard deviation of the roll-stiffness share [-] (with `roll_share`; default:
     /// the core's, 0.05).
     pub roll_share_std: Option<f64>,
+    /// Whether the filter estimates a scale on the wheels' rolling radius
+    /// ([`VehicleSettings::rolling_radius`]; default: the core's, false).
+    pub rolling_radius_scale: Option<bool>,
+    /// Prior standard deviation of the rolling-radius scale [-] (with `rolling_radius_scale`;
+    /// default: the core's, 0.02).
+    pub rolling_radius_scale_std: Option<f64>,
 }
 
 /// `[topics]`.
@@ -582,6 +589,14 @@ impl ConfigFile {
                 );
             }
         }
+        let radius = RollingRadius::default();
+        // Checked even when off, so that a bad value is never silently kept.
+        let radius_std =
+            std_or("rolling_radius_scale_std", f.rolling_radius_scale_std, radius.std0, 0.05)?;
+        settings.rolling_radius = f
+            .rolling_radius_scale
+            .unwrap_or(settings.rolling_radius.is_some())
+            .then_some(RollingRadius { std0: radius_std, ..radius });
         let torque = DriveTorque::default();
         settings.drive_torque = if f.drive_torque.unwrap_or(true) {
             Some(DriveTorque {
@@ -731,6 +746,8 @@ torque_gain_estimate = {tge}  # with torque_gain: the parameter filter estimates
 consider_params = {cons}     # the state filter counts the parameters' uncertainty in its measurement noise (Schmidt consider filter)
 roll_share = {rsh}          # estimate the front axle's roll-stiffness share, from [vehicle] front_roll_share (docs/diagnosis.md section 13)
 roll_share_std = {rss:?}      # with roll_share: its prior standard deviation
+rolling_radius_scale = {rrs}  # estimate a scale on the tyres' rolling radius (worn or soft tyres against their .tir), learnt in cornering; costs some information when the radius is right (docs/diagnosis.md section 20)
+rolling_radius_scale_std = {rrd:?} # with rolling_radius_scale: its prior standard deviation
 slip_ax_params = {sax}      # the ax channel informs the parameters also when the tyres' slip forces give it (no usable torques): they see the mass only through the slip stiffness' load sensitivity (docs/diagnosis.md section 12)
 
 [topics]                   # input topics (the --topic-* flags win)
@@ -761,6 +778,8 @@ truth = "/truth"
         lti = core.load_transfer_iterations,
         rsh = VehicleSettings::<f64>::thesis_van().roll_share.is_some(),
         rss = RollShare::<f64>::default().std0,
+        rrs = VehicleSettings::<f64>::thesis_van().rolling_radius.is_some(),
+        rrd = RollingRadius::<f64>::default().std0,
         iw = core.wheel_inertia,
         fr = core.rolling_resistance,
         tqs = DriveTorque::<f64>::default().std,
@@ -842,6 +861,33 @@ mod tests {
                 "{e}"
             );
         }
+    }
+
+    #[test]
+    fn rolling_radius_scale_keys() {
+        let build = |text: &str| ConfigFile::parse(text, "v").unwrap().build(Path::new("."), None);
+        // Off by default, as in the core; the printed default names both keys.
+        assert_eq!(build(&default_toml()).unwrap().settings.rolling_radius, None);
+        let on = with("rolling_radius_scale = false", "rolling_radius_scale = true");
+        assert_eq!(build(&on).unwrap().settings.rolling_radius, Some(RollingRadius::default()));
+        let key = format!("rolling_radius_scale_std = {:?}", RollingRadius::<f64>::default().std0);
+        let c = build(
+            &with(&key, "rolling_radius_scale_std = 0.01")
+                .replace("rolling_radius_scale = false", "rolling_radius_scale = true"),
+        )
+        .unwrap();
+        assert_eq!(c.settings.rolling_radius.unwrap().std0, 0.01);
+        // A bad prior is refused even with the scale off.
+        for bad in [
+            "rolling_radius_scale_std = 0.0",
+            "rolling_radius_scale_std = 0.2",
+            "rolling_radius_scale_std = nan",
+        ] {
+            let e = build_err(&with(&key, bad));
+            assert!(e.contains("[filter] rolling_radius_scale_std"), "{e}");
+        }
+        let e = build_err(&with("rolling_radius_scale = false", "rolling_radius_scale = 1"));
+        assert!(e.contains("rolling_radius_scale"), "{e}");
     }
 
     #[test]

@@ -19,7 +19,10 @@
 //! linearisations per step), `ONESTEP` (the thesis' one-step
 //! parameter Jacobian), `WALKMIN=f` (random-walk floor, f x param_walk0), `PSTD0=k` / `PSTD0_M=k` (the parameters' /
 //! the mass's prior std times k), `PWALK0=k` (their random walk times k), `QSI=i:k` (the state
-//! process noise's component i times k), `INIT_TRUTH` (start from the true parameters), `IMU_EST=x,y,z` (the model's IMU position); the
+//! process noise's component i times k), `INIT_TRUTH` (start from the true parameters), `IMU_EST=x,y,z` (the model's IMU position),
+//! `RWEST=k` (the model's rolling radius times k), `RRSCALE=std` (the rolling-radius scale
+//! estimated with that prior std; `RR_MINSPEED`, `RR_AX` / `RR_CH=bits` its channels, yaw_rate
+//! ay roll_rate ax; adds its columns to the tables); the
 //! simulator's knobs of `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`,
 //! `NOLAG`, `NOBIAS`, `NOTORQUEGAIN`, `CDAMP`, `IDEAL`, `NOWHEELNOISE`, `NOQUANT`, `IMU`);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
@@ -72,7 +75,7 @@ fn tracer() -> impl FnMut(&SimRecord, &Estimate<f64>, &VehicleReport<f64>) {
         let t = &rec.truth;
         if trace && k % 200 == 0 {
             eprintln!(
-                "t {:6.1} vx {:5.2}/{:5.2} r {:+.3}/{:+.3} mass {:.0} b {:.3} hs {:.3}",
+                "t {:6.1} vx {:5.2}/{:5.2} r {:+.3}/{:+.3} mass {:.0} b {:.3} hs {:.3} c_w {:.4} +- {:.4}",
                 rec.t,
                 e.state[0],
                 t.vx,
@@ -80,7 +83,9 @@ fn tracer() -> impl FnMut(&SimRecord, &Estimate<f64>, &VehicleReport<f64>) {
                 t.yaw_rate,
                 e.params[0],
                 e.params[1],
-                e.params[2]
+                e.params[2],
+                e.rolling_radius_scale,
+                e.rolling_radius_scale_std
             );
         }
         if let Some((t0, t1)) = window {
@@ -143,14 +148,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("# dekf validation against the truth simulator ({seeds} noise seeds)\n");
     // `--maneuver` also takes the simulator's other manoeuvres (accel-brake, sine).
     let list: Vec<&str> = only.map_or_else(|| MANEUVERS.to_vec(), |o| vec![o]);
+    // With the rolling-radius scale estimated (RRSCALE), two more columns: its error against
+    // the one that takes the model's radius to the simulator's, and its bound.
+    let radius = settings.rolling_radius.is_some();
+    let (radius_head, radius_rule) =
+        if radius { (" c_w error % | c_w in 2 sigma |", "---|---|") } else { ("", "") };
     for man in &list {
         println!("## {man}\n");
         println!(
-            "| load | update | m % | b % | hs % | iz % | ix % | {} | NEES | in 2 sigma | g_drive % | g_brake % | gains in 2 sigma | k_f error | k_f in 2 sigma |",
+            "| load | update | m % | b % | hs % | iz % | ix % | {} | NEES | in 2 sigma | g_drive % | g_brake % | gains in 2 sigma | k_f error | k_f in 2 sigma |{radius_head}",
             RMS_NAMES.join(" | ")
         );
         println!(
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|{radius_rule}"
         );
         for (lname, load) in LOADS {
             for update in [false, true] {
@@ -163,17 +173,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let mut gain_max = [0.0f64; 2];
                 let mut gain_inside = [0u32; 2];
                 let (mut share_sum, mut share_max, mut share_inside) = (0.0, 0.0f64, 0u32);
+                let (mut c_sum, mut c_max, mut c_inside) = (0.0, 0.0f64, 0u32);
                 for seed in 1..=seeds {
                     let run = sim(man, load, seed)?;
                     let r = run_one(&run, &settings, update)?;
                     if update && env_set("PERSEED") {
                         eprintln!(
-                            "SEED {man} {lname} {seed}: {:+.2?} std {:.2?} gains {:+.2?} share {:+.3}{}",
+                            "SEED {man} {lname} {seed}: {:+.2?} std {:.2?} gains {:+.2?} share {:+.3}{} radius {:+.2} %{}",
                             r.param_err_pct,
                             r.param_std_pct,
                             r.gain_err_pct,
                             r.roll_share_err,
-                            if r.roll_share_inside_2sigma { "" } else { " (outside 2 sigma)" }
+                            if r.roll_share_inside_2sigma { "" } else { " (outside 2 sigma)" },
+                            r.radius_scale_err_pct,
+                            if r.radius_scale_inside_2sigma { "" } else { " (outside 2 sigma)" },
                         );
                     }
                     for i in 0..NP {
@@ -192,6 +205,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     share_sum += r.roll_share_err;
                     share_max = share_max.max(r.roll_share_err.abs());
                     share_inside += u32::from(r.roll_share_inside_2sigma);
+                    c_sum += r.radius_scale_err_pct;
+                    c_max = c_max.max(r.radius_scale_err_pct.abs());
+                    c_inside += u32::from(r.radius_scale_inside_2sigma);
                     nees += r.nees / seeds as f64;
                 }
                 let pe: Vec<String> = (0..NP)
@@ -231,8 +247,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 } else {
                     ("-".into(), "-".into())
                 };
+                let radius_cols = match (radius, update) {
+                    (false, _) => String::new(),
+                    (true, false) => " - | - |".into(),
+                    (true, true) => format!(
+                        " {:+.2} (max {:.2}) | {:.0}% |",
+                        c_sum / seeds as f64,
+                        c_max,
+                        100.0 * f64::from(c_inside) / seeds as f64
+                    ),
+                };
                 println!(
-                    "| {lname} | {} | {} | {} | {nees:.1} | {} | {ge} | {gc} | {ke} | {kc} |",
+                    "| {lname} | {} | {} | {} | {nees:.1} | {} | {ge} | {gc} | {ke} | {kc} |{radius_cols}",
                     if update { "with" } else { "without" },
                     pe.join(" | "),
                     rm.join(" | "),

@@ -13,10 +13,10 @@ use dekf_core::filter::ekf::CorrectionOptions;
 use dekf_core::filter::vehicle::NXA;
 use dekf_core::filter::{
     Convergence, Coupling, CovarianceUpdate, Decision, DualEkf, DualModel, DualSettings, Ekf,
-    EkfModel, Freeze, JointEkf, Observation, ParamInnovation, ParamJacobian, StepLinearization,
-    Transition, VehicleEstimator, VehicleSettings,
+    EkfModel, Freeze, JointEkf, Observation, ParamInnovation, ParamJacobian, RollingRadius,
+    StepLinearization, Transition, VehicleEstimator, VehicleSettings,
 };
-use dekf_core::vehicle::state::{px, sx, yx, NU, NX};
+use dekf_core::vehicle::state::{px, sx, ux, yx, NU, NX};
 use dekf_core::vehicle::{FourDof, Inertial, Load};
 use dekf_core::{Error, Float};
 use nalgebra::{SMatrix, SVector};
@@ -799,6 +799,59 @@ fn dual_ekf_recovers_mass_within_two_percent_on_4dof_dlc_data() {
     }
 }
 
+/// The rolling-radius scale ([`dekf_core::filter::RollingRadius`]) on the 4-DOF smoke data
+/// (the model's own, unladen, six double lane changes) with every wheel speed 1.5 % low, as
+/// from tyres that roll 1.5 % larger than the model's. Estimated, the scale moves at least 40 %
+/// of the way to 1.015 (lane changes are a poor source: the lateral channels see it only
+/// through `vx` in the transients; the truth simulator's route, in `tests/validation.rs`, learns
+/// it within a few tenths of a percent) with its 2-sigma bound holding the truth, and the final
+/// speed is closer than with the scale held at 1; on the data as they are it stays within its
+/// bound of 1. The reported state covariance carries the scale's uncertainty (`vx`'s standard
+/// deviation grows with it).
+#[test]
+fn the_rolling_radius_scale_is_learnt_in_cornering() {
+    let truth = Inertial::<f64>::unladen();
+    // Six double lane changes back to back (each starts and ends straight at 80 km/h).
+    let data: Vec<_> =
+        (1..=6).flat_map(|seed| common::dlc_4dof(&truth, 80.0 / 3.6, 0.045, seed)).collect();
+    let run = |scale: f64, estimate: bool| {
+        let s = VehicleSettings {
+            rolling_radius: estimate.then(RollingRadius::default),
+            ..VehicleSettings::thesis_van()
+        };
+        let mut f = VehicleEstimator::new(common::smoke_model(), &s, data[0].x[sx::VX]).unwrap();
+        for d in &data {
+            let mut u = d.u;
+            for w in ux::OMEGA {
+                u[w] /= scale;
+            }
+            f.step(d.dt, &SVector::from(u), &SVector::from(d.z)).unwrap();
+        }
+        let e = f.estimate();
+        let vx_err = (e.state[sx::VX] - data.last().unwrap().x[sx::VX]).abs();
+        (e, vx_err)
+    };
+    let (held, held_vx) = run(1.015, false);
+    let (learnt, learnt_vx) = run(1.015, true);
+    let (right, _) = run(1.0, true);
+    let (c, sd) = (learnt.rolling_radius_scale, learnt.rolling_radius_scale_std);
+    eprintln!(
+        "scale {c:.4} +- {sd:.4} (right radius {:.4} +- {:.4}); final vx error {held_vx:.3} \
+         held, {learnt_vx:.3} learnt; vx std {:.3} held, {:.3} learnt",
+        right.rolling_radius_scale,
+        right.rolling_radius_scale_std,
+        held.state_std[sx::VX],
+        learnt.state_std[sx::VX],
+    );
+    assert_eq!((held.rolling_radius_scale, held.rolling_radius_scale_std), (1.0, 0.0));
+    assert!((c - 1.0) / 0.015 > 0.4, "scale {c}");
+    assert!((c - 1.015).abs() <= 2.0 * sd && sd < 0.01, "scale {c} +- {sd}");
+    let (cr, sdr) = (right.rolling_radius_scale, right.rolling_radius_scale_std);
+    assert!((cr - 1.0).abs() <= 2.0 * sdr, "right radius: scale {cr} +- {sdr}");
+    assert!(learnt_vx < held_vx);
+    assert!(learnt.state_std[sx::VX] > 2.0 * held.state_std[sx::VX]);
+}
+
 #[test]
 fn straight_cruise_does_not_move_the_parameters() {
     // No steer: the excitation gate stays closed for b, hs, iz, ix, and the mass only moves
@@ -953,9 +1006,9 @@ fn coupled_inertia_covariance_matches_monte_carlo_where_the_coupling_curves() {
     for (m, b, hs, sd) in
         [(3000.0, 1.35, 0.5, [150.0, 0.08, 0.05]), (3700.0, 1.4, 0.65, [150.0, 0.05, 0.04])]
     {
-        // `[m, b, hs, k_f, g_drive, g_brake]`.
-        let p = SVector::<f64, 6>::from([m, b, hs, 0.5, 1.0, 1.0]);
-        let mut c = SMatrix::<f64, 6, 6>::zeros();
+        // `[m, b, hs, k_f, g_drive, g_brake, c_w]`.
+        let p = SVector::<f64, 7>::from([m, b, hs, 0.5, 1.0, 1.0, 1.0]);
+        let mut c = SMatrix::<f64, 7, 7>::zeros();
         for i in 0..3 {
             c[(i, i)] = sd[i] * sd[i];
         }
@@ -964,6 +1017,7 @@ fn coupled_inertia_covariance_matches_monte_carlo_where_the_coupling_curves() {
         c[(3, 3)] = 0.05f64.powi(2);
         c[(4, 4)] = 0.03f64.powi(2);
         c[(5, 5)] = 0.05f64.powi(2);
+        c[(6, 6)] = 0.02f64.powi(2);
         let (p5, cov) = map.params5_and_cov(&p, &c);
         check_inertia_cov(&SVector::from(p5), &cov, 0.25, true);
         // `[m, b, hs]` keep the filter's covariance exactly.
@@ -985,6 +1039,20 @@ fn vehicle_estimator_rejects_impossible_settings() {
     let mut s = VehicleSettings::<f64>::thesis_van();
     s.noise.ay = 0.0;
     assert!(VehicleEstimator::new(FourDof::thesis_van(), &s, 20.0).is_err());
+    for (bad, name) in [
+        (RollingRadius { std0: 0.0, ..Default::default() }, "rolling_radius.std0"),
+        (RollingRadius { min: 1.0, ..Default::default() }, "rolling_radius.min"),
+        (RollingRadius { max: 0.99, ..Default::default() }, "rolling_radius.max"),
+        (RollingRadius { min_speed: -1.0, ..Default::default() }, "rolling_radius.min_speed"),
+    ] {
+        let s = VehicleSettings { rolling_radius: Some(bad), ..VehicleSettings::thesis_van() };
+        let r = VehicleEstimator::new(FourDof::thesis_van(), &s, 20.0);
+        assert!(
+            matches!(r, Err(Error::InvalidParameter { name: n, .. }) if n == name),
+            "{name}: {:?}",
+            r.err()
+        );
+    }
 }
 
 #[test]
@@ -1029,9 +1097,9 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
     };
     let p = Inertial::<f64>::unladen().to_array();
     // The filter's parameters: the five, the roll-stiffness share (the model's), then the
-    // torque gains (unused here).
+    // torque gains (unused here) and the rolling-radius scale.
     let share = model.vehicle.front_roll_share;
-    let pf = SVector::<f64, 8>::from_fn(|i, _| match i {
+    let pf = SVector::<f64, 9>::from_fn(|i, _| match i {
         5 => share,
         _ => p.get(i).copied().unwrap_or(1.0),
     });
@@ -1091,10 +1159,12 @@ fn vehicle_input_noise_matches_finite_differences_and_falls_with_speed() {
 /// The coupled parameterisation's parameter Jacobians (the model evaluated with its parameters
 /// seeded by the coupling's Jacobian and the roll-stiffness share seeded as a direction of its
 /// own, `FourDof::linearize_mapped_share`) match central finite differences of the transition
-/// and the observation in `[m, b, hs, k_f, g_drive, g_brake]`, with and without wheel torques
-/// (two wheels driving, two braking, so that both gains act), and without torques equal the
-/// five-parameter Jacobians times the coupling's Jacobian to rounding (the share's column
-/// apart). With the share not estimated its columns are zero.
+/// and the observation in `[m, b, hs, k_f, g_drive, g_brake, c_w]`, with and without wheel
+/// torques (two wheels driving, two braking, so that both gains act), and without torques equal
+/// the five-parameter Jacobians times the coupling's Jacobian to rounding (the share's and the
+/// rolling-radius scale's columns apart). With the share or the scale not estimated their
+/// columns are zero. The scale enters through the wheel speeds the model sees (`u_w = c_w
+/// omega_w`, scaled before the model): its columns against differences of those speeds.
 #[test]
 fn coupled_parameter_jacobians_match_finite_differences() {
     use dekf_core::filter::vehicle::ParamMap;
@@ -1109,9 +1179,10 @@ fn coupled_parameter_jacobians_match_finite_differences() {
             gain: Some(TorqueGain::default()),
             ..DriveTorque::default()
         }),
+        rolling_radius: Some(RollingRadius::default()),
         ..vehicle_model(&model, map)
     };
-    let p = SVector::<f64, 6>::from([3200.0, 1.5, 0.8, 0.57, 1.04, 0.93]);
+    let p = SVector::<f64, 7>::from([3200.0, 1.5, 0.8, 0.57, 1.04, 0.93, 1.013]);
     // The five-parameter reference model at the filter's share.
     let mut model_k = model.clone();
     model_k.vehicle.front_roll_share = p[3];
@@ -1139,12 +1210,14 @@ fn coupled_parameter_jacobians_match_finite_differences() {
         assert!(tr_p.column(3).abs().max() > 0.0, "the share moves the transition: {tr_p}");
         tr_p.column_mut(3).fill(0.0);
         gp.column_mut(3).fill(0.0);
+        tr_p.column_mut(6).fill(0.0);
         assert!((tr_p - gp).abs().max() <= 1e-12 * gp.abs().max(), "{tr_p} vs {gp}");
         if torque.is_none() {
             let (lin5, _) = model_k.linearize(&x, &ua, &p5);
             let mut hp = lin5.dhdp * j;
             let mut obs_hp = obs.h_p;
             obs_hp.column_mut(3).fill(0.0);
+            obs_hp.column_mut(6).fill(0.0);
             hp.column_mut(3).fill(0.0);
             assert!((obs_hp - hp).abs().max() <= 1e-12 * hp.abs().max(), "{obs_hp} vs {hp}");
             // Without torques the gains are invisible.
@@ -1191,6 +1264,38 @@ fn coupled_parameter_jacobians_match_finite_differences() {
                 assert!((a - b).abs() <= 1e-6 * b.abs() + 1e-9, "dy{i}/dp{c}: {a} vs {b}");
             }
         }
+        // The rolling-radius scale: `d/dc = (g(u (1 + h)) - g(u (1 - h))) / (2 c h)` with the
+        // wheel speeds scaled.
+        let k = 6;
+        let h = 1e-6;
+        let scaled = |s: f64| {
+            let mut v = u;
+            for w in ux::OMEGA {
+                v[w] *= s;
+            }
+            v
+        };
+        let (up, dn) = (scaled(1.0 + h), scaled(1.0 - h));
+        let dx = (vm.transition(&xa, &up, &p, dt).unwrap().x
+            - vm.transition(&xa, &dn, &p, dt).unwrap().x)
+            / (2.0 * h * p[k]);
+        let dy = (vm.observation(&xa, &up, &p).unwrap().y
+            - vm.observation(&xa, &dn, &p).unwrap().y)
+            / (2.0 * h * p[k]);
+        assert!(tr.f_p[(sx::VX, k)].abs() > 1.0, "the scale moves vx: {}", tr.f_p);
+        for i in 0..NXA {
+            let (a, b) = (tr.f_p[(i, k)], dx[i]);
+            assert!((a - b).abs() <= 1e-6 * b.abs() + 1e-8, "dx{i}/dc_w: {a} vs {b}");
+        }
+        for i in 0..4 {
+            let (a, b) = (obs.h_p[(i, k)], dy[i]);
+            assert!((a - b).abs() <= 1e-6 * b.abs() + 1e-7, "dy{i}/dc_w: {a} vs {b}");
+        }
+        // Not estimated: its columns are zero.
+        let fixed = VehicleModel { rolling_radius: None, ..vm.clone() };
+        let (o, t) =
+            (fixed.observation(&xa, &u, &p).unwrap(), fixed.transition(&xa, &u, &p, dt).unwrap());
+        assert!(o.h_p.column(k).iter().chain(t.f_p.column(k).iter()).all(|v| *v == 0.0));
     }
 }
 
@@ -1248,8 +1353,8 @@ fn the_drift_transition_is_the_euler_step_to_first_order() {
     model.vehicle.lateral_relaxation = true;
     let vm = vehicle_model(&model, Independent);
     let p5 = Load::<f64>::load1().apply(&Inertial::unladen()).to_array();
-    // The five, the roll-stiffness share, then the torque gains.
-    let p0 = SVector::<f64, 8>::from_fn(|i, _| match i {
+    // The five, the roll-stiffness share, the torque gains, the rolling-radius scale.
+    let p0 = SVector::<f64, 9>::from_fn(|i, _| match i {
         5 => 0.52,
         _ => p5.get(i).copied().unwrap_or(1.0),
     });
@@ -1272,7 +1377,7 @@ fn the_drift_transition_is_the_euler_step_to_first_order() {
     assert!((at.q_input - exact.q_input).abs().max() <= 1e-12 * qs);
     // Away from it: second-order error in the state and parameter offsets.
     let dx = SVector::from([0.2, 0.05, 0.02, 0.004, 0.02, 0.003, -0.002, 0.01, 0.01]);
-    let dp = SVector::from([150.0, 0.03, 0.04, 60.0, 40.0, 0.02, 0.0, 0.0]);
+    let dp = SVector::from([150.0, 0.03, 0.04, 60.0, 40.0, 0.02, 0.0, 0.0, 0.0]);
     let err = |k: f64| {
         let (x, p) = (x0 + dx * k, p0 + dp * k);
         let a = drift.euler(&x, &p, dt).x;
@@ -1402,8 +1507,8 @@ fn the_slip_forces_ax_informs_the_parameters_only_when_asked() {
         ..vehicle_model(&model, Independent)
     };
     let p = Inertial::<f64>::unladen().to_array();
-    // The five, the roll-stiffness share, the gains.
-    let pf = SVector::<f64, 8>::from_fn(|i, _| match i {
+    // The five, the roll-stiffness share, the gains, the rolling-radius scale.
+    let pf = SVector::<f64, 9>::from_fn(|i, _| match i {
         5 => 0.5,
         _ => p.get(i).copied().unwrap_or(1.0),
     });
@@ -1463,6 +1568,7 @@ fn vehicle_model<C>(model: &FourDof<f64>, map: C) -> dekf_core::filter::VehicleM
         drive: None,
         drive_noise: None,
         roll_share: true,
+        rolling_radius: None,
         steer_lagged: None,
         steer_measured: None,
         kappa_relaxed: None,

@@ -278,3 +278,60 @@ fn the_torque_gains_carry_their_uncertainty_into_the_mass() {
         assert!(err(x).abs() <= 2.0 * rel_sd(x), "{} outside 2 x {}", err(x), rel_sd(x));
     }
 }
+
+/// The rolling-radius scale ([`dekf_core::filter::RollingRadius`], off by default) on the
+/// route with the estimator's tyre rolling 1 % larger than the simulator's (its `Q_RE0` and
+/// wheel radius times 1.01: a worn or soft tyre against its `.tir`), unladen and with load 1,
+/// seeds 1-3. Held at 1, the state filter is sure of a speed 1 % off (NEES over 50) and `b`
+/// takes the lateral kinematics' error; estimated, the scale ends within 1 % of the truth and
+/// inside its 2-sigma bound, the NEES is back below 10, and every seed's `b` is closer.
+/// Measured when written (5 seeds, docs/diagnosis.md section 20): `b` -1.8 / -1.0 % against
+/// -3.8 / -2.0 % held, the scale +0.3 % off on average.
+#[test]
+fn the_rolling_radius_scale_undoes_a_tyre_one_percent_off_on_the_route() {
+    use dekf_core::sim::LoadCase;
+    let mut model = FourDof::<f64>::thesis_van();
+    model.tire.coeffs.q_re0 *= 1.01;
+    model.vehicle.wheel_radius *= 1.01;
+    let held = VehicleSettings::<f64>::thesis_van();
+    assert!(held.rolling_radius.is_none(), "off by default");
+    let learnt = VehicleSettings {
+        rolling_radius: Some(dekf_core::filter::RollingRadius::default()),
+        ..held.clone()
+    };
+    let mut bad = Vec::new();
+    for load in [LoadCase::Unladen, LoadCase::Load1] {
+        for seed in 1..=ROUTE_SEEDS {
+            let cfg = SimConfig::new(Maneuver::from_name("route").unwrap(), load, seed);
+            let run = simulate(&cfg).unwrap();
+            let h = run_case(&run, model.clone(), &held, true, None).unwrap();
+            let l = run_case(&run, model.clone(), &learnt, true, None).unwrap();
+            let b = |r: &CaseResult| r.param_err_pct[1];
+            println!(
+                "{load:?} seed {seed}: held b {:+.2} % NEES {:.1} scale {:+.2} %; learnt b \
+                 {:+.2} % NEES {:.1} scale {:+.2} %",
+                b(&h),
+                h.nees,
+                h.radius_scale_err_pct,
+                b(&l),
+                l.nees,
+                l.radius_scale_err_pct
+            );
+            if !(h.nees > 50.0 && !h.radius_scale_inside_2sigma) {
+                bad.push(format!("{load:?} seed {seed}: held, NEES {:.1}", h.nees));
+            }
+            if !(l.radius_scale_inside_2sigma && l.radius_scale_err_pct.abs() < 1.0) {
+                bad.push(format!("{load:?} seed {seed}: scale {:+.2} %", l.radius_scale_err_pct));
+            }
+            if !(l.nees < 10.0 && b(&l).abs() < b(&h).abs()) {
+                bad.push(format!(
+                    "{load:?} seed {seed}: NEES {:.1}, b {:+.2} against {:+.2} %",
+                    l.nees,
+                    b(&l),
+                    b(&h)
+                ));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}

@@ -127,6 +127,8 @@ struct Rows {
     /// Front axle's roll-stiffness share estimates and their standard deviations.
     roll_share: Vec<f64>,
     roll_share_std: Vec<f64>,
+    rolling_radius_scale: Vec<f64>,
+    rolling_radius_scale_std: Vec<f64>,
     /// Model outputs at the estimate (`outputs=True`).
     derived: Option<Derived>,
 }
@@ -164,6 +166,8 @@ impl Rows {
             torque_gain_std: c(2),
             roll_share: c(1),
             roll_share_std: c(1),
+            rolling_radius_scale: c(1),
+            rolling_radius_scale_std: c(1),
             derived: outputs.then(|| Derived {
                 ax: c(1),
                 ay: c(1),
@@ -197,6 +201,8 @@ impl Rows {
         self.torque_gain_std.extend_from_slice(e.torque_gain_std.as_slice());
         self.roll_share.push(e.roll_share);
         self.roll_share_std.push(e.roll_share_std);
+        self.rolling_radius_scale.push(e.rolling_radius_scale);
+        self.rolling_radius_scale_std.push(e.rolling_radius_scale_std);
         match rep {
             Some(Ok(r)) => {
                 self.ok.push(true);
@@ -495,6 +501,8 @@ impl PyDualEkf {
         d.set_item("torque_gain_std", vec_of(py, &e.torque_gain_std))?;
         d.set_item("roll_share", e.roll_share)?;
         d.set_item("roll_share_std", e.roll_share_std)?;
+        d.set_item("rolling_radius_scale", e.rolling_radius_scale)?;
+        d.set_item("rolling_radius_scale_std", e.rolling_radius_scale_std)?;
         d.set_item("nis", r.nis)?;
         d.set_item("nis_each", vec_of(py, &r.nis_each))?;
         d.set_item("innovation", vec_of(py, &r.innovation))?;
@@ -561,6 +569,8 @@ impl PyDualEkf {
         d.set_item("torque_gain_std", out2(py, rows.torque_gain_std, 2)?)?;
         d.set_item("roll_share", out1(py, rows.roll_share))?;
         d.set_item("roll_share_std", out1(py, rows.roll_share_std))?;
+        d.set_item("rolling_radius_scale", out1(py, rows.rolling_radius_scale))?;
+        d.set_item("rolling_radius_scale_std", out1(py, rows.rolling_radius_scale_std))?;
         if let Some(o) = rows.derived {
             d.set_item("ax", out1(py, o.ax))?;
             d.set_item("ay", out1(py, o.ay))?;

@@ -459,6 +459,14 @@ pub struct PySettings {
     /// Prior standard deviation of the roll-stiffness share [-], > 0; used with `roll_share`.
     #[pyo3(get, set)]
     pub roll_share_std: f64,
+    /// Whether the filter estimates a scale on the wheels' rolling radius (the core's
+    /// `rolling_radius`; off by default): for tyres whose radius is not their `.tir`'s.
+    #[pyo3(get, set)]
+    pub rolling_radius_scale: bool,
+    /// Prior standard deviation of the rolling-radius scale [-], > 0; used with
+    /// `rolling_radius_scale`.
+    #[pyo3(get, set)]
+    pub rolling_radius_scale_std: f64,
     /// Whether the torque sensor's gains are parameters of the filter (the core's
     /// `DriveTorque::gain`; on by default).
     #[pyo3(get, set)]
@@ -526,7 +534,7 @@ pub struct PySettings {
     pub p_max: Option<[f64; NP]>,
 }
 
-const SETTINGS_KEYS: [&str; 41] = [
+const SETTINGS_KEYS: [&str; 43] = [
     "coupling",
     "yaw_rate_std",
     "ay_std",
@@ -549,6 +557,8 @@ const SETTINGS_KEYS: [&str; 41] = [
     "slip_ax_params",
     "roll_share",
     "roll_share_std",
+    "rolling_radius_scale",
+    "rolling_radius_scale_std",
     "torque_gain",
     "torque_gain_std",
     "torque_gain_estimate",
@@ -638,6 +648,8 @@ impl PySettings {
             slip_ax_params: s.slip_ax_params,
             roll_share: s.roll_share.is_some(),
             roll_share_std: s.roll_share.unwrap_or_default().std0,
+            rolling_radius_scale: s.rolling_radius.is_some(),
+            rolling_radius_scale_std: s.rolling_radius.unwrap_or_default().std0,
             torque_gain: s.drive_torque.is_some_and(|d| d.gain.is_some()),
             torque_gain_std: {
                 let g = s.drive_torque.and_then(|d| d.gain).unwrap_or_default();
@@ -758,6 +770,16 @@ impl PySettings {
             std0: self.roll_share_std,
             ..dekf_core::filter::RollShare::default()
         });
+        if !(self.rolling_radius_scale_std.is_finite() && self.rolling_radius_scale_std > 0.0) {
+            return Err(BindError::Value(format!(
+                "rolling_radius_scale_std = {}: must be finite and > 0",
+                self.rolling_radius_scale_std
+            )));
+        }
+        s.rolling_radius = self.rolling_radius_scale.then_some(dekf_core::filter::RollingRadius {
+            std0: self.rolling_radius_scale_std,
+            ..dekf_core::filter::RollingRadius::default()
+        });
         s.accel_bias = (self.accel_bias_std > 0.0).then_some(dekf_core::filter::AccelBias {
             std0: self.accel_bias_std,
             walk: self.accel_bias_walk,
@@ -804,6 +826,12 @@ impl PySettings {
             "slip_ax_params" => self.slip_ax_params.into_pyobject(py)?.to_owned().into_any(),
             "roll_share" => self.roll_share.into_pyobject(py)?.to_owned().into_any(),
             "roll_share_std" => self.roll_share_std.into_pyobject(py)?.into_any(),
+            "rolling_radius_scale" => {
+                self.rolling_radius_scale.into_pyobject(py)?.to_owned().into_any()
+            }
+            "rolling_radius_scale_std" => {
+                self.rolling_radius_scale_std.into_pyobject(py)?.into_any()
+            }
             "torque_gain" => self.torque_gain.into_pyobject(py)?.to_owned().into_any(),
             "torque_gain_std" => self.torque_gain_std.into_pyobject(py)?.into_any(),
             "torque_gain_estimate" => {

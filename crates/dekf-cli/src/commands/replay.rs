@@ -109,6 +109,9 @@ pub struct Summary {
     /// deviation (the configuration's value with standard deviation 0 when `[filter]
     /// roll_share` is off).
     pub roll_share: GainSummary,
+    /// Final rolling-radius scale [-]: the wheels roll at this times the tyre's radius (1 with
+    /// standard deviation 0 when `[filter] rolling_radius_scale` is off).
+    pub rolling_radius_scale: GainSummary,
     /// Rejections and skips.
     pub rejected: BTreeMap<String, u64>,
     /// Per-topic counts.
@@ -385,6 +388,13 @@ fn config_metadata(cfg: &Config, args: &ReplayArgs) -> BTreeMap<String, String> 
                 cfg.model.rolls_at_tyre_radius(),
                 cfg.model.vehicle.front_roll_share
             ),
+        ),
+        (
+            "rolling_radius_scale".into(),
+            match &s.rolling_radius {
+                Some(r) => format!("estimated, std0={}", r.std0),
+                None => "1, not estimated".into(),
+            },
         ),
         ("freeze_params".into(), args.freeze_params.to_string()),
         ("time_source".into(), format!("{:?}", args.time_source)),
@@ -683,6 +693,8 @@ impl ReplayState {
                 torque_gain_brake_std: e.torque_gain_std[1],
                 front_roll_share: e.roll_share,
                 front_roll_share_std: e.roll_share_std,
+                rolling_radius_scale: e.rolling_radius_scale,
+                rolling_radius_scale_std: e.rolling_radius_scale_std,
                 covariance: flat(&ps),
                 updated: rep.params_updated,
             }),
@@ -725,6 +737,7 @@ impl ReplayState {
         let mut params = BTreeMap::new();
         let mut torque_gains = BTreeMap::new();
         let mut roll_share = GainSummary { value: f64::NAN, std: 0.0 };
+        let mut rolling_radius_scale = GainSummary { value: f64::NAN, std: 0.0 };
         let mut param_error_pct = None;
         let mut steps = 0;
         let mut rejected = BTreeMap::new();
@@ -746,6 +759,8 @@ impl ReplayState {
                 torque_gains.insert(name.to_string(), g);
             }
             roll_share = GainSummary { value: e.roll_share, std: e.roll_share_std };
+            rolling_radius_scale =
+                GainSummary { value: e.rolling_radius_scale, std: e.rolling_radius_scale_std };
             for (i, c) in est.measurement_counts().iter().enumerate() {
                 rejected.insert(format!("gate_{}", yx::NAMES[i]), c.2);
                 rejected.insert(format!("missing_{}", yx::NAMES[i]), c.1);
@@ -782,6 +797,7 @@ impl ReplayState {
             params,
             torque_gains,
             roll_share,
+            rolling_radius_scale,
             rejected,
             topics: self.topics.iter().map(|t| (t.name.clone(), t.counts.clone())).collect(),
             nis: NisSummary {
@@ -876,6 +892,13 @@ fn print_summary(s: &Summary, out: &Path) -> std::io::Result<()> {
             "front roll-stiffness share: {:.3} +- {:.3} (2 sigma)",
             s.roll_share.value,
             2.0 * s.roll_share.std
+        );
+    }
+    if s.rolling_radius_scale.std > 0.0 {
+        say!(
+            "rolling-radius scale: {:.4} +- {:.4} (2 sigma)",
+            s.rolling_radius_scale.value,
+            2.0 * s.rolling_radius_scale.std
         );
     }
     if s.steps_with_torques > 0 {

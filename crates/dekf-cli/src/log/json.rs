@@ -250,6 +250,11 @@ pub struct ParamsMsg {
     pub front_roll_share: f64,
     /// [-] (0 when not estimated).
     pub front_roll_share_std: f64,
+    /// The wheels' rolling-radius scale [-]: they roll at this times the tyre's radius
+    /// (estimated when `[filter] rolling_radius_scale = true`; else 1).
+    pub rolling_radius_scale: f64,
+    /// [-] (0 when not estimated).
+    pub rolling_radius_scale_std: f64,
     /// 5 x 5 row-major.
     pub covariance: [f64; 25],
     /// Per parameter: updated this step.
@@ -684,7 +689,9 @@ impl EncodeJson for ParamsMsg {
             torque_gain_drive_std,
             torque_gain_brake_std,
             front_roll_share,
-            front_roll_share_std
+            front_roll_share_std,
+            rolling_radius_scale,
+            rolling_radius_scale_std
         );
         o.f64s(key!("covariance"), &self.covariance);
         o.bools(key!("updated"), &self.updated);
@@ -865,6 +872,8 @@ pub fn schema(name: &str) -> Option<Value> {
                 ("torque_gain_brake_std", num("-")),
                 ("front_roll_share", num("-, front axle's share of the roll stiffness and damping")),
                 ("front_roll_share_std", num("-, 0 when not estimated")),
+                ("rolling_radius_scale", num("-, the wheels roll at this times the tyre's rolling radius")),
+                ("rolling_radius_scale_std", num("-, 0 when not estimated")),
                 ("covariance", array(25, "5x5 row-major")),
                 ("updated", json!({"type": "array", "items": {"type": "boolean"}, "description": "per parameter, updated this step"})),
             ],
@@ -1182,6 +1191,8 @@ mod tests {
                 torque_gain_brake_std: f(),
                 front_roll_share: f(),
                 front_roll_share_std: f(),
+                rolling_radius_scale: f(),
+                rolling_radius_scale_std: f(),
                 covariance: core::array::from_fn(|_| f()),
                 updated: core::array::from_fn(|i| (seed >> i) & 1 == 1),
             });

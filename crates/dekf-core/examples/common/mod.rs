@@ -265,6 +265,24 @@ pub fn estimator_settings() -> VehicleSettings<f64> {
             r.std0 = v;
         }
     }
+    // RRSCALE=std: the rolling-radius scale estimated with that prior std (RollingRadius);
+    // RR_MINSPEED, RR_AX (the ax channel informs it too).
+    if let Some(v) = env_f64("RRSCALE") {
+        let mut r = dekf_core::filter::RollingRadius { std0: v, ..Default::default() };
+        if let Some(m) = env_f64("RR_MINSPEED") {
+            r.min_speed = m;
+        }
+        if env_set("RR_AX") {
+            r.channels = [true; dekf_core::vehicle::state::NY];
+        }
+        // RR_CH=bits: which channels inform it, in the order yaw_rate, ay, roll_rate, ax.
+        if let Ok(bits) = std::env::var("RR_CH") {
+            for (c, b) in r.channels.iter_mut().zip(bits.chars()) {
+                *c = b == '1';
+            }
+        }
+        settings.rolling_radius = Some(r);
+    }
     if let Some(f) = env_f64("WALKMIN") {
         settings.param_walk_min = settings.param_walk0.map(|w| w * f);
     }

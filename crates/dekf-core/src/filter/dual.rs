@@ -215,6 +215,20 @@ pub trait DualModel<T: Float, const NX: usize, const NU: usize, const NY: usize,
     ) -> [bool; NP] {
         [true; NP]
     }
+
+    /// Which channels may update each parameter (`[parameter][channel]`), beyond
+    /// [`Observation::informs_params`]: a `false` entry zeroes that element of the parameter
+    /// gain (the Joseph form keeps the covariance exact for such a gain). For a parameter that
+    /// one channel would learn from its own model error. Default: every channel.
+    fn param_channels(&self) -> [[bool; NY]; NP] {
+        [[true; NY]; NP]
+    }
+
+    /// Which parameters' uncertainty the state filter considers
+    /// ([`DualSettings::consider_params`]). Default: all of them.
+    fn considered(&self) -> [bool; NP] {
+        [true; NP]
+    }
 }
 
 /// The checks of one step's data, shared by the dual and the joint filter: `dt` finite and
@@ -674,7 +688,13 @@ where
             return Err(Error::NonFinite { what: "measurement noise r + r_input" });
         }
         // The parameters' share of each innovation's variance, `(H_p P_p H_p^T)_ii`.
-        let param_share = (obs.h_p * Pp_pred * obs.h_p.transpose()).diagonal();
+        let mut h_considered = obs.h_p;
+        for (j, c) in self.model.considered().into_iter().enumerate() {
+            if !c {
+                h_considered.column_mut(j).fill(T::ZERO);
+            }
+        }
+        let param_share = (h_considered * Pp_pred * h_considered.transpose()).diagonal();
         if !all_finite(&param_share) {
             return Err(Error::NonFinite { what: "parameter share of the innovation variance" });
         }
@@ -761,9 +781,15 @@ where
                 mask(&mut Hp_m, &mut Sp, &rp, &param_decisions);
                 let (mut Kp, _) =
                     gain(&Pp_pred, &Hp_m, &Sp, &e, "parameter innovation covariance")?;
+                let channels = self.model.param_channels();
                 for j in 0..NP {
                     if !excited[j] {
                         Kp.row_mut(j).fill(T::ZERO);
+                    }
+                    for i in 0..NY {
+                        if !channels[j][i] {
+                            Kp[(j, i)] = T::ZERO;
+                        }
                     }
                 }
                 p_new = p_pred + Kp * e;
@@ -864,6 +890,11 @@ where
     /// The state covariance `(NX x NX)`.
     pub fn state_cov(&self) -> &SMatrix<T, NX, NX> {
         &self.ps
+    }
+    /// The sensitivity of the state estimate to the parameters `dx/dp` `(NX x NP)`, as the
+    /// step carries it ([`ParamJacobian`]; zero after a reset).
+    pub fn sensitivity(&self) -> &SMatrix<T, NX, NP> {
+        &self.sens
     }
     /// The parameter estimate `(NP)`.
     pub fn params(&self) -> &SVector<T, NP> {

@@ -33,6 +33,6 @@ pub use ekf::{Correction, CorrectionOptions, CovarianceUpdate, Decision, Ekf, Ek
 pub use joint::{JointEkf, JointReport};
 pub use vehicle::{
     AccelBias, Coupled, Coupling, DriveTorque, Estimate, Excitation, FixedParams, Independent,
-    JointVehicle, RollShare, SensorNoise, TorqueGain, VehicleEstimator, VehicleModel,
-    VehicleReport, VehicleSettings,
+    JointVehicle, RollShare, RollingRadius, SensorNoise, TorqueGain, VehicleEstimator,
+    VehicleModel, VehicleReport, VehicleSettings,
 };

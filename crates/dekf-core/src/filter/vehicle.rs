@@ -5,10 +5,10 @@
 //! - [`Coupled`]: `[m, b, hs]` are estimated (`NP = 3`) and `iz`, `ix` follow from them by the
 //!   parallel-axis coupling ([`crate::vehicle::coupling`]), with its exact Jacobian.
 //!
-//! Both append the front axle's share of the roll stiffness `k_f` ([`RollShare`]) and the
-//! torque sensor's two gains `[g_drive, g_brake]` ([`TorqueGain`]), so the filter's parameter
-//! vectors are `[m, b, hs, k_f, g_drive, g_brake]` and `[m, b, hs, iz, ix, k_f, g_drive,
-//! g_brake]`.
+//! Both append the front axle's share of the roll stiffness `k_f` ([`RollShare`]), the
+//! torque sensor's two gains `[g_drive, g_brake]` ([`TorqueGain`]) and the rolling-radius
+//! scale `c_w` ([`RollingRadius`]), so the filter's parameter vectors are `[m, b, hs, k_f,
+//! g_drive, g_brake, c_w]` and `[m, b, hs, iz, ix, k_f, g_drive, g_brake, c_w]`.
 //!
 //! [`VehicleEstimator`] wraps either behind one API that always reports five parameters
 //! (and the gains apart).
@@ -58,12 +58,17 @@ pub const NM_COUPLED: usize = 3;
 /// the last parameter before the gains in either parameterisation.
 pub const NS: usize = 1;
 
-/// Number of parameters of the coupled parameterisation `[m, b, hs, k_f, g_drive, g_brake]`.
-pub const NP_COUPLED: usize = NM_COUPLED + NS + NG;
+/// Number of rolling-radius scale parameters (`c_w`, [`RollingRadius`]): the last parameter
+/// of either parameterisation.
+pub const NR: usize = 1;
+
+/// Number of parameters of the coupled parameterisation `[m, b, hs, k_f, g_drive, g_brake,
+/// c_w]`.
+pub const NP_COUPLED: usize = NM_COUPLED + NS + NG + NR;
 
 /// Number of parameters of the independent parameterisation `[m, b, hs, iz, ix, k_f,
-/// g_drive, g_brake]`.
-pub const NP_INDEPENDENT: usize = NP + NS + NG;
+/// g_drive, g_brake, c_w]`.
+pub const NP_INDEPENDENT: usize = NP + NS + NG + NR;
 
 /// Derivative directions of the coupled parameterisation's model evaluations: the states,
 /// `[m, b, hs, k_f]` and the inputs ([`crate::vehicle::FourDof::linearize_mapped_share`]).
@@ -77,16 +82,21 @@ pub const ND_INDEPENDENT: usize = NX + NP + NS + NU;
 
 /// Index of the roll-stiffness share in a parameter vector of `npf` parameters.
 pub const fn roll_share_index(npf: usize) -> usize {
-    npf - NG - NS
+    npf - NR - NG - NS
 }
 
 /// Index of the drive gain in a parameter vector of `npf` parameters.
 const fn gain_drive(npf: usize) -> usize {
-    npf - NG
+    npf - NR - NG
 }
 
 /// Index of the brake gain in a parameter vector of `npf` parameters.
 const fn gain_brake(npf: usize) -> usize {
+    npf - NR - 1
+}
+
+/// Index of the rolling-radius scale in a parameter vector of `npf` parameters.
+pub const fn radius_scale_index(npf: usize) -> usize {
     npf - 1
 }
 
@@ -201,8 +211,9 @@ impl<T: Float> ParamMap<T, NP_INDEPENDENT> for Independent {
 }
 
 /// A linearisation in the model evaluation's `NM` parameter directions (the model
-/// parameters and the share) widened to the filter's `NPF = NM + NG` parameters: the gains' columns of `df/dp` are zero (the transition does
-/// not see the torques), and `dh/dp` gains the torques' dependence on the filter's
+/// parameters and the share) widened to the filter's `NPF = NM + NG + NR` parameters: the
+/// gains' columns of `df/dp` are zero (the transition does not see the torques), the
+/// rolling-radius scale's are filled in by [`VehicleModel`] (through the inputs), and `dh/dp` gains the torques' dependence on the filter's
 /// parameters `dt` `(NW x NPF)` by the chain rule, `d y_ax / dp += sum_i (d ax_sensor / d T_i)
 /// (d T_i / dp)` ([`crate::vehicle::Outputs::ax_sensor_per_torque`]; the torques enter no
 /// other output).
@@ -211,7 +222,7 @@ fn widen_lin<T: Float, const NM: usize, const NPF: usize, const NDD: usize>(
     out: &Outputs<Dual<T, NDD>>,
     dt: Option<&SMatrix<T, NW, NPF>>,
 ) -> Linearization<T, NPF> {
-    const { assert!(NPF == NM + NG) };
+    const { assert!(NPF == NM + NG + NR) };
     let mut dhdp = pad_cols::<T, NY, NM, NPF>(&lin.dhdp);
     if let (Some(dt), Some(per)) = (dt, &out.ax_sensor_per_torque) {
         for j in 0..NPF {
@@ -235,11 +246,11 @@ fn widen_lin<T: Float, const NM: usize, const NPF: usize, const NDD: usize>(
 }
 
 /// A matrix of `NM` parameter columns with zero columns for the torque gains appended
-/// (`NPF = NM + NG`).
+/// and the rolling-radius scale (`NPF = NM + NG + NR`).
 fn pad_cols<T: Float, const R: usize, const NM: usize, const NPF: usize>(
     m: &SMatrix<T, R, NM>,
 ) -> SMatrix<T, R, NPF> {
-    const { assert!(NPF == NM + NG) };
+    const { assert!(NPF == NM + NG + NR) };
     pad_zero_cols(m)
 }
 
@@ -252,11 +263,11 @@ fn pad_zero_cols<T: Float, const R: usize, const NM: usize, const NPF: usize>(
 }
 
 /// A discrete step in the model parameters' `NM` directions with zero columns for the
-/// torque gains appended (`NPF = NM + NG`).
+/// torque gains and the rolling-radius scale appended (`NPF = NM + NG + NR`).
 fn pad_gains<T: Float, const NM: usize, const NPF: usize>(
     s: DiscreteStep<T, NM>,
 ) -> DiscreteStep<T, NPF> {
-    const { assert!(NPF == NM + NG) };
+    const { assert!(NPF == NM + NG + NR) };
     DiscreteStep { x: s.x, f_x: s.f_x, f_p: pad_cols(&s.f_p), f_u: s.f_u }
 }
 
@@ -514,6 +525,9 @@ pub struct VehicleModel<T: Float, C> {
     /// ([`VehicleSettings::roll_share`]); otherwise its derivatives are zero, so nothing
     /// learns it or considers its uncertainty, and it stays at its initial value.
     pub roll_share: bool,
+    /// The rolling-radius scale's estimation ([`VehicleSettings::rolling_radius`]); `None`:
+    /// its derivatives are zero and it stays at 1.
+    pub rolling_radius: Option<RollingRadius<T>>,
     /// The road-wheel angle after the steering system's lag
     /// ([`crate::vehicle::VehicleParams::steering_lag`]) at the last successful step [rad];
     /// `None` before the first (the lag then starts settled at the measured angle).
@@ -643,6 +657,11 @@ impl<T: Float, C> VehicleModel<T, C> {
             lin.dfdp.column_mut(roll_share_index(NPF)).fill(T::ZERO);
             lin.dhdp.column_mut(roll_share_index(NPF)).fill(T::ZERO);
         }
+        if self.rolling_radius.is_some() {
+            let k = radius_scale_index(NPF);
+            lin.dfdp.set_column(k, &wheel_scale_column(&lin.dfdu, u, p[k]));
+            lin.dhdp.set_column(k, &wheel_scale_column(&lin.dhdu, u, p[k]));
+        }
         lin
     }
 
@@ -737,7 +756,8 @@ impl<T: Float> JointVehicle<T> {
         );
         let estimate = |f: &Self| (vehicle_state(f.state()), f.params5().0);
         let inputs = (drive, z[yx::AX], z[yx::AY]);
-        step_through_model(self, JointEkf::model_mut, estimate, inputs, dt, u, |f, u| {
+        let scale = self.params()[radius_scale_index(NP_COUPLED)];
+        step_through_model(self, JointEkf::model_mut, estimate, inputs, scale, dt, u, |f, u| {
             f.step(dt, u, z)
         })
     }
@@ -794,7 +814,10 @@ fn step_with_drive<T: Float, C: ParamMap<T, NPF>, const NPF: usize>(
         (vehicle_state(f.state()), f.model().map.to_model(f.params()).0)
     };
     let inputs = (drive, z[yx::AX], z[yx::AY]);
-    step_through_model(f, DualEkf::model_mut, estimate, inputs, dt, u, |f, u| f.step(dt, u, z))
+    let scale = f.params()[radius_scale_index(NPF)];
+    step_through_model(f, DualEkf::model_mut, estimate, inputs, scale, dt, u, |f, u| {
+        f.step(dt, u, z)
+    })
 }
 
 /// The one way a filter over a [`VehicleModel`] (dual or joint) takes a step: `model` is its
@@ -806,13 +829,17 @@ fn step_with_drive<T: Float, C: ParamMap<T, NPF>, const NPF: usize>(
 /// acceleration `ax` [m/s^2] (`vx' = ax + vy r`; NaN: not carried). When the wheels roll at
 /// the tyre's rolling radius, the model's reference loads ([`FourDof::reference_loads`]) are
 /// taken at the last estimate from the measured `ax` and `ay` (the specific force less the
-/// roll's gravity share; the first-guess loads when either is missing). After a successful
-/// step the relaxed slips are taken at the new estimate; the lags' states advance only then.
+/// roll's gravity share; the first-guess loads when either is missing). The measured wheel
+/// speeds are taken times the rolling-radius scale `wheel_scale` ([`RollingRadius`]; 1 when it
+/// is not estimated) before all of this. After a successful step the relaxed slips are taken
+/// at the new estimate; the lags' states advance only then.
+#[allow(clippy::too_many_arguments)]
 fn step_through_model<F, T: Float, C, R>(
     f: &mut F,
     model: fn(&mut F) -> &mut VehicleModel<T, C>,
     estimate: fn(&F) -> ([T; NX], [T; NP]),
     (drive, ax, ay): (Option<[T; NW]>, T, T),
+    wheel_scale: T,
     dt: T,
     u: &SVector<T, NU>,
     step: impl FnOnce(&mut F, &SVector<T, NU>) -> Result<R, Error>,
@@ -831,6 +858,9 @@ fn step_through_model<F, T: Float, C, R>(
         });
     }
     let mut u = arr(u);
+    for w in ux::OMEGA {
+        u[w] *= wheel_scale;
+    }
     let measured = u[ux::STEER];
     u[ux::STEER] = m.lagged_steer(measured, dt);
     let seen = match before {
@@ -869,6 +899,23 @@ fn check<T: Float, const R: usize, const C: usize>(
     } else {
         Err(Error::NonFinite { what })
     }
+}
+
+/// The derivative with respect to the rolling-radius scale `c` of a function of the inputs
+/// `u` that the scale enters as `u_w = c omega_w` (the wheel speeds the model sees, already
+/// scaled): `sum_w (d/du_w) u_w / c`, from the input Jacobian `d_u` `(R x NU)`. The wheel
+/// speeds the longitudinal relaxation hands the model are taken as scaled with it (its lag,
+/// `sigma_k / v`, is short against the scale's time).
+fn wheel_scale_column<T: Float, const R: usize>(
+    d_u: &SMatrix<T, R, NU>,
+    u: &SVector<T, NU>,
+    c: T,
+) -> SVector<T, R> {
+    let mut col = SVector::<T, R>::zeros();
+    for w in ux::OMEGA {
+        col += d_u.column(w) * (u[w] / c);
+    }
+    col
 }
 
 /// The vehicle part of the filter state.
@@ -935,6 +982,10 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         );
         if !self.roll_share {
             s.f_p.column_mut(roll_share_index(NPF)).fill(T::ZERO);
+        }
+        if self.rolling_radius.is_some() {
+            let k = radius_scale_index(NPF);
+            s.f_p.set_column(k, &wheel_scale_column(&s.f_u, u, p[k]));
         }
         let q_input = self.state_side(
             (&s.x, &s.f_x, &s.f_p, &s.f_u),
@@ -1007,11 +1058,30 @@ impl<T: Float, C: ParamMap<T, NPF>, const NPF: usize> DualModel<T, NXA, NU, NY, 
         let g5 = self.excitation.gate5(&a, &b, y_pred, dt);
         let gains = self.gains_excited(x_pred[sx::VX]);
         let k = roll_share_index(NPF);
+        // The radius scale: cornering, as `b`, above its own minimum speed.
+        let radius = self
+            .rolling_radius
+            .is_some_and(|r| g5[px::B] && Real::abs(x_pred[sx::VX]) >= r.min_speed);
         core::array::from_fn(|i| match i {
             _ if i < k => g5[i],
             _ if i == k => self.roll_share && g5[px::B],
+            _ if i == radius_scale_index(NPF) => radius,
             _ => gains[i - k - NS],
         })
+    }
+
+    fn param_channels(&self) -> [[bool; NY]; NPF] {
+        let mut m = [[true; NY]; NPF];
+        if let Some(r) = &self.rolling_radius {
+            m[radius_scale_index(NPF)] = r.channels;
+        }
+        m
+    }
+
+    fn considered(&self) -> [bool; NPF] {
+        let mut c = [true; NPF];
+        c[radius_scale_index(NPF)] = false;
+        c
     }
 }
 
@@ -1236,20 +1306,23 @@ impl<T: Float> Default for TorqueGain<T> {
 
 impl<T: Float> TorqueGain<T> {
     /// The torques the wheels see, `g T_i` with the gains of the filter's parameters `p`
-    /// (the last [`NG`]: drive for `T_i >= 0`, brake below), and their derivative with
-    /// respect to `p` `(NW x NPF)`: `T_i` in the column of the wheel's gain.
+    /// (before the radius scale: drive for `T_i >= 0`, brake below), and their derivative
+    /// with respect to `p` `(NW x NPF)`: `T_i` in the column of the wheel's gain.
     pub fn apply<const NPF: usize>(
         t: &[T; NW],
         p: &SVector<T, NPF>,
     ) -> ([T; NW], SMatrix<T, NW, NPF>) {
-        let mut seen = [T::ZERO; NW];
         let mut d = SMatrix::<T, NW, NPF>::zeros();
         for i in 0..NW {
             let col = if t[i] >= T::ZERO { gain_drive(NPF) } else { gain_brake(NPF) };
-            seen[i] = p[col] * t[i];
             d[(i, col)] = t[i];
         }
-        (seen, d)
+        (Self::seen(t, [p[gain_drive(NPF)], p[gain_brake(NPF)]]), d)
+    }
+
+    /// The torques the wheels see with the gains `[g_drive, g_brake]`.
+    fn seen(t: &[T; NW], [drive, brake]: [T; NG]) -> [T; NW] {
+        t.map(|ti| if ti >= T::ZERO { drive * ti } else { brake * ti })
     }
 }
 
@@ -1307,6 +1380,86 @@ impl<T: Float> RollShare<T> {
         }
         if !(value >= self.min && value <= self.max) {
             return bad("front_roll_share", value, "within [roll_share.min, roll_share.max]");
+        }
+        Ok(())
+    }
+}
+
+/// Estimation of a scale `c_w` on the wheels' rolling radius: the model's wheels roll at `c_w`
+/// times the tyre's radius (the `.tir`'s effective rolling radius, or the fixed
+/// [`crate::vehicle::VehicleParams::wheel_radius`]), which the model takes as the measured wheel
+/// speeds times `c_w` (the lever arm of the wheel torques stays the tyre's: a radius error of
+/// a percent is a torque error of a percent, which the torque gains hold). A parameter of the
+/// parameter filter, the last one, starting at 1 with the standard deviation `std0`, without
+/// random walk, bounded to `[min, max]`.
+///
+/// A real tyre's rolling radius is off its `.tir` by 1-2 % with tread wear and inflation
+/// pressure. Unmodelled, that puts `vx` off by as much with a standard deviation that claims
+/// a tenth of it, and `b` 2-4 % off with no bound holding (docs/diagnosis.md sections 18-19).
+/// What separates a radius error from a speed error is the lateral kinematics (`ay` against
+/// `vx r` in turns of either sign); the longitudinal balance pins `vx` to the wheel speeds so
+/// hard that any percent-level error of the slip-force model would read as a radius error.
+/// So the scale learns only from the channels in `channels` (default `ay`, yaw rate, roll
+/// rate: not `ax`), only when cornering (the gate of `b`) above `min_speed`, and the state
+/// filter does not consider its uncertainty (its direct effect on `ax`, through the slips, is
+/// cancelled by the state's own sensitivity to it, which the consider term does not see);
+/// instead the reported state covariance carries it ([`VehicleEstimator::state_cov`]).
+///
+/// Off by default ([`VehicleSettings::rolling_radius`]): the validation's tyre is the `.tir`'s
+/// exactly, and there an uncertain radius only costs information. Measured on the truth
+/// simulator (docs/diagnosis.md section 20), route, 5 seeds, `b` mean % unladen / load 1 /
+/// load 2 and the state NEES:
+/// - radius right: held -0.6 / -0.7 / -0.6, NEES 0.8-2.9; estimated -1.3 / -0.8 / -1.1, NEES
+///   1.0-3.4;
+/// - the model's tyre 1 % large: held -3.8 / -2.0 / -3.0, NEES about 157 with no `b` bound
+///   holding; estimated -1.8 / -1.0 / -1.5, NEES 1.3-4.2, the scale within 0.8 %;
+/// - 2 % large: held -7.0 / -3.2 / -5.6, NEES about 620; estimated -2.3 / -1.2 / -1.8.
+///
+/// After one double lane change with the radius right (20 seeds) the mass's worst seed is 4.1 /
+/// 1.6 / 3.5 % against 1.8 / 1.4 / 2.9 % held, most of it from the scale's uncertainty alone
+/// (never updated: 3.9 / 1.7 / 3.5 %): a lane change does not separate a 2 % radius from the
+/// mass. On logs of a real vehicle, whose tyres are rarely within 1 % of their `.tir`, turn it
+/// on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RollingRadius<T> {
+    /// Prior standard deviation [-]. Default 0.02.
+    pub std0: T,
+    /// Lower bound [-]. Default 0.9.
+    pub min: T,
+    /// Upper bound [-]. Default 1.1.
+    pub max: T,
+    /// Speed below which the scale is not updated [m/s]. Default 5 (below a few m/s the
+    /// regularised slips turn any speed error into slip).
+    pub min_speed: T,
+    /// Which measurement channels may update the scale (layout [`yx`]). Default all but `ax`.
+    pub channels: [bool; NY],
+}
+
+impl<T: Float> Default for RollingRadius<T> {
+    fn default() -> Self {
+        let mut channels = [true; NY];
+        channels[yx::AX] = false;
+        Self {
+            std0: T::of(0.02),
+            min: T::of(0.9),
+            max: T::of(1.1),
+            min_speed: T::of(5.0),
+            channels,
+        }
+    }
+}
+
+impl<T: Float> RollingRadius<T> {
+    /// Checks `std0 > 0`, `0 < min < 1 < max` and `min_speed >= 0`.
+    pub fn validate(&self) -> Result<(), Error> {
+        super::check_sign(&[self.std0], "rolling_radius.std0", true)?;
+        super::check_sign(&[self.min_speed], "rolling_radius.min_speed", false)?;
+        let bad = |name, v: T, rule| Err(Error::InvalidParameter { name, value: v.as_f64(), rule });
+        if !(self.min > T::ZERO && self.min < T::ONE) {
+            return bad("rolling_radius.min", self.min, "in (0, 1)");
+        }
+        if !(self.max > T::ONE && self.max.is_finite()) {
+            return bad("rolling_radius.max", self.max, "finite and > 1");
         }
         Ok(())
     }
@@ -1424,6 +1577,9 @@ pub struct VehicleSettings<T: Float> {
     /// Estimation of the front axle's roll-stiffness share ([`RollShare`]); `None`: held at
     /// the model's [`crate::vehicle::VehicleParams::front_roll_share`]. Default on.
     pub roll_share: Option<RollShare<T>>,
+    /// Estimation of a scale on the wheels' rolling radius ([`RollingRadius`]); `None`: held
+    /// at 1. Default off.
+    pub rolling_radius: Option<RollingRadius<T>>,
 }
 
 impl<T: Float> VehicleSettings<T> {
@@ -1473,6 +1629,7 @@ impl<T: Float> VehicleSettings<T> {
             consider_params: true,
             slip_ax_params: false,
             roll_share: Some(RollShare::default()),
+            rolling_radius: None,
         }
     }
 
@@ -1501,21 +1658,27 @@ impl<T: Float> VehicleSettings<T> {
         idx: &[usize],
         relaxes: bool,
     ) -> DualSettings<T, NXA, NY, NPF> {
-        debug_assert_eq!(idx.len() + NS + NG, NPF);
+        debug_assert_eq!(idx.len() + NS + NG + NR, NPF);
         let g = self.torque_gain();
         let sh = self.roll_share_settings();
-        // The prior variances of the share and the gains.
-        let extra_var = [sh.std0 * sh.std0, g.drive_std * g.drive_std, g.brake_std * g.brake_std];
+        let rr = self.rolling_radius.unwrap_or_default();
+        // The prior variances of the share, the gains and the radius scale.
+        let extra_var = [
+            sh.std0 * sh.std0,
+            g.drive_std * g.drive_std,
+            g.brake_std * g.brake_std,
+            rr.std0 * rr.std0,
+        ];
         // A model parameter's entry of `a`, squared or not, or the share's and the gains'
         // `extra`.
-        let pick_or = |a: &[T; NP], sq: bool, extra: [T; NS + NG]| {
+        let pick_or = |a: &[T; NP], sq: bool, extra: [T; NS + NG + NR]| {
             SVector::<T, NPF>::from_fn(|i, _| match idx.get(i) {
                 Some(&k) if sq => a[k] * a[k],
                 Some(&k) => a[k],
                 None => extra[i - idx.len()],
             })
         };
-        let pick = |a: &[T; NP], sq: bool| pick_or(a, sq, [T::ZERO; NS + NG]);
+        let pick = |a: &[T; NP], sq: bool| pick_or(a, sq, [T::ZERO; NS + NG + NR]);
         let big = SVector::<T, NPF>::from_fn(|i, _| match idx.get(i) {
             Some(&k) => {
                 let w = self.p_max[k] - self.p_min[k];
@@ -1525,8 +1688,8 @@ impl<T: Float> VehicleSettings<T> {
             None => extra_var[i - idx.len()],
         });
         let half = T::of(0.5);
-        let extra_min = [sh.min, T::ONE - half, T::ONE - half];
-        let extra_max = [sh.max, T::ONE + half, T::ONE + half];
+        let extra_min = [sh.min, T::ONE - half, T::ONE - half, rr.min];
+        let extra_max = [sh.max, T::ONE + half, T::ONE + half, rr.max];
         DualSettings {
             // Without bias estimation the bias states are decoupled (no measurement sees
             // them, no noise moves them): any positive prior variance leaves them at zero.
@@ -1544,7 +1707,7 @@ impl<T: Float> VehicleSettings<T> {
             }),
             r: self.noise.r(),
             pp0: pick_or(&self.param_std0, true, extra_var),
-            // The share and the gains hold over a run: no random walk.
+            // The share, the gains and the radius hold over a run: no random walk.
             qp0: pick(&self.param_walk0, true),
             lambda: self.lambda,
             qp_min: pick(&self.param_walk_min, true),
@@ -1560,9 +1723,9 @@ impl<T: Float> VehicleSettings<T> {
             consider_params: self.consider_params,
             param_r_scale: self.param_r_scale,
             convergence: self.freeze_rel_std.map(|rel| Convergence {
-                // The share and the gains do not hold the freeze back (a relative standard
+                // The share, the gains and the radius do not hold the freeze back (a relative standard
                 // deviation of 1 always holds).
-                rel_std: pick_or(&rel, false, [T::ONE; NS + NG]),
+                rel_std: pick_or(&rel, false, [T::ONE; NS + NG + NR]),
                 abs_std: SVector::zeros(),
                 hold_steps: self.freeze_hold_steps,
             }),
@@ -1596,6 +1759,10 @@ pub struct Estimate<T: Float> {
     pub roll_share: T,
     /// Its standard deviation (0 when not estimated).
     pub roll_share_std: T,
+    /// The rolling-radius scale [-] ([`RollingRadius`]; 1 when not estimated).
+    pub rolling_radius_scale: T,
+    /// Its standard deviation (0 when not estimated).
+    pub rolling_radius_scale_std: T,
 }
 
 /// The vehicle Dual EKF in either parameterisation.
@@ -1653,6 +1820,10 @@ impl<T: Float> VehicleEstimator<T> {
             r.validate(share0)?;
         }
         let roll_share = settings.roll_share.is_some();
+        if let Some(r) = &settings.rolling_radius {
+            r.validate()?;
+        }
+        let rolling_radius = settings.rolling_radius;
         // Standard deviations are squared into variances below: a negative one must not pass.
         for (name, a) in [
             ("param_std0", &settings.param_std0),
@@ -1680,14 +1851,22 @@ impl<T: Float> VehicleEstimator<T> {
                     drive_noise,
                     slip_ax_params: settings.slip_ax_params,
                     roll_share,
+                    rolling_radius,
                     steer_lagged: None,
                     steer_measured: None,
                     kappa_relaxed: None,
                 };
                 let s = settings.dual_settings(&[px::MASS, px::B, px::HS], relaxes);
                 let i = &settings.initial;
-                let p0 =
-                    SVector::<T, NP_COUPLED>::from([i.mass, i.b, i.hs, share0, T::ONE, T::ONE]);
+                let p0 = SVector::<T, NP_COUPLED>::from([
+                    i.mass,
+                    i.b,
+                    i.hs,
+                    share0,
+                    T::ONE,
+                    T::ONE,
+                    T::ONE,
+                ]);
                 VehicleEstimator::Coupled(DualEkf::new(m, s, x0, p0)?)
             }
             Coupling::Independent => {
@@ -1702,6 +1881,7 @@ impl<T: Float> VehicleEstimator<T> {
                     drive_noise,
                     slip_ax_params: settings.slip_ax_params,
                     roll_share,
+                    rolling_radius,
                     steer_lagged: None,
                     steer_measured: None,
                     kappa_relaxed: None,
@@ -1788,9 +1968,13 @@ impl<T: Float> VehicleEstimator<T> {
         let (x, _) = self.filter_state();
         let drive = usable_drive(torque, self.drive_noise().as_ref(), x[sx::VX], ax_measured);
         let g = self.gains().0;
-        let seen = drive.map(|t| TorqueGain::apply(&t, &g).0);
+        let seen = drive.map(|t| TorqueGain::seen(&t, [g[0], g[1]]));
         let share = self.roll_share().0;
         let mut u = arr(u);
+        let scale = self.rolling_radius_scale().0;
+        for w in ux::OMEGA {
+            u[w] *= scale;
+        }
         u[ux::STEER] = self.steer_lagged().unwrap_or(u[ux::STEER]);
         let (x, p) = (vehicle_state(x), self.params5());
         if let Some(kappa) = self.kappa_relaxed() {
@@ -1830,6 +2014,26 @@ impl<T: Float> VehicleEstimator<T> {
         }
     }
 
+    /// The rolling-radius scale and its variance ([`RollingRadius`]).
+    fn rolling_radius_scale(&self) -> (T, T) {
+        fn at<T: Float, const NPF: usize>(p: &SVector<T, NPF>, c: &SMatrix<T, NPF, NPF>) -> (T, T) {
+            let k = radius_scale_index(NPF);
+            (p[k], c[(k, k)])
+        }
+        match self {
+            VehicleEstimator::Coupled(f) => at(f.params(), f.param_cov()),
+            VehicleEstimator::Independent(f) => at(f.params(), f.param_cov()),
+        }
+    }
+
+    /// Whether the rolling-radius scale is estimated ([`VehicleSettings::rolling_radius`]).
+    pub fn rolling_radius_estimated(&self) -> bool {
+        match self {
+            VehicleEstimator::Coupled(f) => f.model().rolling_radius.is_some(),
+            VehicleEstimator::Independent(f) => f.model().rolling_radius.is_some(),
+        }
+    }
+
     /// Whether the roll-stiffness share is estimated ([`VehicleSettings::roll_share`]).
     pub fn roll_share_estimated(&self) -> bool {
         match self {
@@ -1844,7 +2048,7 @@ impl<T: Float> VehicleEstimator<T> {
             p: &SVector<T, NPF>,
             c: &SMatrix<T, NPF, NPF>,
         ) -> (SVector<T, NG>, SMatrix<T, NG, NG>) {
-            let k = NPF - NG;
+            let k = gain_drive(NPF);
             (p.fixed_rows::<NG>(k).into_owned(), c.fixed_view::<NG, NG>(k, k).into_owned())
         }
         match self {
@@ -1857,10 +2061,12 @@ impl<T: Float> VehicleEstimator<T> {
     pub fn estimate(&self) -> Estimate<T> {
         let sd = |v: T| Real::sqrt(v.max(T::ZERO));
         let (params, cov) = self.params_and_cov();
-        let (x, ps) = self.filter_state();
+        let (x, _) = self.filter_state();
+        let ps = self.reported_state_cov();
         let on = self.accel_bias_estimated();
         let (gain, gain_cov) = self.gains();
         let (share, share_var) = self.roll_share();
+        let (scale, scale_var) = self.rolling_radius_scale();
         Estimate {
             state: SVector::from(vehicle_state(x)),
             state_std: SVector::from_fn(|i, _| sd(ps[(i, i)])),
@@ -1879,12 +2085,46 @@ impl<T: Float> VehicleEstimator<T> {
             },
             roll_share: share,
             roll_share_std: if self.roll_share_estimated() { sd(share_var) } else { T::ZERO },
+            rolling_radius_scale: scale,
+            rolling_radius_scale_std: if self.rolling_radius_estimated() {
+                sd(scale_var)
+            } else {
+                T::ZERO
+            },
         }
     }
 
-    /// The covariance of the vehicle state (layout [`sx`]) `(NX x NX)`.
+    /// The covariance of the vehicle state (layout [`sx`]) `(NX x NX)`: the state filter's,
+    /// plus, when the rolling-radius scale is estimated, its uncertainty's share through the
+    /// state's sensitivity to it ([`Self::reported_state_cov`]).
     pub fn state_cov(&self) -> SMatrix<T, NX, NX> {
-        self.filter_state().1.fixed_view::<NX, NX>(0, 0).into_owned()
+        self.reported_state_cov().fixed_view::<NX, NX>(0, 0).into_owned()
+    }
+
+    /// The filter state's covariance `(NXA x NXA)` with the rolling-radius scale's share `s
+    /// s^T var(c_w)`, `s = dx/dc_w` the recurrent sensitivity ([`DualEkf::sensitivity`]). The
+    /// state filter does not consider the scale (its direct effect on `ax` is cancelled by the
+    /// state's), so its own covariance holds `vx` to the wheel speeds as if the radius were
+    /// known: `vx` moves with the scale, `dvx/dc_w ~ vx`. Without the scale estimated: the
+    /// state filter's covariance.
+    fn reported_state_cov(&self) -> SMatrix<T, NXA, NXA> {
+        fn with<T: Float, M: DualModel<T, NXA, NU, NY, NPF>, const NPF: usize>(
+            f: &DualEkf<T, M, NXA, NU, NY, NPF>,
+            on: bool,
+        ) -> SMatrix<T, NXA, NXA> {
+            let ps = *f.state_cov();
+            if !on {
+                return ps;
+            }
+            let k = radius_scale_index(NPF);
+            let s = f.sensitivity().column(k).into_owned();
+            ps + s * s.transpose() * f.param_cov()[(k, k)]
+        }
+        let on = self.rolling_radius_estimated();
+        match self {
+            VehicleEstimator::Coupled(f) => with(f, on),
+            VehicleEstimator::Independent(f) => with(f, on),
+        }
     }
 
     /// The filter's whole state, vehicle and biases (`NXA`), and its covariance.

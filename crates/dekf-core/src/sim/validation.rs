@@ -41,6 +41,19 @@ pub const LOADS: [(&str, LoadCase); 3] =
 /// The manoeuvres of the validation (by [`super::Maneuver::from_name`]).
 pub const MANEUVERS: [&str; 3] = ["dlc", "constant-radius", "route"];
 
+/// The rolling-radius scale ([`crate::filter::RollingRadius`]) that takes the estimator
+/// `model`'s rolling radius to the simulator `plant`'s, both at the estimator tyre's nominal
+/// load `FNOMIN` and standstill spin.
+pub fn true_radius_scale(plant: &super::PlantParams, model: &FourDof<f64>) -> f64 {
+    let fz = model.tire.coeffs.fnomin;
+    let sim = if plant.effective_rolling_radius && plant.tire.has_effective_rolling_radius() {
+        plant.tire.effective_rolling_radius(fz, 0.0)
+    } else {
+        plant.vehicle.wheel_radius
+    };
+    sim / model.nominal_rolling_radius()
+}
+
 /// One filter run on one simulated log, scored.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseResult {
@@ -61,6 +74,13 @@ pub struct CaseResult {
     /// Whether it is inside its final +-2 sigma bound (false when the share is not estimated
     /// and differs from the simulator's).
     pub roll_share_inside_2sigma: bool,
+    /// Final error of the estimator's rolling-radius scale ([`crate::filter::RollingRadius`])
+    /// against the one that takes its model's rolling radius to the simulator's, both at the
+    /// tyre's nominal load [%] ([`true_radius_scale`]).
+    pub radius_scale_err_pct: f64,
+    /// Whether it is inside its final +-2 sigma bound (false when the scale is not estimated
+    /// and the radii differ).
+    pub radius_scale_inside_2sigma: bool,
     /// RMS errors in the order of [`RMS_NAMES`] (SI).
     pub rms: [f64; 6],
     /// Mean NEES of the state filter over the run.
@@ -166,6 +186,8 @@ pub fn run_case(
     }
     let rms = core::array::from_fn(|i| (sq[i] / if i == 5 { n_beta } else { n }.max(1.0)).sqrt());
     let roll_share_err = e.roll_share - run.config.vehicle.front_roll_share;
+    let c_true = true_radius_scale(&run.config.vehicle, f.model());
+    let radius_err = e.rolling_radius_scale - c_true;
     Ok(CaseResult {
         param_err_pct,
         inside_2sigma,
@@ -174,6 +196,8 @@ pub fn run_case(
         gain_inside_2sigma,
         roll_share_err,
         roll_share_inside_2sigma: roll_share_err.abs() <= 2.0 * e.roll_share_std,
+        radius_scale_err_pct: 100.0 * radius_err / c_true,
+        radius_scale_inside_2sigma: radius_err.abs() <= 2.0 * e.rolling_radius_scale_std,
         rms,
         nees: nees / n.max(1.0),
         failed,
