@@ -642,6 +642,58 @@ fn a_broken_tire_file_is_refused_with_its_line() {
     assert!(e.contains("bad.tir") && e.contains("UNLOADED_RADIUS"), "{e}");
 }
 
+/// `[filter] rolling_radius_scale`: a simulated double lane change (unladen, seed 1) replayed
+/// with the bundled thesis `.tir` whose `Q_RE0` is 1 % larger than the simulator's tyre (the
+/// estimator's wheels would roll 1 % larger than the van's). Off (the default), the summary's
+/// scale is 1 with standard deviation 0; on, it ends within half a percent of `1 / 1.01` with
+/// its standard deviation below the prior's 0.02, and every `/dekf/params` message carries
+/// it. Measured when written: 0.9907 +- 0.0113 (truth 0.9901).
+#[test]
+fn the_rolling_radius_scale_is_estimated_when_the_vehicle_file_asks() {
+    let d = tmpdir("rolling-radius");
+    let log = d.join("dlc.mcap");
+    let o = run(dekf()
+        .args(["simulate", "--maneuver", "dlc", "--load", "unladen", "--seed", "1", "-o"])
+        .arg(&log));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bundled =
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/tires/thesis_van_205_60R15_MF62.tir");
+    let text = std::fs::read_to_string(bundled).unwrap();
+    let line = text.lines().find(|l| l.starts_with("Q_RE0")).unwrap();
+    let tir = d.join("large.tir");
+    std::fs::write(&tir, text.replacen(line, &format!("Q_RE0 = {}", 0.9974 * 1.01), 1)).unwrap();
+    let defaults = stdout(&run(dekf().arg("config")));
+    let key = "rolling_radius_scale = false";
+    assert!(defaults.contains(key), "{defaults}");
+    let on = d.join("on.toml");
+    std::fs::write(&on, defaults.replacen(key, "rolling_radius_scale = true", 1)).unwrap();
+    let scale = |vehicle: Option<&Path>, name: &str| {
+        let js = d.join(format!("{name}.json"));
+        let out = d.join(format!("{name}.out.mcap"));
+        let mut cmd = dekf();
+        cmd.arg("replay").arg(&log).arg("--tire").arg(&tir).arg("-o").arg(&out);
+        if let Some(v) = vehicle {
+            cmd.arg("--vehicle").arg(v);
+        }
+        let o = run(cmd.arg("--summary-json").arg(&js));
+        assert!(o.status.success(), "{}", stderr(&o));
+        let data = std::fs::read(&out).unwrap();
+        for m in mcap::MessageStream::new(&data).unwrap() {
+            let m = m.unwrap();
+            if m.channel.topic == "/dekf/params" {
+                let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+                assert!(v["rolling_radius_scale"].is_f64(), "{v}");
+            }
+        }
+        let s = &summary(&js)["rolling_radius_scale"];
+        (s["value"].as_f64().unwrap(), s["std"].as_f64().unwrap())
+    };
+    assert_eq!(scale(None, "off"), (1.0, 0.0));
+    let (c, sd) = scale(Some(&on), "on");
+    eprintln!("rolling-radius scale {c:.4} +- {sd:.4} (truth {:.4})", 1.0 / 1.01);
+    assert!((c - 1.0 / 1.01).abs() < 0.005 && sd < 0.02, "{c} +- {sd}");
+}
+
 /// The wheel torques (optional input): `dekf simulate` writes them (`/wheel_torques` in JSON,
 /// the wheel joints' efforts in ROS 2) unless `--no-torques`; `dekf info` finds them; the
 /// replay uses them (the same estimates from both forms), and on the straight acceleration

@@ -615,6 +615,77 @@ fn innovation_covariance_not_positive_definite_is_an_error_and_changes_nothing()
     assert_eq!(snapshot(&f), before);
 }
 
+/// A model for the parameter roles of [`DualModel::param_channels`] and
+/// [`DualModel::considered`]: three states held, one parameter, both channels `y_i = x_i + p`.
+#[derive(Clone, Debug)]
+struct Roles {
+    channels: [bool; 2],
+    considered: bool,
+}
+impl DualModel<f64, 3, 1, 2, 1> for Roles {
+    fn transition(
+        &self,
+        x: &SVector<f64, 3>,
+        _u: &SVector<f64, 1>,
+        _p: &SVector<f64, 1>,
+        _dt: f64,
+    ) -> Result<Transition<f64, 3, 1>, Error> {
+        Ok(Transition::new(*x, SMatrix::identity(), SMatrix::zeros()))
+    }
+    fn observation(
+        &self,
+        x: &SVector<f64, 3>,
+        _u: &SVector<f64, 1>,
+        p: &SVector<f64, 1>,
+    ) -> Result<Observation<f64, 3, 2, 1>, Error> {
+        let h = SMatrix::<f64, 2, 3>::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0);
+        let y = h * x + SVector::from([p[0], p[0]]);
+        Ok(Observation::new(y, h, SMatrix::from([[1.0, 1.0]])))
+    }
+    fn param_channels(&self) -> [[bool; 2]; 1] {
+        [self.channels]
+    }
+    fn considered(&self) -> [bool; 1] {
+        [self.considered]
+    }
+}
+
+/// `DualModel::param_channels`: a channel masked for a parameter does not move it (a
+/// disagreement only on that channel leaves the parameter exactly where it was, while the
+/// unmasked filter takes part of it), and the parameter's variance still falls and stays
+/// positive (the Joseph form of the masked gain). `DualModel::considered`: a parameter the
+/// state filter does not consider leaves the state update as with `consider_params` off.
+#[test]
+fn parameter_channels_and_considered_parameters() {
+    let filter = |channels, considered, consider_params| {
+        let mut s = linear_settings([0.04, 0.01]);
+        s.consider_params = consider_params;
+        let m = Roles { channels, considered };
+        DualEkf::new(m, s, SVector::zeros(), SVector::from([0.0])).unwrap()
+    };
+    // Channel 0 agrees with the start, channel 1 does not.
+    let z = SVector::from([0.0, 1.0]);
+    let mut masked = filter([true, false], true, false);
+    let mut open = filter([true, true], true, false);
+    for f in [&mut masked, &mut open] {
+        f.step(0.01, &SVector::from([0.0]), &z).unwrap();
+    }
+    assert_eq!(masked.params()[0], 0.0, "channel 1 moved the parameter");
+    assert!(open.params()[0] > 0.01, "{}", open.params()[0]);
+    let v = masked.param_cov()[(0, 0)];
+    assert!(v > 0.0 && v < 1.0, "{v}");
+    // Considered or not.
+    let step = |mut f: DualEkf<f64, Roles, 3, 1, 2, 1>| {
+        f.step(0.01, &SVector::from([0.0]), &z).unwrap();
+        (*f.state(), *f.state_cov())
+    };
+    let (not_considered, exact) =
+        (step(filter([true, true], false, true)), step(filter([true, true], true, false)));
+    assert_eq!(not_considered, exact);
+    let considered = step(filter([true, true], true, true));
+    assert!(considered.0[1] < exact.0[1], "considered: the state takes less of channel 1");
+}
+
 #[test]
 fn gate_rejects_an_injected_outlier_and_accepts_normal_data() {
     let m = linear3();
