@@ -578,7 +578,10 @@ impl ReplayState {
         self.last_imu = Some(t);
         let Some(est) = self.est.as_mut() else { return Ok(()) };
         if dt > self.cfg.max_gap {
-            est.reset_state(vx0).context("cannot restart the state filter")?;
+            // The wheels' speed at the estimated rolling radius (the scale is 1 unless
+            // `[filter] rolling_radius_scale`).
+            let vx = vx0 * est.estimate().rolling_radius_scale;
+            est.reset_state(vx).context("cannot restart the state filter")?;
             self.resets += 1;
             return Ok(());
         }

@@ -1407,13 +1407,14 @@ impl<T: Float> RollShare<T> {
 ///
 /// Off by default ([`VehicleSettings::rolling_radius`]): the validation's tyre is the `.tir`'s
 /// exactly, and there an uncertain radius only costs information. Measured on the truth
-/// simulator (docs/diagnosis.md section 20), route, 5 seeds, `b` mean % unladen / load 1 /
-/// load 2 and the state NEES:
-/// - radius right: held -0.6 / -0.7 / -0.6, NEES 0.8-2.9; estimated -1.3 / -0.8 / -1.1, NEES
-///   1.0-3.4;
-/// - the model's tyre 1 % large: held -3.8 / -2.0 / -3.0, NEES about 157 with no `b` bound
-///   holding; estimated -1.8 / -1.0 / -1.5, NEES 1.3-4.2, the scale within 0.8 %;
-/// - 2 % large: held -7.0 / -3.2 / -5.6, NEES about 620; estimated -2.3 / -1.2 / -1.8.
+/// simulator (20 seeds, docs/validation.md "Tyre radius off the `.tir`"), route, `b` mean %
+/// unladen / load 1 / load 2 and the state NEES:
+/// - radius right: held -0.9 / -0.8 / -0.8, NEES 1.1-3.7; estimated -1.2 / -0.9 / -1.1, NEES
+///   1.1-4.1;
+/// - the model's tyre 1 % large: held -4.0 / -2.1 / -3.3, NEES about 157, `b`'s bound holding
+///   in 0-5 % of the seeds; estimated -1.7 / -1.1 / -1.4, NEES 1.3-4.9, every bound holding,
+///   the scale within 0.7 %;
+/// - 2 % large: held -7.3 / -3.4 / -5.9, NEES about 620; estimated -2.2 / -1.3 / -1.8.
 ///
 /// After one double lane change with the radius right (20 seeds) the mass's worst seed is 4.1 /
 /// 1.6 / 3.5 % against 1.8 / 1.4 / 2.9 % held, most of it from the scale's uncertainty alone
