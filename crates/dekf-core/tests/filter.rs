@@ -578,51 +578,16 @@ fn model_reported_noise_equals_the_same_noise_in_the_settings() {
     assert!((ra2.innovation_var - expect).abs().max() < 1e-15);
 }
 
-#[test]
-fn innovation_covariance_not_positive_definite_is_an_error_and_changes_nothing() {
-    // An observation Jacobian of 1e200 overflows S to infinity: Cholesky fails.
-    #[derive(Clone, Debug)]
-    struct Huge;
-    impl DualModel<f64, 3, 1, 2, 1> for Huge {
-        fn transition(
-            &self,
-            x: &SVector<f64, 3>,
-            _u: &SVector<f64, 1>,
-            _p: &SVector<f64, 1>,
-            _dt: f64,
-        ) -> Result<Transition<f64, 3, 1>, Error> {
-            Ok(Transition::new(*x, SMatrix::identity(), SMatrix::zeros()))
-        }
-        fn observation(
-            &self,
-            x: &SVector<f64, 3>,
-            _u: &SVector<f64, 1>,
-            _p: &SVector<f64, 1>,
-        ) -> Result<Observation<f64, 3, 2, 1>, Error> {
-            let h = SMatrix::<f64, 2, 3>::new(1e200, 0.0, 0.0, 0.0, 1e200, 0.0);
-            Ok(Observation::new(h * x, h, SMatrix::zeros()))
-        }
-    }
-    let mut f =
-        DualEkf::new(Huge, linear_settings([0.04, 0.01]), SVector::zeros(), SVector::from([0.0]))
-            .unwrap();
-    let before = snapshot(&f);
-    let r = f.step(0.01, &SVector::from([0.0]), &SVector::from([1.0, 1.0]));
-    assert!(
-        matches!(r, Err(Error::NotPositiveDefinite { .. }) | Err(Error::NonFinite { .. })),
-        "{r:?}"
-    );
-    assert_eq!(snapshot(&f), before);
-}
-
-/// A model for the parameter roles of [`DualModel::param_channels`] and
-/// [`DualModel::considered`]: three states held, one parameter, both channels `y_i = x_i + p`.
+/// Three states held, one parameter, two channels `y_i = gain x_i + param_gain p`, with the
+/// parameter roles of [`DualModel::param_channels`] and [`DualModel::considered`].
 #[derive(Clone, Debug)]
-struct Roles {
+struct Held {
+    gain: f64,
+    param_gain: f64,
     channels: [bool; 2],
     considered: bool,
 }
-impl DualModel<f64, 3, 1, 2, 1> for Roles {
+impl DualModel<f64, 3, 1, 2, 1> for Held {
     fn transition(
         &self,
         x: &SVector<f64, 3>,
@@ -638,9 +603,10 @@ impl DualModel<f64, 3, 1, 2, 1> for Roles {
         _u: &SVector<f64, 1>,
         p: &SVector<f64, 1>,
     ) -> Result<Observation<f64, 3, 2, 1>, Error> {
-        let h = SMatrix::<f64, 2, 3>::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0);
-        let y = h * x + SVector::from([p[0], p[0]]);
-        Ok(Observation::new(y, h, SMatrix::from([[1.0, 1.0]])))
+        let h = SMatrix::<f64, 2, 3>::new(self.gain, 0.0, 0.0, 0.0, self.gain, 0.0);
+        let y = h * x + SVector::from([p[0], p[0]]) * self.param_gain;
+        let h_p = SMatrix::from([[self.param_gain, self.param_gain]]);
+        Ok(Observation::new(y, h, h_p))
     }
     fn param_channels(&self) -> [[bool; 2]; 1] {
         [self.channels]
@@ -648,6 +614,22 @@ impl DualModel<f64, 3, 1, 2, 1> for Roles {
     fn considered(&self) -> [bool; 1] {
         [self.considered]
     }
+}
+
+#[test]
+fn innovation_covariance_not_positive_definite_is_an_error_and_changes_nothing() {
+    // An observation Jacobian of 1e200 overflows S to infinity: Cholesky fails.
+    let huge = Held { gain: 1e200, param_gain: 0.0, channels: [true; 2], considered: true };
+    let mut f =
+        DualEkf::new(huge, linear_settings([0.04, 0.01]), SVector::zeros(), SVector::from([0.0]))
+            .unwrap();
+    let before = snapshot(&f);
+    let r = f.step(0.01, &SVector::from([0.0]), &SVector::from([1.0, 1.0]));
+    assert!(
+        matches!(r, Err(Error::NotPositiveDefinite { .. }) | Err(Error::NonFinite { .. })),
+        "{r:?}"
+    );
+    assert_eq!(snapshot(&f), before);
 }
 
 /// `DualModel::param_channels`: a channel masked for a parameter does not move it (a
@@ -660,7 +642,7 @@ fn parameter_channels_and_considered_parameters() {
     let filter = |channels, considered, consider_params| {
         let mut s = linear_settings([0.04, 0.01]);
         s.consider_params = consider_params;
-        let m = Roles { channels, considered };
+        let m = Held { gain: 1.0, param_gain: 1.0, channels, considered };
         DualEkf::new(m, s, SVector::zeros(), SVector::from([0.0])).unwrap()
     };
     // Channel 0 agrees with the start, channel 1 does not.
@@ -675,7 +657,7 @@ fn parameter_channels_and_considered_parameters() {
     let v = masked.param_cov()[(0, 0)];
     assert!(v > 0.0 && v < 1.0, "{v}");
     // Considered or not.
-    let step = |mut f: DualEkf<f64, Roles, 3, 1, 2, 1>| {
+    let step = |mut f: DualEkf<f64, Held, 3, 1, 2, 1>| {
         f.step(0.01, &SVector::from([0.0]), &z).unwrap();
         (*f.state(), *f.state_cov())
     };
@@ -1271,6 +1253,19 @@ fn coupled_parameter_jacobians_match_finite_differences() {
         let xa = SVector::<f64, NXA>::from_fn(|i, _| x.get(i).copied().unwrap_or(0.03));
         let tr = vm.transition(&xa, &u, &p, dt).unwrap();
         let obs = vm.observation(&xa, &u, &p).unwrap();
+        // Column `c` of `f_p` and `h_p` against central differences `dx`, `dy` (relative 1e-6
+        // plus the absolute tolerances `abs` of the state and the measurement).
+        let check_column =
+            |c: usize, dx: &SVector<f64, NXA>, dy: &SVector<f64, 4>, abs: [f64; 2]| {
+                for i in 0..NXA {
+                    let (a, b) = (tr.f_p[(i, c)], dx[i]);
+                    assert!((a - b).abs() <= 1e-6 * b.abs() + abs[0], "dx{i}/dp{c}: {a} vs {b}");
+                }
+                for i in 0..4 {
+                    let (a, b) = (obs.h_p[(i, c)], dy[i]);
+                    assert!((a - b).abs() <= 1e-6 * b.abs() + abs[1], "dy{i}/dp{c}: {a} vs {b}");
+                }
+            };
         // Against the five-parameter Jacobians mapped by the coupling's Jacobian.
         let (p5, j) = map.to_model(&p);
         let ua: [f64; NU] = u.into();
@@ -1326,14 +1321,7 @@ fn coupled_parameter_jacobians_match_finite_differences() {
             let dy = (vm.observation(&xa, &u, &up).unwrap().y
                 - vm.observation(&xa, &u, &dn).unwrap().y)
                 / (2.0 * h);
-            for i in 0..NXA {
-                let (a, b) = (tr.f_p[(i, c)], dx[i]);
-                assert!((a - b).abs() <= 1e-6 * b.abs() + 1e-10, "dx{i}/dp{c}: {a} vs {b}");
-            }
-            for i in 0..4 {
-                let (a, b) = (obs.h_p[(i, c)], dy[i]);
-                assert!((a - b).abs() <= 1e-6 * b.abs() + 1e-9, "dy{i}/dp{c}: {a} vs {b}");
-            }
+            check_column(c, &dx, &dy, [1e-10, 1e-9]);
         }
         // The rolling-radius scale: `d/dc = (g(u (1 + h)) - g(u (1 - h))) / (2 c h)` with the
         // wheel speeds scaled.
@@ -1354,14 +1342,7 @@ fn coupled_parameter_jacobians_match_finite_differences() {
             - vm.observation(&xa, &dn, &p).unwrap().y)
             / (2.0 * h * p[k]);
         assert!(tr.f_p[(sx::VX, k)].abs() > 1.0, "the scale moves vx: {}", tr.f_p);
-        for i in 0..NXA {
-            let (a, b) = (tr.f_p[(i, k)], dx[i]);
-            assert!((a - b).abs() <= 1e-6 * b.abs() + 1e-8, "dx{i}/dc_w: {a} vs {b}");
-        }
-        for i in 0..4 {
-            let (a, b) = (obs.h_p[(i, k)], dy[i]);
-            assert!((a - b).abs() <= 1e-6 * b.abs() + 1e-7, "dy{i}/dc_w: {a} vs {b}");
-        }
+        check_column(k, &dx, &dy, [1e-8, 1e-7]);
         // Not estimated: its columns are zero.
         let fixed = VehicleModel { rolling_radius: None, ..vm.clone() };
         let (o, t) =

@@ -760,24 +760,22 @@ impl PySettings {
         };
         s.consider_params = self.consider_params;
         s.slip_ax_params = self.slip_ax_params;
-        if !(self.roll_share_std.is_finite() && self.roll_share_std > 0.0) {
-            return Err(BindError::Value(format!(
-                "roll_share_std = {}: must be finite and > 0",
-                self.roll_share_std
-            )));
-        }
+        // A prior standard deviation, checked even when its estimation is off.
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(BindError::Value(format!("{name} = {v}: must be finite and > 0")))
+            }
+        };
+        let share_std = positive("roll_share_std", self.roll_share_std)?;
         s.roll_share = self.roll_share.then_some(dekf_core::filter::RollShare {
-            std0: self.roll_share_std,
+            std0: share_std,
             ..dekf_core::filter::RollShare::default()
         });
-        if !(self.rolling_radius_scale_std.is_finite() && self.rolling_radius_scale_std > 0.0) {
-            return Err(BindError::Value(format!(
-                "rolling_radius_scale_std = {}: must be finite and > 0",
-                self.rolling_radius_scale_std
-            )));
-        }
+        let radius_std = positive("rolling_radius_scale_std", self.rolling_radius_scale_std)?;
         s.rolling_radius = self.rolling_radius_scale.then_some(dekf_core::filter::RollingRadius {
-            std0: self.rolling_radius_scale_std,
+            std0: radius_std,
             ..dekf_core::filter::RollingRadius::default()
         });
         s.accel_bias = (self.accel_bias_std > 0.0).then_some(dekf_core::filter::AccelBias {

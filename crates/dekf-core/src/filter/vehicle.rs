@@ -2003,28 +2003,30 @@ impl<T: Float> VehicleEstimator<T> {
         }
     }
 
-    /// The front axle's roll-stiffness share and its variance.
-    fn roll_share(&self) -> (T, T) {
-        fn at<T: Float, const NPF: usize>(p: &SVector<T, NPF>, c: &SMatrix<T, NPF, NPF>) -> (T, T) {
-            let k = roll_share_index(NPF);
+    /// The filter's parameter at `index(NPF)` (e.g. [`roll_share_index`]) and its variance.
+    fn param_and_var(&self, index: fn(usize) -> usize) -> (T, T) {
+        fn at<T: Float, const NPF: usize>(
+            p: &SVector<T, NPF>,
+            c: &SMatrix<T, NPF, NPF>,
+            index: fn(usize) -> usize,
+        ) -> (T, T) {
+            let k = index(NPF);
             (p[k], c[(k, k)])
         }
         match self {
-            VehicleEstimator::Coupled(f) => at(f.params(), f.param_cov()),
-            VehicleEstimator::Independent(f) => at(f.params(), f.param_cov()),
+            VehicleEstimator::Coupled(f) => at(f.params(), f.param_cov(), index),
+            VehicleEstimator::Independent(f) => at(f.params(), f.param_cov(), index),
         }
+    }
+
+    /// The front axle's roll-stiffness share and its variance.
+    fn roll_share(&self) -> (T, T) {
+        self.param_and_var(roll_share_index)
     }
 
     /// The rolling-radius scale and its variance ([`RollingRadius`]).
     fn rolling_radius_scale(&self) -> (T, T) {
-        fn at<T: Float, const NPF: usize>(p: &SVector<T, NPF>, c: &SMatrix<T, NPF, NPF>) -> (T, T) {
-            let k = radius_scale_index(NPF);
-            (p[k], c[(k, k)])
-        }
-        match self {
-            VehicleEstimator::Coupled(f) => at(f.params(), f.param_cov()),
-            VehicleEstimator::Independent(f) => at(f.params(), f.param_cov()),
-        }
+        self.param_and_var(radius_scale_index)
     }
 
     /// Whether the rolling-radius scale is estimated ([`VehicleSettings::rolling_radius`]).
