@@ -858,9 +858,7 @@ fn step_through_model<F, T: Float, C, R>(
         });
     }
     let mut u = arr(u);
-    for w in ux::OMEGA {
-        u[w] *= wheel_scale;
-    }
+    scale_wheel_speeds(&mut u, wheel_scale);
     let measured = u[ux::STEER];
     u[ux::STEER] = m.lagged_steer(measured, dt);
     let seen = match before {
@@ -898,6 +896,14 @@ fn check<T: Float, const R: usize, const C: usize>(
         Ok(())
     } else {
         Err(Error::NonFinite { what })
+    }
+}
+
+/// The wheel speeds of the input `u` as the model sees them with the rolling-radius scale `c`
+/// ([`RollingRadius`]): times `c`.
+fn scale_wheel_speeds<T: Float>(u: &mut [T; NU], c: T) {
+    for w in ux::OMEGA {
+        u[w] *= c;
     }
 }
 
@@ -1972,10 +1978,7 @@ impl<T: Float> VehicleEstimator<T> {
         let seen = drive.map(|t| TorqueGain::seen(&t, [g[0], g[1]]));
         let share = self.roll_share().0;
         let mut u = arr(u);
-        let scale = self.rolling_radius_scale().0;
-        for w in ux::OMEGA {
-            u[w] *= scale;
-        }
+        scale_wheel_speeds(&mut u, self.rolling_radius_scale().0);
         u[ux::STEER] = self.steer_lagged().unwrap_or(u[ux::STEER]);
         let (x, p) = (vehicle_state(x), self.params5());
         if let Some(kappa) = self.kappa_relaxed() {

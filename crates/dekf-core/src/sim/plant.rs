@@ -269,6 +269,23 @@ fn check(name: &'static str, v: f64, ok: bool, rule: &'static str) -> Result<(),
 }
 
 impl PlantParams {
+    /// Whether the wheels roll at the tyre's effective rolling radius
+    /// ([`PlantParams::effective_rolling_radius`] on and the tyre has one).
+    pub fn rolls_at_tyre_radius(&self) -> bool {
+        self.effective_rolling_radius && self.tire.has_effective_rolling_radius()
+    }
+
+    /// The rolling radius of a wheel at load `fz` [N] and spin `omega` [rad/s] (module docs,
+    /// "rolling radius"): the tyre's effective rolling radius, or the wheel radius `R` when
+    /// the wheels do not roll at it ([`Self::rolls_at_tyre_radius`]).
+    pub fn rolling_radius(&self, fz: f64, omega: f64) -> f64 {
+        if self.rolls_at_tyre_radius() {
+            self.tire.effective_rolling_radius(fz, omega)
+        } else {
+            self.vehicle.wheel_radius
+        }
+    }
+
     /// Checks every field for physical sense.
     pub fn validate(&self) -> Result<(), SimError> {
         self.vehicle.validate().map_err(SimError::Vehicle)?;
@@ -491,25 +508,18 @@ impl Plant {
         0.5 * m * g * if front { self.c } else { self.b } / l
     }
 
-    /// The rolling radius of a wheel at load `fz` [N] and spin `omega` [rad/s] (module docs,
-    /// "rolling radius"): the tyre's effective rolling radius, or the wheel radius `R` when
-    /// [`PlantParams::effective_rolling_radius`] is off or the tyre has none.
+    /// The rolling radius of a wheel at load `fz` [N] and spin `omega` [rad/s]
+    /// ([`PlantParams::rolling_radius`]).
     pub fn rolling_radius(&self, fz: f64, omega: f64) -> f64 {
-        let tire = &self.params.tire;
-        if self.params.effective_rolling_radius && tire.has_effective_rolling_radius() {
-            tire.effective_rolling_radius(fz, omega)
-        } else {
-            self.params.vehicle.wheel_radius
-        }
+        self.params.rolling_radius(fz, omega)
     }
 
     /// The spin [rad/s] at which wheel `i` rolls freely at ground speed `v` [m/s] under its
     /// static load: `omega Re(Fz, omega) = v` ([`MagicFormula::free_rolling_spin`]), or `v /
     /// R` at the wheel radius ([`Self::rolling_radius`]).
     pub fn free_rolling_spin(&self, i: usize, v: f64) -> f64 {
-        let tire = &self.params.tire;
-        if self.params.effective_rolling_radius && tire.has_effective_rolling_radius() {
-            tire.free_rolling_spin(self.static_load(i), v)
+        if self.params.rolls_at_tyre_radius() {
+            self.params.tire.free_rolling_spin(self.static_load(i), v)
         } else {
             v / self.params.vehicle.wheel_radius
         }

@@ -45,13 +45,7 @@ pub const MANEUVERS: [&str; 3] = ["dlc", "constant-radius", "route"];
 /// `model`'s rolling radius to the simulator `plant`'s, both at the estimator tyre's nominal
 /// load `FNOMIN` and standstill spin.
 pub fn true_radius_scale(plant: &super::PlantParams, model: &FourDof<f64>) -> f64 {
-    let fz = model.tire.coeffs.fnomin;
-    let sim = if plant.effective_rolling_radius && plant.tire.has_effective_rolling_radius() {
-        plant.tire.effective_rolling_radius(fz, 0.0)
-    } else {
-        plant.vehicle.wheel_radius
-    };
-    sim / model.nominal_rolling_radius()
+    plant.rolling_radius(model.tire.coeffs.fnomin, 0.0) / model.nominal_rolling_radius()
 }
 
 /// One filter run on one simulated log, scored.
