@@ -216,7 +216,8 @@ class DualEkf:
     the filter unchanged and is flagged ``ok = False``.
 
     Returned arrays: ``state (n,7)``, ``state_std (n,7)`` (``vx, vy, yaw_rate, roll,
-    roll_rate, slip_front, slip_rear``), ``params (n,5)``,
+    roll_rate, slip_front, slip_rear``; the state filter's covariance plus the parameters'
+    share ``S P_p S^T``), ``params (n,5)``,
     ``params_std (n,5)``, ``nis (n,)``, ``nis_each (n,4)``, ``innovation (n,4)``,
     ``used (n,)`` int64, ``decisions (n,4)`` int8 (0 used, 1 missing, 2 rejected, -1 no
     step), ``params_updated (n,5)`` bool, ``ok (n,)`` bool, ``sideslip (n,)``,

@@ -653,7 +653,8 @@ impl PyDualEkf {
         vec_of(py, &self.est.estimate().state)
     }
 
-    /// The state standard deviations.
+    /// The state standard deviations: of the state filter's covariance plus the parameters'
+    /// share (`state_cov`).
     #[getter]
     fn state_std<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vec_of(py, &self.est.estimate().state_std)
@@ -671,7 +672,8 @@ impl PyDualEkf {
         vec_of(py, &self.est.estimate().params_std)
     }
 
-    /// The state covariance (7, 7), layout of `state`.
+    /// The state covariance (7, 7), layout of `state`: the state filter's own plus the
+    /// parameters' share `S P_p S^T` (`S` the state's sensitivity to the parameters).
     #[getter]
     fn state_cov<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
         let c: SMatrix<f64, NX, NX> = self.est.state_cov();

@@ -849,7 +849,7 @@ pub fn schema(name: &str) -> Option<Value> {
                 ("slip_rear_std", num("-")),
                 ("ax_bias_std", num("m/s^2")),
                 ("ay_bias_std", num("m/s^2")),
-                ("covariance", array(25, "5x5 row-major")),
+                ("covariance", array(25, "5x5 row-major; the state filter's covariance plus the parameters' share S Pp S^T (not with --freeze-params), as the *_std")),
             ],
         ),
         PARAMS_SCHEMA => object(

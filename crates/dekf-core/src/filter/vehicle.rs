@@ -14,7 +14,7 @@
 //! (and the gains apart).
 
 use super::dual::{
-    Convergence, Drift, DualEkf, DualModel, DualSettings, Observation, ParamInnovation,
+    Convergence, Drift, DualEkf, DualModel, DualSettings, Freeze, Observation, ParamInnovation,
     ParamJacobian, StepLinearization, StepReport, Transition,
 };
 use super::ekf::{CovarianceUpdate, EkfModel};
@@ -2100,36 +2100,43 @@ impl<T: Float> VehicleEstimator<T> {
         }
     }
 
-    /// The covariance of the vehicle state (layout [`sx`]) `(NX x NX)`: the state filter's,
-    /// plus, when the rolling-radius scale is estimated, its uncertainty's share through the
-    /// state's sensitivity to it ([`Self::reported_state_cov`]).
+    /// The covariance of the vehicle state (layout [`sx`]) `(NX x NX)`: the state filter's plus
+    /// the parameters' share ([`Self::reported_state_cov`]).
     pub fn state_cov(&self) -> SMatrix<T, NX, NX> {
         self.reported_state_cov().fixed_view::<NX, NX>(0, 0).into_owned()
     }
 
-    /// The filter state's covariance `(NXA x NXA)` with the rolling-radius scale's share `s
-    /// s^T var(c_w)`, `s = dx/dc_w` the recurrent sensitivity ([`DualEkf::sensitivity`]). The
-    /// state filter does not consider the scale (its direct effect on `ax` is cancelled by the
-    /// state's), so its own covariance holds `vx` to the wheel speeds as if the radius were
-    /// known: `vx` moves with the scale, `dvx/dc_w ~ vx`. Without the scale estimated: the
-    /// state filter's covariance.
+    /// The filter state's covariance `(NXA x NXA)` as reported: the state filter's own `P_s`
+    /// plus the parameters' share `S P_p S^T`, with `S = dx/dp` the recurrent sensitivity of
+    /// the state estimate to the parameters ([`DualEkf::sensitivity`]) and `P_p` the parameter
+    /// filter's covariance (first order: the state's error from a parameter error `dp` is `S
+    /// dp`, taken as independent of the state filter's own error).
+    ///
+    /// The state filter treats the parameters as known (its consider term only widens the
+    /// measurement noise), so `P_s` alone is overconfident while the parameters are uncertain:
+    /// over 20 seeds the mean NEES of the double lane change with load 1 was 14.3 with `P_s`
+    /// and is 3.2 with the share (docs/diagnosis.md, section 20). The rolling-radius scale,
+    /// which the state filter does not consider at all, is one of these parameters: `vx` moves
+    /// with it, `dvx/dc_w ~ vx`. The state filter's gains use `P_s` alone; this is only what
+    /// the estimate reports. Parameters frozen by the caller ([`Self::freeze`], the CLI's
+    /// `--freeze-params`, the thesis' "without update") are taken as known: the state filter's
+    /// covariance alone, as a plain state EKF would report it. Frozen on convergence
+    /// ([`Freeze::Converged`]) they keep their share.
     fn reported_state_cov(&self) -> SMatrix<T, NXA, NXA> {
         fn with<T: Float, M: DualModel<T, NXA, NU, NY, NPF>, const NPF: usize>(
             f: &DualEkf<T, M, NXA, NU, NY, NPF>,
-            on: bool,
         ) -> SMatrix<T, NXA, NXA> {
-            let ps = *f.state_cov();
-            if !on {
-                return ps;
+            if f.freeze_state() == Freeze::ByCaller {
+                return *f.state_cov();
             }
-            let k = radius_scale_index(NPF);
-            let s = f.sensitivity().column(k).into_owned();
-            ps + s * s.transpose() * f.param_cov()[(k, k)]
+            let s = f.sensitivity();
+            let share = s * f.param_cov() * s.transpose();
+            // Symmetric by construction up to rounding; keep it exactly so.
+            *f.state_cov() + (share + share.transpose()) * T::of(0.5)
         }
-        let on = self.rolling_radius_estimated();
         match self {
-            VehicleEstimator::Coupled(f) => with(f, on),
-            VehicleEstimator::Independent(f) => with(f, on),
+            VehicleEstimator::Coupled(f) => with(f),
+            VehicleEstimator::Independent(f) => with(f),
         }
     }
 
@@ -2219,7 +2226,7 @@ impl<T: Float> VehicleEstimator<T> {
     }
 
     /// The parameter filter's state.
-    pub fn freeze_state(&self) -> super::dual::Freeze {
+    pub fn freeze_state(&self) -> Freeze {
         match self {
             VehicleEstimator::Coupled(f) => f.freeze_state(),
             VehicleEstimator::Independent(f) => f.freeze_state(),
