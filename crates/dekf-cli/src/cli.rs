@@ -136,6 +136,17 @@ pub enum LoadArg {
     Load2,
 }
 
+/// The road of a simulated log (`dekf_core::sim::road`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum RoadArg {
+    /// Level everywhere (the estimator's assumption).
+    #[default]
+    Level,
+    /// A rural road's geometry: 2 % crossfall on the straights (right side down), up to 6 %
+    /// superelevation in the curves (inside down), and grades rolling +-5 % over 800 m.
+    Designed,
+}
+
 /// Chunk compression of the replay's output MCAP.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
 pub enum CompressionArg {
@@ -196,6 +207,10 @@ pub struct SimulateArgs {
     /// The same for the wheel torques [s] (`[latency] torques`).
     #[arg(long = "latency-torques", value_name = "S", default_value_t = 0.0)]
     pub latency_torques: f64,
+    /// The road's grade and bank along the path (the estimator's model assumes a level road;
+    /// the truth channel does not carry them, the `dekf.simulation` metadata names the road).
+    #[arg(long, value_enum, default_value_t = RoadArg::Level)]
+    pub road: RoadArg,
     /// The output MCAP.
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,

@@ -921,3 +921,50 @@ fn compact_floats_by_default_and_full_precision_on_request() {
     }
     assert!(floats > 10_000 && shorter > 100, "{floats} floats, {shorter} shorter messages");
 }
+
+/// `dekf simulate --road designed`: the same manoeuvre on a banked and graded road. The
+/// `dekf.simulation` metadata names the road, the IMU reads the road's gravity (a 2 % crossfall and 6 %
+/// superelevation move the lateral specific force), the log replays, and an unknown road is a
+/// usage error.
+#[test]
+fn simulate_on_a_designed_road() {
+    let d = tmpdir("road");
+    let sim = |road: &str| {
+        let log = d.join(format!("route-{road}.mcap"));
+        let o = run(dekf()
+            .args(["simulate", "--maneuver", "sine", "--load", "load1", "--road", road, "-o"])
+            .arg(&log));
+        assert!(o.status.success(), "{}", stderr(&o));
+        let data = std::fs::read(&log).unwrap();
+        let summary = mcap::Summary::read(&data).unwrap().unwrap();
+        let idx = summary.metadata_indexes.iter().find(|m| m.name == "dekf.simulation").unwrap();
+        let meta = mcap::read::metadata(&data, idx).unwrap().metadata;
+        let mut ay = Vec::new();
+        for m in mcap::MessageStream::new(&data).unwrap() {
+            let m = m.unwrap();
+            if m.channel.topic == "/imu" {
+                let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+                ay.push(v["ay"].as_f64().unwrap());
+            }
+        }
+        (log, meta["road"].clone(), ay)
+    };
+    let (_, level_name, level) = sim("level");
+    let (log, name, designed) = sim("designed");
+    assert_eq!(level_name, "Level");
+    assert!(name.starts_with("Designed") && name.contains("crossfall: 0.02"), "{name}");
+    assert_eq!(level.len(), designed.len());
+    let mean_diff =
+        designed.iter().zip(&level).map(|(a, b)| a - b).sum::<f64>() / level.len() as f64;
+    // The sine steer starts straight: the crossfall's g sin(2 %) = 0.196 m/s^2 at least there.
+    assert!(designed[50] - level[50] > 0.15, "{} vs {}", designed[50], level[50]);
+    assert!(mean_diff.abs() > 0.05, "{mean_diff}");
+    let out = d.join("route-designed.out.mcap");
+    let o = run(dekf().arg("replay").arg(&log).arg("-o").arg(&out).arg("--quiet"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(dekf()
+        .args(["simulate", "--maneuver", "dlc", "--load", "load1", "--road", "hilly", "-o"])
+        .arg(d.join("bad.mcap")));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!d.join("bad.mcap").exists());
+}

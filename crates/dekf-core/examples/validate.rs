@@ -24,7 +24,8 @@
 //! estimated with that prior std; `RR_MINSPEED`, `RR_AX` / `RR_CH=bits` its channels, yaw_rate
 //! ay roll_rate ax; adds its columns to the tables); the
 //! simulator's knobs of `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`,
-//! `NOLAG`, `NOBIAS`, `NOTORQUEGAIN`, `CDAMP`, `IDEAL`, `NOWHEELNOISE`, `NOQUANT`, `IMU`);
+//! `NOLAG`, `NOBIAS`, `NOTORQUEGAIN`, `CDAMP`, `IDEAL`, `NOWHEELNOISE`, `NOQUANT`, `IMU`,
+//! `ROAD=level|designed` with `ROAD_CROSSFALL`, `ROAD_SUPER`, `ROAD_GRADE`);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
 //! update in the window).
 #![allow(clippy::cast_precision_loss)]

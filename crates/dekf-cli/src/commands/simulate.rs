@@ -7,7 +7,7 @@
 //! (the truth channel has no ROS form). Every message's log time, publish time and stamp are
 //! the sample time.
 
-use crate::cli::{FormatArg, LoadArg, ManeuverArg, SimulateArgs};
+use crate::cli::{FormatArg, LoadArg, ManeuverArg, RoadArg, SimulateArgs};
 use crate::log::json::{
     self as schema, ImuMsg, Stamp, SteeringMsg, TruthMsg, WheelSpeedsMsg, WheelTorquesMsg,
 };
@@ -18,6 +18,7 @@ use crate::log::read::{
 use crate::log::ros2;
 use crate::log::write::McapOut;
 use anyhow::{anyhow, Result};
+use dekf_core::sim::road::{DesignedRoad, RoadSpec};
 use dekf_core::sim::{simulate, LoadCase, Maneuver, SimConfig, SimRun};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -55,6 +56,10 @@ pub fn run_sim(args: &SimulateArgs) -> Result<SimRun> {
     cfg.sensors.wheel_speed_latency = args.latency_wheels;
     cfg.sensors.steering_latency = args.latency_steering;
     cfg.sensors.torque_latency = args.latency_torques;
+    cfg.road = match args.road {
+        RoadArg::Level => RoadSpec::Level,
+        RoadArg::Designed => RoadSpec::Designed(DesignedRoad::default()),
+    };
     simulate(&cfg).map_err(|e| anyhow!("simulation failed: {e}"))
 }
 
@@ -161,6 +166,7 @@ pub fn write_log(
                     cfg.sensors.torque_latency
                 ),
             ),
+            ("road".into(), format!("{:?}", cfg.road)),
             ("units".into(), "SI; ISO 8855 body axes (x forward, y left, z up)".into()),
         ]),
     )?;

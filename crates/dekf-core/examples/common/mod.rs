@@ -52,6 +52,25 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
     if env_set("NOSTEERLAG") {
         v.steering_lag = 0.0;
     }
+    // ROAD=level|designed: the road's grade and bank (`sim::road`); ROAD_CROSSFALL,
+    // ROAD_SUPER, ROAD_GRADE override the designed road's crossfall, maximum superelevation
+    // and grade amplitude (tangents).
+    if let Ok(name) = std::env::var("ROAD") {
+        let mut road = dekf_core::sim::road::RoadSpec::from_name(&name)
+            .unwrap_or_else(|| panic!("ROAD={name}: one of level, designed"));
+        if let dekf_core::sim::road::RoadSpec::Designed(d) = &mut road {
+            if let Some(c) = env_f64("ROAD_CROSSFALL") {
+                d.crossfall = c;
+            }
+            if let Some(e) = env_f64("ROAD_SUPER") {
+                d.max_superelevation = e;
+            }
+            if let Some(a) = env_f64("ROAD_GRADE") {
+                d.grade_amplitude = a;
+            }
+        }
+        cfg.road = road;
+    }
     // LTLAG=t: the load-transfer lag [s] (default 0.005; > 0).
     if let Some(t) = env_f64("LTLAG") {
         v.load_transfer_lag = t;

@@ -327,7 +327,12 @@ impl Driver {
             }
         }
         DriverOutput {
-            controls: Controls { steer: self.sw / v.steering_ratio, drive, brake },
+            controls: Controls {
+                steer: self.sw / v.steering_ratio,
+                drive,
+                brake,
+                ..Default::default()
+            },
             steering_wheel: self.sw,
             v_ref: self.v_ref,
         }

@@ -30,6 +30,7 @@ pub mod maneuvers;
 pub mod path;
 pub mod plant;
 pub mod rng;
+pub mod road;
 pub mod sensors;
 pub mod validation;
 
@@ -152,6 +153,8 @@ pub struct SimConfig {
     pub vehicle: PlantParams,
     /// The driver.
     pub driver: DriverParams,
+    /// The road's grade and bank along the path ([`road`]). Default level.
+    pub road: road::RoadSpec,
     /// Stop after this simulated time [s] (`None`: when the manoeuvre ends).
     pub duration: Option<f64>,
 }
@@ -168,6 +171,7 @@ impl SimConfig {
             sensors: SensorSpec::default(),
             vehicle: PlantParams::default(),
             driver: DriverParams::default(),
+            road: road::RoadSpec::Level,
             duration: None,
         }
     }
@@ -241,6 +245,10 @@ pub struct TruthSample {
     pub yaw: f64,
     /// Arc length of the CoG's projection on the reference path [m].
     pub path_s: f64,
+    /// The road's grade there, positive uphill [rad] ([`road`]).
+    pub road_grade: f64,
+    /// The road's bank there, positive right side down [rad] ([`road`]).
+    pub road_bank: f64,
     /// Lateral offset from the reference path, positive left [m].
     pub lateral_error: f64,
     /// Reference speed of the driver [m/s].
@@ -336,6 +344,7 @@ pub fn simulate(cfg: &SimConfig) -> Result<SimRun, SimError> {
     let truth_params = cfg.load.inertial(&cfg.vehicle.empty);
     let plant = plant::Plant::new(&cfg.vehicle, truth_params)?;
     let scenario = cfg.maneuver.scenario(cfg.vehicle.width)?;
+    let road = cfg.road.profile(&scenario.path)?;
     let mut driver_params = cfg.driver.clone();
     if let Some(w) = scenario.sideslip_in_course {
         driver_params.sideslip_in_course = w;
@@ -368,7 +377,9 @@ pub fn simulate(cfg: &SimConfig) -> Result<SimRun, SimError> {
         #[allow(clippy::cast_precision_loss)]
         let t = k as f64 * h;
         let out = driver.control(t, &x, &plant, &scenario.path, h);
-        let u = out.controls;
+        let mut u = out.controls;
+        let surface = road.at(driver.s);
+        u.road = surface.0;
         if k % every == 0 {
             let dirs = plant.brake_directions(&x, &u);
             let (xdot, aux) = plant.eval(&x, &u, &dirs);
@@ -382,7 +393,8 @@ pub fn simulate(cfg: &SimConfig) -> Result<SimRun, SimError> {
             };
             let read = history.push_and_read(t, now, spec);
             let inputs = (&now, &read);
-            let rec = sample(t, &x, &xdot, &aux, &out, &driver, &plant, &mut sensors, g, inputs);
+            let rec =
+                sample(t, &x, &xdot, &aux, &out, &driver, &plant, &mut sensors, g, surface, inputs);
             if !finite_record(&rec) {
                 return Err(SimError::Diverged { t, what: "non-finite output" });
             }
@@ -528,6 +540,7 @@ fn sample(
     plant: &plant::Plant,
     sensors: &mut sensors::Sensors,
     g: f64,
+    (surface, slope): (road::Surface, [f64; 2]),
     (now, read): (&TrueInputs, &TrueInputs),
 ) -> SimRecord {
     use plant::ix;
@@ -550,7 +563,19 @@ fn sample(
             *a += d;
         }
     }
-    let imu_t = sensors::imu_truth(a_imu, g, phi, aux.pitch, x[ix::P], x[ix::R], aux.pitch_rate);
+    // On a graded or banked road (module `road`): the specific force against the road frame's
+    // gravity, and the rates of the surface turning under the vehicle (`d/ds` times the
+    // speed along the path; the grade's is nose up, the pitch's nose down).
+    let (g_n, p_total, pitch_rate_total) = if surface.is_level() && slope == [0.0; 2] {
+        (g, x[ix::P], aux.pitch_rate)
+    } else {
+        let [g_x, g_y, g_z] = surface.gravity(g);
+        a_imu[0] -= g_x;
+        a_imu[1] -= g_y;
+        let v = x[ix::VX];
+        (-g_z, x[ix::P] + slope[1] * v, aux.pitch_rate - slope[0] * v)
+    };
+    let imu_t = sensors::imu_truth(a_imu, g_n, phi, aux.pitch, p_total, x[ix::R], pitch_rate_total);
     let imu = sensors.imu(&imu_t);
     let ws = sensors.wheel_speeds(&read.omega);
     let fz = aux.fz;
@@ -583,6 +608,8 @@ fn sample(
         y: x[ix::Y],
         yaw: x[ix::PSI],
         path_s: driver.s,
+        road_grade: surface.grade,
+        road_bank: surface.bank,
         lateral_error: driver.lateral_error,
         v_ref: out.v_ref,
         drive_torque: aux.drive,

@@ -62,6 +62,19 @@
 //! pitch axis in the axle plane (no anti-dive/anti-squat geometry). A load that would become
 //! negative is clamped to zero: the wheel lifts (roll-over itself is not modelled).
 //!
+//! # Road
+//! On a graded or banked road ([`Controls::road`], [`super::road`]) the yaw frame is the road
+//! surface's and gravity has the components `(g_x, g_y, g_z)` of
+//! [`super::road::Surface::gravity`] in it: `m g_x` and `m g_y` join the right-hand sides of
+//! the x and y equations, the sprung mass' `g_x` at its lateral offset `y_s` adds `-y_s ms
+//! g_x` to the yaw moment about `O`, the roll moment of gravity about the roll axis is `ms e
+//! (-g_z sin(phi) - g_y cos(phi))` (`ms g e sin(phi)` on the level), and the static loads
+//! carry `-g_z` instead of `g`. The load transfers keep their form: they are written with the
+//! tyre forces, which on a slope include the forces that hold the vehicle against gravity.
+//! `phi` and the pitch are relative to the road. `Aux::ax`, `Aux::ay` stay `(sum F) / m`, the
+//! specific force of the tyre and drag forces, which is what the estimator's model predicts.
+//! A level road skips these terms (bit-identical to the level equations).
+//!
 //! # Wheels, tyres, steering, resistances
 //! - wheel spin: `I_w omega' = T_drive - T_brake - Fx Re - T_rr` (Pacejka 2012 sec. 7.x; Rajamani
 //!   2012 sec. 13.x wheel dynamics), `I_w = IYY + allowance`; rear-wheel drive through an open
@@ -99,6 +112,7 @@
 //!   `f_r = f_r0 (1 + V / 44.7 m/s)` (Gillespie 1992 ch. 4: `f_r = 0.01 (1 + V/100)`, V in
 //!   mph); the `tanh` keeps it dissipative and smooth through zero speed.
 
+use super::road::Surface;
 use crate::tire::{MagicFormula, MfVersion, SlipMode, TireInput, TireSide};
 use crate::vehicle::state::wheel;
 use crate::vehicle::{Inertial, VehicleParams};
@@ -338,7 +352,8 @@ impl PlantParams {
     }
 }
 
-/// The actuator commands of one time step (zero-order hold over the step).
+/// The inputs of one time step (zero-order hold over the step): the actuator commands and
+/// the road under the vehicle.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Controls {
     /// Bicycle road-wheel angle command = steering-wheel angle / ratio [rad], positive left.
@@ -347,6 +362,8 @@ pub struct Controls {
     pub drive: f64,
     /// Requested total brake torque [N m], >= 0.
     pub brake: f64,
+    /// The road's grade and bank under the vehicle ([`super::road`]; default level).
+    pub road: Surface,
 }
 
 /// Everything one evaluation of the plant computes besides the state derivative.
@@ -609,8 +626,16 @@ impl Plant {
         // Vertical loads from the lagged tyre forces (module docs).
         let (fx_lt, fyf_lt, fyr_lt) = (x[ix::FX_LT], x[ix::FYF_LT], x[ix::FYR_LT]);
         let ay_lt = (fyf_lt + fyr_lt) / m;
-        let (front_static, rear_static) =
+        let (mut front_static, mut rear_static) =
             (self.static_load(wheel::FL), self.static_load(wheel::RL));
+        // The road (module docs, "Road"): gravity's in-plane components `g_x`, `g_y` and its
+        // normal one, which carries the static loads.
+        let level = u.road.is_level();
+        let [g_x, g_y, g_z] = u.road.gravity(g);
+        if !level {
+            front_static *= -g_z / g;
+            rear_static *= -g_z / g;
+        }
         let long = 0.5 * self.h * fx_lt / l;
         let kf = p.front_roll_share;
         let shares = [kf, 1.0 - kf];
@@ -756,17 +781,29 @@ impl Plant {
         let es = e * sphi;
         let ec = e * cphi;
         // x-yaw block: [m, ms es; ms es, iz + ms es^2] [vx'; r'] = [rx; rz]
-        let rx = fx_sum - f_drag + m * vy * r - 2.0 * ms * r * ec * pr;
-        let rz = mz_sum - ms * es * (-vy * r + 2.0 * r * ec * pr);
+        let mut rx = fx_sum - f_drag + m * vy * r - 2.0 * ms * r * ec * pr;
+        let mut rz = mz_sum - ms * es * (-vy * r + 2.0 * r * ec * pr);
+        if !level {
+            // Gravity along the road on both masses, and its yaw moment about `O` on the
+            // sprung mass at `y_s = -e sin(phi)`: `-y_s ms g_x`.
+            rx += m * g_x;
+            rz += ms * es * g_x;
+        }
         let (a11, a12, a22) = (m, ms * es, self.iz + ms * es * es);
         let det1 = a11 * a22 - a12 * a12;
         let vx_dot = (rx * a22 - a12 * rz) / det1;
         let r_dot = (a11 * rz - a12 * rx) / det1;
         // y-roll block: [m, -ms ec; -ms ec, ix + ms e^2] [vy'; p'] = [ry; rp]
-        let ry = fy_sum - m * vx * r - ms * es * (pr * pr + r * r);
-        let rp = ms * g * es - v.roll_stiffness * phi - v.roll_damping * pr
+        let mut ry = fy_sum - m * vx * r - ms * es * (pr * pr + r * r);
+        // Gravity's roll moment about the roll axis: `ms e (-g_z sin(phi) - g_y cos(phi))`,
+        // `ms g e sin(phi)` on the level.
+        let gravity_roll = if level { ms * g * es } else { ms * (-g_z * es - g_y * ec) };
+        let rp = gravity_roll - v.roll_stiffness * phi - v.roll_damping * pr
             + ms * e * es * cphi * r * r
             + ms * ec * vx * r;
+        if !level {
+            ry += m * g_y;
+        }
         let (b11, b12, b22) = (m, -ms * ec, self.ix_s + ms * e * e);
         let det2 = b11 * b22 - b12 * b12;
         let vy_dot = (ry * b22 - b12 * rp) / det2;
