@@ -350,6 +350,7 @@ def simulate(
     latency_wheels: float = 0.0,
     latency_steering: float = 0.0,
     latency_torques: float = 0.0,
+    road: str = "level",
 ) -> Dict[str, Any]: ...
 def validate(
     maneuver: str,

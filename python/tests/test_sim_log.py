@@ -325,3 +325,22 @@ def test_roll_stiffness_share_is_estimated_with_honest_uncertainty() -> None:
     np.testing.assert_array_equal(off["roll_share_std"], 0.0)
     with pytest.raises(ValueError, match="roll_share_std"):
         dekf.DualEkf(settings=dekf.Settings(roll_share_std=0.0))
+
+
+def test_simulate_on_a_designed_road() -> None:
+    """``road="designed"``: the truth carries the road's grade and bank (both signs of bank,
+    grades up to 5 %), the accelerometer reads the crossfall's gravity on the straight start,
+    the level road is all zeros, and an unknown road is refused."""
+    level = dekf.simulate("sine", "load1", seed=2)
+    road = dekf.simulate("sine", "load1", seed=2, road="designed")
+    assert level["truth_road"].shape == (len(level["t"]), 2)
+    assert not level["truth_road"].any()
+    grade, bank = road["truth_road"][:, 0], road["truth_road"][:, 1]
+    assert np.abs(grade).max() <= np.arctan(0.05) + 1e-12 and np.abs(grade).max() > 0.01
+    # Straight at first: the 2 % crossfall, right side down.
+    assert bank[0] == pytest.approx(np.arctan(0.02), rel=1e-12)
+    # The specific force holds the van against the crossfall: about g sin(2 %) more at rest.
+    diff = road["truth_ay_sensor"][:50] - level["truth_ay_sensor"][:50]
+    assert np.all(diff > 0.15)
+    with pytest.raises(ValueError, match="road"):
+        dekf.simulate("dlc", "load1", road="hilly")

@@ -147,6 +147,17 @@ pub enum RoadArg {
     Designed,
 }
 
+impl RoadArg {
+    /// The simulator's road of this choice (the designed road with its defaults).
+    pub fn spec(self) -> dekf_core::sim::road::RoadSpec {
+        use dekf_core::sim::road::{DesignedRoad, RoadSpec};
+        match self {
+            RoadArg::Level => RoadSpec::Level,
+            RoadArg::Designed => RoadSpec::Designed(DesignedRoad::default()),
+        }
+    }
+}
+
 /// Chunk compression of the replay's output MCAP.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
 pub enum CompressionArg {

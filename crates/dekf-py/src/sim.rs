@@ -3,7 +3,7 @@
 use crate::arrays::{out1, out2};
 use crate::error::{BindError, BindResult};
 use clap::ValueEnum;
-use dekf_cli::cli::{FormatArg, LoadArg, ManeuverArg};
+use dekf_cli::cli::{FormatArg, LoadArg, ManeuverArg, RoadArg};
 use dekf_cli::commands::simulate::{load_case, maneuver_name, write_log};
 use dekf_core::sim::{Maneuver, SimConfig, SimRun};
 use pyo3::prelude::*;
@@ -28,6 +28,8 @@ struct Placement {
     imu_position: Option<[f64; 3]>,
     /// Wheel speeds, steering, torques [s].
     latency: [f64; 3],
+    /// The road (`dekf simulate --road`).
+    road: RoadArg,
 }
 
 fn run_sim(
@@ -50,6 +52,7 @@ fn run_sim(
     let [w, s, t] = place.latency;
     (cfg.sensors.wheel_speed_latency, cfg.sensors.steering_latency) = (w, s);
     cfg.sensors.torque_latency = t;
+    cfg.road = place.road.spec();
     Ok(dekf_core::sim::simulate(&cfg)?)
 }
 
@@ -60,9 +63,13 @@ fn run_sim(
 /// left, above the axle plane; `dekf simulate --imu-position`) instead of at the sprung CoG;
 /// `latency_wheels`, `latency_steering`, `latency_torques` [s] make those readings that much
 /// older than the IMU sample they come with (`dekf simulate --latency-*`; 0 to 0.25).
+/// `road` `"level"` (default) or `"designed"` (`dekf simulate --road`: crossfall,
+/// superelevation, grades); `truth_road (n, 2)` is the road's `[grade, bank]` [rad] under the
+/// van (grade positive uphill, bank positive right side down).
 #[pyfunction]
 #[pyo3(signature = (maneuver, load, seed=1, rate=100.0, output=None, format="json", torques=true,
-    *, imu_position=None, latency_wheels=0.0, latency_steering=0.0, latency_torques=0.0))]
+    *, imu_position=None, latency_wheels=0.0, latency_steering=0.0, latency_torques=0.0,
+    road="level"))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -77,14 +84,17 @@ pub fn simulate<'py>(
     latency_wheels: f64,
     latency_steering: f64,
     latency_torques: f64,
+    road: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m: ManeuverArg = parse_enum("maneuver", maneuver)?;
+    let road: RoadArg = parse_enum("road", road)?;
     let l: LoadArg = parse_enum("load", load)?;
     let f: FormatArg = parse_enum("format", format)?;
     let run = py.detach(|| -> BindResult<SimRun> {
         let place = Placement {
             imu_position,
             latency: [latency_wheels, latency_steering, latency_torques],
+            road,
         };
         let run = run_sim(m, l, seed, rate, place)?;
         if let Some(p) = &output {
@@ -105,6 +115,7 @@ pub fn simulate<'py>(
     let (mut beta, mut ay, mut ax, mut ays, mut axs, mut ltr, mut rwa, mut pitch) =
         (f1(()), f1(()), f1(()), f1(()), f1(()), f1(()), f1(()), f1(()));
     let (mut px, mut py_, mut yaw, mut vref) = (f1(()), f1(()), f1(()), f1(()));
+    let mut troad = Vec::with_capacity(n * 2);
     let mut fz = Vec::with_capacity(n * 4);
     let mut tws = Vec::with_capacity(n * 4);
     let mut wt = Vec::with_capacity(n * 4);
@@ -135,6 +146,7 @@ pub fn simulate<'py>(
         py_.push(tr.y);
         yaw.push(tr.yaw);
         vref.push(tr.v_ref);
+        troad.extend_from_slice(&[tr.road_grade, tr.road_bank]);
         fz.extend_from_slice(&tr.fz);
         tws.extend_from_slice(&tr.wheel_speeds);
         wt.extend_from_slice(&r.wheel_torques);
@@ -164,6 +176,7 @@ pub fn simulate<'py>(
     d.set_item("truth_y", out1(py, py_))?;
     d.set_item("truth_yaw", out1(py, yaw))?;
     d.set_item("truth_v_ref", out1(py, vref))?;
+    d.set_item("truth_road", out2(py, troad, 2)?)?;
     d.set_item("truth_fz", out2(py, fz, 4)?)?;
     d.set_item("truth_wheel_speeds", out2(py, tws, 4)?)?;
     d.set_item("truth_wheel_torques", out2(py, twt, 4)?)?;

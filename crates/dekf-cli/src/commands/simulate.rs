@@ -7,7 +7,7 @@
 //! (the truth channel has no ROS form). Every message's log time, publish time and stamp are
 //! the sample time.
 
-use crate::cli::{FormatArg, LoadArg, ManeuverArg, RoadArg, SimulateArgs};
+use crate::cli::{FormatArg, LoadArg, ManeuverArg, SimulateArgs};
 use crate::log::json::{
     self as schema, ImuMsg, Stamp, SteeringMsg, TruthMsg, WheelSpeedsMsg, WheelTorquesMsg,
 };
@@ -18,7 +18,6 @@ use crate::log::read::{
 use crate::log::ros2;
 use crate::log::write::McapOut;
 use anyhow::{anyhow, Result};
-use dekf_core::sim::road::{DesignedRoad, RoadSpec};
 use dekf_core::sim::{simulate, LoadCase, Maneuver, SimConfig, SimRun};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -56,10 +55,7 @@ pub fn run_sim(args: &SimulateArgs) -> Result<SimRun> {
     cfg.sensors.wheel_speed_latency = args.latency_wheels;
     cfg.sensors.steering_latency = args.latency_steering;
     cfg.sensors.torque_latency = args.latency_torques;
-    cfg.road = match args.road {
-        RoadArg::Level => RoadSpec::Level,
-        RoadArg::Designed => RoadSpec::Designed(DesignedRoad::default()),
-    };
+    cfg.road = args.road.spec();
     simulate(&cfg).map_err(|e| anyhow!("simulation failed: {e}"))
 }
 

@@ -215,6 +215,11 @@ pub(crate) struct Scenario {
     pub t_max: f64,
     /// Overrides [`super::DriverParams::sideslip_in_course`] (the DLC: 1, tighter tracking).
     pub sideslip_in_course: Option<f64>,
+    /// The road's centre line along the path's arc length, where the road does not follow
+    /// the path ([`super::road::DesignedRoad`] banks the road's curves, not the vehicle's
+    /// lane changes): the route's with its lane changes straight, the DLC's test pad
+    /// straight; `None`: the path is the road.
+    pub road_centre: Option<Path>,
 }
 
 impl Maneuver {
@@ -277,6 +282,7 @@ impl Maneuver {
             wheel_slip: 0.0,
             t_max,
             sideslip_in_course: None,
+            road_centre: None,
         };
         Ok(match self {
             Self::DoubleLaneChange(spec) => dlc(spec, width)?,
@@ -447,6 +453,8 @@ fn dlc(spec: &DlcSpec, w: f64) -> Result<Scenario, SimError> {
         Phase::HoldUntil { s: path.length() - 10.0 },
     ];
     let t_max = 3.0 * path.length() / v + 10.0;
+    // The ISO 3888-1 track is laid out on a straight road (or a test pad).
+    let pad = Path::from_segments((0.0, 0.0, 0.0), &[Segment::Straight(path.length())], DS);
     Ok(Scenario {
         path,
         lanes,
@@ -457,6 +465,7 @@ fn dlc(spec: &DlcSpec, w: f64) -> Result<Scenario, SimError> {
         wheel_slip: 0.0,
         t_max,
         sideslip_in_course: Some(1.0),
+        road_centre: Some(pad),
     })
 }
 
@@ -512,6 +521,7 @@ fn constant_radius(spec: &ConstantRadiusSpec) -> Result<Scenario, SimError> {
         wheel_slip: 0.0,
         t_max: 2.0 * ramp_t + 120.0,
         sideslip_in_course: None,
+        road_centre: None,
     })
 }
 
@@ -554,6 +564,15 @@ fn route() -> Result<Scenario, SimError> {
     ];
     let segs: Vec<Segment> = legs.iter().map(|l| l.seg).collect();
     let path = Path::from_segments((0.0, 0.0, 0.0), &segs, DS);
+    // The road: the same legs with the lane changes straight (the same arc length).
+    let road_segs: Vec<Segment> = segs
+        .iter()
+        .map(|s| match *s {
+            Segment::LaneChange { length, .. } => Segment::Straight(length),
+            other => other,
+        })
+        .collect();
+    let road_centre = Path::from_segments((0.0, 0.0, 0.0), &road_segs, DS);
     // Arc length at the end of each leg.
     let single =
         |s: &Segment| Path::from_segments((0.0, 0.0, 0.0), core::slice::from_ref(s), DS).length();
@@ -600,5 +619,6 @@ fn route() -> Result<Scenario, SimError> {
         wheel_slip: 0.0,
         t_max: t_max.min(900.0),
         sideslip_in_course: None,
+        road_centre: Some(road_centre),
     })
 }

@@ -344,7 +344,7 @@ pub fn simulate(cfg: &SimConfig) -> Result<SimRun, SimError> {
     let truth_params = cfg.load.inertial(&cfg.vehicle.empty);
     let plant = plant::Plant::new(&cfg.vehicle, truth_params)?;
     let scenario = cfg.maneuver.scenario(cfg.vehicle.width)?;
-    let road = cfg.road.profile(&scenario.path)?;
+    let road = cfg.road.profile(scenario.road_centre.as_ref().unwrap_or(&scenario.path))?;
     let mut driver_params = cfg.driver.clone();
     if let Some(w) = scenario.sideslip_in_course {
         driver_params.sideslip_in_course = w;

@@ -81,20 +81,22 @@ impl RoadSpec {
         }
     }
 
-    /// The profile along `path`.
-    pub fn profile(&self, path: &Path) -> Result<RoadProfile, SimError> {
+    /// The profile along the road's centre line `road` (its arc length the path's).
+    pub fn profile(&self, road: &Path) -> Result<RoadProfile, SimError> {
         match self {
             Self::Level => Ok(RoadProfile::level()),
             Self::Uniform(surface) => RoadProfile::new(vec![(0.0, *surface)]),
-            Self::Designed(d) => d.profile(path),
+            Self::Designed(d) => d.profile(road),
         }
     }
 }
 
 /// A road designed like a rural two-lane road (module docs, AASHTO 2018 ch. 3): the
 /// cross-section rotates from the normal crossfall on straights to the superelevation of a
-/// curve in proportion to the path's curvature (the path's clothoid transitions are the
-/// superelevation run-off), and the grade rolls sinusoidally along the path.
+/// curve in proportion to the road's curvature (the clothoid transitions are the
+/// superelevation run-off), and the grade rolls sinusoidally along the road. The road is the
+/// manoeuvre's centre line, not the vehicle's path: a lane change does not bank the road, and
+/// the double lane change's track is straight.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DesignedRoad {
     /// Normal crossfall of the straights [-] (tangent of the bank, positive right side down:
@@ -135,10 +137,10 @@ impl DesignedRoad {
         Surface { grade, bank }
     }
 
-    /// The profile along `path`, at the path's own points.
-    pub fn profile(&self, path: &Path) -> Result<RoadProfile, SimError> {
+    /// The profile along the road's centre line `road`, at its own points.
+    pub fn profile(&self, road: &Path) -> Result<RoadProfile, SimError> {
         self.validate()?;
-        let knots = path.points.iter().map(|p| (p.s, self.surface(p.s, p.kappa))).collect();
+        let knots = road.points.iter().map(|p| (p.s, self.surface(p.s, p.kappa))).collect();
         RoadProfile::new(knots)
     }
 
