@@ -339,8 +339,12 @@ def test_simulate_on_a_designed_road() -> None:
     assert np.abs(grade).max() <= np.arctan(0.05) + 1e-12 and np.abs(grade).max() > 0.01
     # Straight at first: the 2 % crossfall, right side down.
     assert bank[0] == pytest.approx(np.arctan(0.02), rel=1e-12)
-    # The specific force holds the van against the crossfall: about g sin(2 %) more at rest.
-    diff = road["truth_ay_sensor"][:50] - level["truth_ay_sensor"][:50]
+    # The specific force holds the van against the crossfall, once the tyres have taken up the
+    # side force (a second from the start, which has none): g sin(bank + roll), the body
+    # leaning further by its roll gradient (by about 0.7 of the bank with load 1).
+    diff = road["truth_ay_sensor"][100:150] - level["truth_ay_sensor"][100:150]
+    tilt = bank[100:150] + road["truth_state"][100:150, 3] - level["truth_state"][100:150, 3]
     assert np.all(diff > 0.15)
+    np.testing.assert_allclose(diff, 9.81 * np.sin(tilt), atol=0.03)
     with pytest.raises(ValueError, match="road"):
         dekf.simulate("dlc", "load1", road="hilly")
