@@ -23,6 +23,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::cast_precision_loss)]
 
 use dekf_core::filter::VehicleSettings;
+use dekf_core::sim::road::{DesignedRoad, RoadSpec};
 use dekf_core::sim::validation::{run_case, CaseResult, LOADS, RMS_NAMES};
 use dekf_core::sim::{simulate, Maneuver, SimConfig};
 use dekf_core::vehicle::state::NP;
@@ -41,13 +42,19 @@ struct Runs {
 }
 
 fn runs(maneuver: &str, seeds: u64) -> Runs {
+    runs_on(maneuver, seeds, &RoadSpec::Level)
+}
+
+/// [`runs`] on the road `road`.
+fn runs_on(maneuver: &str, seeds: u64, road: &RoadSpec) -> Runs {
     let settings = VehicleSettings::<f64>::thesis_van();
     let mut cases = Vec::new();
     let model = FourDof::<f64>::thesis_van();
     for (name, load) in LOADS {
         let mut per_seed = Vec::new();
         for seed in 1..=seeds {
-            let cfg = SimConfig::new(Maneuver::from_name(maneuver).unwrap(), load, seed);
+            let mut cfg = SimConfig::new(Maneuver::from_name(maneuver).unwrap(), load, seed);
+            cfg.road = road.clone();
             let run = simulate(&cfg).unwrap();
             let with = run_case(&run, model.clone(), &settings, true, None).unwrap();
             let without = run_case(&run, model.clone(), &settings, false, None).unwrap();
@@ -190,6 +197,19 @@ fn route_parameters_within_targets() {
     check_params("route", route(), &[0, 1, 2, 3, 4], ROUTE_LIMITS);
 }
 
+/// The route's parameter targets on a designed road (2 % crossfall, up to 6 % superelevation,
+/// +-5 % grades; `sim::road`): not a target of issue 4, which grades on a level road, but what
+/// a van on real roads meets (docs/diagnosis.md section 21).
+#[test]
+#[ignore = "not met: on a designed road the level-road model reads the bank as roll; 3 seeds: \
+            worst hs 88 / 13 / 88 %, b 8.1 / 4.4 / 8.6 %, mass 5.9 / 1.5 / 15.1 %, ix 632 / 9.5 / 503 % \
+            (36 errors over target); 20 seeds, means: hs -88 / -13 / -88 %, b -7.3 / -4.3 / -8.4 %, \
+            mass -4.1 / -0.8 / -14.9 % (docs/validation.md, 'Roads with grade and bank')"]
+fn route_parameters_within_targets_on_a_designed_road() {
+    let r = runs_on("route", ROUTE_SEEDS, &RoadSpec::Designed(DesignedRoad::default()));
+    check_params("designed-road route", &r, &[0, 1, 2, 3, 4], ROUTE_LIMITS);
+}
+
 /// Met since session 13 (the wheels at their tyre's effective rolling radius of their load):
 /// load 2's yaw rate RMS 0.00131 with the update against 0.00142 without (0.00133 against
 /// 0.00130 in session 12); in the 20 seeds of docs/validation.md every loaded state is as
@@ -317,7 +337,7 @@ fn the_rolling_radius_scale_undoes_a_tyre_one_percent_off_on_the_route() {
                 l.nees,
                 l.radius_scale_err_pct
             );
-            if !(h.nees > 50.0 && !h.radius_scale_inside_2sigma) {
+            if h.nees <= 50.0 || h.radius_scale_inside_2sigma {
                 bad.push(format!("{load:?} seed {seed}: held, NEES {:.1}", h.nees));
             }
             if !(l.radius_scale_inside_2sigma && l.radius_scale_err_pct.abs() < 1.0) {

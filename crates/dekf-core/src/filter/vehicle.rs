@@ -1415,12 +1415,12 @@ impl<T: Float> RollShare<T> {
 /// exactly, and there an uncertain radius only costs information. Measured on the truth
 /// simulator (20 seeds, docs/validation.md "Tyre radius off the `.tir`"), route, `b` mean %
 /// unladen / load 1 / load 2 and the state NEES:
-/// - radius right: held -0.9 / -0.8 / -0.8, NEES 1.1-3.7; estimated -1.2 / -0.9 / -1.1, NEES
-///   1.1-4.1;
-/// - the model's tyre 1 % large: held -4.0 / -2.1 / -3.3, NEES about 157, `b`'s bound holding
-///   in 0-5 % of the seeds; estimated -1.7 / -1.1 / -1.4, NEES 1.3-4.9, every bound holding,
+/// - radius right: held -0.9 / -0.8 / -0.8, NEES 0.8-1.3; estimated -1.2 / -0.9 / -1.1, NEES
+///   0.8-1.3;
+/// - the model's tyre 1 % large: held -4.0 / -2.1 / -3.3, NEES about 145, `b`'s bound holding
+///   in 0-5 % of the seeds; estimated -1.7 / -1.1 / -1.4, NEES 0.9-1.5, every bound holding,
 ///   the scale within 0.7 %;
-/// - 2 % large: held -7.3 / -3.4 / -5.9, NEES about 620; estimated -2.2 / -1.3 / -1.8.
+/// - 2 % large: held -7.3 / -3.4 / -5.9, NEES about 570; estimated -2.2 / -1.3 / -1.8.
 ///
 /// After one double lane change with the radius right (20 seeds) the mass's worst seed is 4.1 /
 /// 1.6 / 3.5 % against 1.8 / 1.4 / 2.9 % held, most of it from the scale's uncertainty alone
