@@ -11,8 +11,9 @@
 //! ISO 8855 like the plant: the road surface is the yaw frame's x-y plane, rotated from the
 //! level by the `grade` `theta_r` about the path's lateral axis (positive uphill, nose up) and
 //! the `bank` `beta` about its longitudinal axis (positive right side down, like the body's
-//! roll). Gravity in the road (yaw) frame, to first order in neither angle (Kiencke & Nielsen
-//! 2005 sec. 7.1, the same rotation as the body's pitch and roll):
+//! roll). Gravity in the road (yaw) frame, exact for the rotation grade then bank (no
+//! small-angle approximation; Kiencke & Nielsen 2005 sec. 7.1, the same rotation as the
+//! body's pitch and roll):
 //! `g_road = (-g sin(theta_r), -g sin(beta) cos(theta_r), -g cos(beta) cos(theta_r))`.
 //! The plant ([`super::plant::Plant::eval`]) adds the first two components to its equations of
 //! motion and takes its loads from the third; the IMU reads the specific force against the
