@@ -2,8 +2,10 @@
 #![cfg(feature = "sim")]
 #![allow(clippy::cast_precision_loss, clippy::unwrap_used)]
 
+mod common;
+
 use dekf_core::sim::road::{DesignedRoad, RoadProfile, RoadSpec, Surface};
-use dekf_core::sim::{simulate, LoadCase, Maneuver, PlantParams, SensorSpec, SimConfig, SimRun};
+use dekf_core::sim::{simulate, LoadCase, Maneuver, SensorSpec, SimConfig, SimRun};
 
 fn run(m: Maneuver, load: LoadCase, road: RoadSpec, f: impl FnOnce(&mut SimConfig)) -> SimRun {
     let mut cfg = SimConfig::new(m, load, 1);
@@ -21,18 +23,6 @@ fn mean(xs: impl Iterator<Item = f64>) -> f64 {
 /// A grade or bank given as a tangent (a road's "percent" / 100).
 fn surface(grade: f64, bank: f64) -> Surface {
     Surface { grade: grade.atan(), bank: bank.atan() }
-}
-
-/// Zeroes the Magic Formula's zero-slip offsets and the resistances (a lossless vehicle).
-fn lossless(p: &mut PlantParams) {
-    for key in [
-        "PHX1", "PHX2", "PVX1", "PVX2", "PHY1", "PHY2", "PVY1", "PVY2", "QDZ6", "QDZ7", "QHZ1",
-        "QHZ2", "RHX1", "RHY1", "RHY2", "RVY1", "RVY2",
-    ] {
-        *p.tire.coeffs.get_mut(key).unwrap() = 0.0;
-    }
-    p.drag_area = 0.0;
-    p.rolling_resistance = 0.0;
 }
 
 #[test]
@@ -64,7 +54,7 @@ fn coasting_uphill_trades_speed_for_height_without_losses() {
         Maneuver::Coast { speed: 20.0, duration: 8.0, wheel_slip: 0.0 },
         LoadCase::Load1,
         RoadSpec::Uniform(slope),
-        |c| lossless(&mut c.vehicle),
+        common::lossless,
     );
     let m = r.truth_params.mass;
     let g = r.config.vehicle.vehicle.gravity;

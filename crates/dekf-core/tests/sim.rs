@@ -3,10 +3,10 @@
 #![allow(clippy::cast_precision_loss, clippy::unwrap_used)]
 
 mod common;
-use common::model_point;
+use common::{lossless, model_point, no_offsets};
 
 use dekf_core::sim::{
-    simulate, LoadCase, Maneuver, PlantParams, SensorSpec, SimConfig, SimError, SimRecord, SimRun,
+    simulate, LoadCase, Maneuver, SensorSpec, SimConfig, SimError, SimRecord, SimRun,
 };
 
 fn run(m: Maneuver, load: LoadCase, f: impl FnOnce(&mut SimConfig)) -> SimRun {
@@ -29,26 +29,6 @@ fn std(xs: &[f64]) -> f64 {
 fn tail(run: &SimRun, secs: f64) -> Vec<&SimRecord> {
     let t_end = run.records.last().unwrap().t;
     run.records.iter().filter(|r| r.t >= t_end - secs).collect()
-}
-
-/// Zeroes the Magic Formula's zero-slip offsets (ply-steer/conicity-like shifts), so that a
-/// free-rolling straight-running tyre carries exactly no force.
-fn no_offsets(p: &mut PlantParams) {
-    for key in [
-        "PHX1", "PHX2", "PVX1", "PVX2", "PHY1", "PHY2", "PVY1", "PVY2", "QDZ6", "QDZ7", "QHZ1",
-        "QHZ2", "RHX1", "RHY1", "RHY2", "RVY1", "RVY2",
-    ] {
-        *p.tire.coeffs.get_mut(key).unwrap() = 0.0;
-    }
-}
-
-/// A lossless coast's configuration: ideal sensors, no drag, no rolling resistance, no tyre
-/// offsets ([`no_offsets`]).
-fn lossless(c: &mut SimConfig) {
-    c.sensors = SensorSpec::ideal();
-    c.vehicle.drag_area = 0.0;
-    c.vehicle.rolling_resistance = 0.0;
-    no_offsets(&mut c.vehicle);
 }
 
 #[test]

@@ -56,9 +56,10 @@ pub fn apply_truth_knobs(cfg: &mut SimConfig) {
     // ROAD_SUPER, ROAD_GRADE override the designed road's crossfall, maximum superelevation
     // and grade amplitude (tangents).
     if let Ok(name) = std::env::var("ROAD") {
-        let mut road = dekf_core::sim::road::RoadSpec::from_name(&name)
-            .unwrap_or_else(|| panic!("ROAD={name}: one of level, designed"));
-        if let dekf_core::sim::road::RoadSpec::Designed(d) = &mut road {
+        use dekf_core::sim::road::RoadSpec;
+        let mut road = RoadSpec::from_name(&name)
+            .unwrap_or_else(|| panic!("ROAD={name}: one of {}", RoadSpec::NAMES.join(", ")));
+        if let RoadSpec::Designed(d) = &mut road {
             if let Some(c) = env_f64("ROAD_CROSSFALL") {
                 d.crossfall = c;
             }

@@ -630,9 +630,8 @@ impl Plant {
             (self.static_load(wheel::FL), self.static_load(wheel::RL));
         // The road (module docs, "Road"): gravity's in-plane components `g_x`, `g_y` and its
         // normal one, which carries the static loads.
-        let level = u.road.is_level();
-        let [g_x, g_y, g_z] = u.road.gravity(g);
-        if !level {
+        let slope = (!u.road.is_level()).then(|| u.road.gravity(g));
+        if let Some([_, _, g_z]) = slope {
             front_static *= -g_z / g;
             rear_static *= -g_z / g;
         }
@@ -783,7 +782,7 @@ impl Plant {
         // x-yaw block: [m, ms es; ms es, iz + ms es^2] [vx'; r'] = [rx; rz]
         let mut rx = fx_sum - f_drag + m * vy * r - 2.0 * ms * r * ec * pr;
         let mut rz = mz_sum - ms * es * (-vy * r + 2.0 * r * ec * pr);
-        if !level {
+        if let Some([g_x, _, _]) = slope {
             // Gravity along the road on both masses, and its yaw moment about `O` on the
             // sprung mass at `y_s = -e sin(phi)`: `-y_s ms g_x`.
             rx += m * g_x;
@@ -797,11 +796,14 @@ impl Plant {
         let mut ry = fy_sum - m * vx * r - ms * es * (pr * pr + r * r);
         // Gravity's roll moment about the roll axis: `ms e (-g_z sin(phi) - g_y cos(phi))`,
         // `ms g e sin(phi)` on the level.
-        let gravity_roll = if level { ms * g * es } else { ms * (-g_z * es - g_y * ec) };
+        let gravity_roll = match slope {
+            None => ms * g * es,
+            Some([_, g_y, g_z]) => ms * (-g_z * es - g_y * ec),
+        };
         let rp = gravity_roll - v.roll_stiffness * phi - v.roll_damping * pr
             + ms * e * es * cphi * r * r
             + ms * ec * vx * r;
-        if !level {
+        if let Some([_, g_y, _]) = slope {
             ry += m * g_y;
         }
         let (b11, b12, b22) = (m, -ms * ec, self.ix_s + ms * e * e);

@@ -203,11 +203,6 @@ impl RoadProfile {
         Ok(Self { knots })
     }
 
-    /// Whether the road is level everywhere.
-    pub fn is_level(&self) -> bool {
-        self.knots.iter().all(|(_, s)| s.is_level())
-    }
-
     /// The surface at arc length `s` and its derivative along the path `(d grade / ds, d bank
     /// / ds)` [rad/m].
     pub fn at(&self, s: f64) -> (Surface, [f64; 2]) {

@@ -119,3 +119,26 @@ pub fn model_point(t: &dekf_core::sim::TruthSample) -> ([f64; NX], [f64; NU]) {
     let w = t.wheel_speeds;
     (x, [t.road_wheel_angle, w[0], w[1], w[2], w[3]])
 }
+
+/// Zeroes the Magic Formula's zero-slip offsets (ply-steer/conicity-like shifts), so that a
+/// free-rolling straight-running tyre carries exactly no force.
+#[cfg(feature = "sim")]
+#[allow(clippy::unwrap_used)]
+pub fn no_offsets(p: &mut dekf_core::sim::PlantParams) {
+    for key in [
+        "PHX1", "PHX2", "PVX1", "PVX2", "PHY1", "PHY2", "PVY1", "PVY2", "QDZ6", "QDZ7", "QHZ1",
+        "QHZ2", "RHX1", "RHY1", "RHY2", "RVY1", "RVY2",
+    ] {
+        *p.tire.coeffs.get_mut(key).unwrap() = 0.0;
+    }
+}
+
+/// A lossless coast's configuration: ideal sensors, no drag, no rolling resistance, no tyre
+/// offsets ([`no_offsets`]).
+#[cfg(feature = "sim")]
+pub fn lossless(c: &mut dekf_core::sim::SimConfig) {
+    c.sensors = dekf_core::sim::SensorSpec::ideal();
+    c.vehicle.drag_area = 0.0;
+    c.vehicle.rolling_resistance = 0.0;
+    no_offsets(&mut c.vehicle);
+}
