@@ -31,7 +31,7 @@
 #![allow(clippy::cast_precision_loss)]
 
 use dekf_core::filter::{Estimate, VehicleReport, VehicleSettings};
-use dekf_core::sim::validation::{run_case, CaseResult, LOADS, MANEUVERS, RMS_NAMES};
+use dekf_core::sim::validation::{run_case_with, CaseResult, LOADS, MANEUVERS, RMS_NAMES};
 use dekf_core::sim::{simulate, LoadCase, Maneuver, SimConfig, SimRecord, SimRun};
 use dekf_core::vehicle::state::NP;
 
@@ -119,7 +119,8 @@ fn run_one(
     if env_set("INIT_TRUTH") {
         settings.initial = run.truth_params;
     }
-    let r = run_case(run, common::estimator_model(), &settings, update, Some(&mut obs))?;
+    let road = common::road_knowledge();
+    let r = run_case_with(run, common::estimator_model(), &settings, update, road, Some(&mut obs))?;
     if update && env_set("NLL") {
         let (sum, n) = NLL.with(std::cell::Cell::get);
         eprintln!(

@@ -1747,3 +1747,35 @@ fn the_longitudinal_relaxation_advances_only_on_successful_steps() {
     // About the 2 % of the wheel speeds (the filter has moved its speed a little since).
     assert!(kin[2] > 0.015 && kin[2] < 0.021, "kinematic rear slip {}", kin[2]);
 }
+
+/// `VehicleEstimator::set_road`: the level road is the default model bit for bit; a road that
+/// is not one (NaN, steeper than 45 degrees) is refused, naming the field, and the road kept;
+/// a road given moves the estimate (the model's road terms, checked in `vehicle_model.rs`).
+#[test]
+fn the_road_is_set_checked_and_held() {
+    use dekf_core::vehicle::Road;
+    let truth = Load::<f64>::load1().apply(&Inertial::unladen());
+    let data = common::dlc_4dof(&truth, 80.0 / 3.6, 0.045, 3);
+    let s = VehicleSettings::thesis_van();
+    let run = |road: Option<Road<f64>>| {
+        let mut f = VehicleEstimator::new(common::smoke_model(), &s, data[0].x[sx::VX]).unwrap();
+        if let Some(r) = road {
+            f.set_road(r).unwrap();
+        }
+        for d in &data {
+            f.step(d.dt, &SVector::from(d.u), &SVector::from(d.z)).unwrap();
+        }
+        f
+    };
+    let plain = run(None);
+    assert_eq!(plain.road(), Road::level());
+    assert_eq!(run(Some(Road::level())).estimate(), plain.estimate());
+    let bank = Road { grade: 0.0, bank: 0.03, bank_rate: 0.0 };
+    let mut f = run(Some(bank));
+    assert_ne!(f.estimate().state, plain.estimate().state);
+    for bad in [Road { bank: f64::NAN, ..bank }, Road { grade: 1.0, ..bank }] {
+        let e = f.set_road(bad).unwrap_err();
+        assert!(matches!(e, Error::InvalidParameter { .. }), "{e}");
+        assert_eq!(f.road(), bank);
+    }
+}

@@ -255,3 +255,57 @@ fn bad_roads_are_errors_that_name_the_setting() {
     assert_eq!(p.at(-1.0).0, s);
     assert_eq!(p.at(20.0).1, [0.0; 2]);
 }
+
+/// The estimator's road input (`FourDof::road`, module `vehicle::road`) against the
+/// simulator's road physics (a separate implementation with the plant's 14 states): on the
+/// true states of the designed road's delivery route (crossfall, superelevation up to 6 % and
+/// its run-offs, grades; load 1, ideal sensors), the model's `vy'` is compared with the
+/// truth's (central differences of its `vy`) above 5 m/s, and its roll-rate measurement with
+/// the simulator's noise-free gyroscope where the bank turns (faster than 0.005 rad/s). With
+/// the true road given, the `vy'` error must fall below a fifth of the level model's and the
+/// roll rate's below half. Measured when written: `vy'` RMS error 0.0372 against 0.3191
+/// m/s^2 (19,250 samples), roll rate 0.00056 against 0.0627 rad/s (1,207 samples).
+#[test]
+fn the_road_input_brings_the_model_to_the_simulators_road() {
+    use dekf_core::vehicle::state::{sx, yx};
+    use dekf_core::vehicle::{FourDof, Road};
+    let r = run(
+        Maneuver::from_name("route").unwrap(),
+        LoadCase::Load1,
+        RoadSpec::Designed(DesignedRoad::default()),
+        |_| {},
+    );
+    let mut level = FourDof::<f64>::thesis_van();
+    level.vehicle.lateral_relaxation = false;
+    let p = r.truth_params.to_array();
+    let (mut sq, mut n, mut n_turning) = ([0.0f64; 4], 0.0, 0.0);
+    for w in r.records.windows(3) {
+        let (before, rec, after) = (&w[0].truth, &w[1].truth, &w[2].truth);
+        if rec.vx < 5.0 {
+            continue;
+        }
+        let vy_dot = (after.vy - before.vy) / (w[2].t - w[0].t);
+        let (x, u) = common::model_point(rec);
+        let mut on_road = level.clone();
+        on_road.road =
+            Road { grade: rec.road_grade, bank: rec.road_bank, bank_rate: rec.road_bank_rate };
+        let (a, b) = (on_road.eval(&x, &u, &p), level.eval(&x, &u, &p));
+        sq[0] += (a.xdot[sx::VY] - vy_dot).powi(2);
+        sq[1] += (b.xdot[sx::VY] - vy_dot).powi(2);
+        n += 1.0;
+        if rec.road_bank_rate.abs() > 0.005 {
+            sq[2] += (a.y[yx::ROLL_RATE] - rec.roll_rate_sensor).powi(2);
+            sq[3] += (b.y[yx::ROLL_RATE] - rec.roll_rate_sensor).powi(2);
+            n_turning += 1.0;
+        }
+    }
+    let rms = [sq[0] / n, sq[1] / n, sq[2] / n_turning, sq[3] / n_turning].map(f64::sqrt);
+    eprintln!(
+        "vy' RMS: road {:.4}, level {:.4} m/s^2 ({n}); roll rate: road {:.5}, level {:.5} rad/s \
+         ({n_turning})",
+        rms[0], rms[1], rms[2], rms[3]
+    );
+    assert!(n > 10_000.0 && n_turning > 500.0, "{n} {n_turning}");
+    assert!(rms[0] < 0.2 * rms[1], "vy': road {} against level {}", rms[0], rms[1]);
+    assert!(rms[2] < 0.5 * rms[3], "roll rate: road {} against level {}", rms[2], rms[3]);
+}

@@ -24,7 +24,9 @@
 
 use dekf_core::filter::VehicleSettings;
 use dekf_core::sim::road::{DesignedRoad, RoadSpec};
-use dekf_core::sim::validation::{run_case, CaseResult, LOADS, RMS_NAMES};
+use dekf_core::sim::validation::{
+    run_case, run_case_with, CaseResult, RoadKnowledge, LOADS, RMS_NAMES,
+};
 use dekf_core::sim::{simulate, Maneuver, SimConfig};
 use dekf_core::vehicle::state::NP;
 use dekf_core::vehicle::FourDof;
@@ -42,11 +44,11 @@ struct Runs {
 }
 
 fn runs(maneuver: &str, seeds: u64) -> Runs {
-    runs_on(maneuver, seeds, &RoadSpec::Level)
+    runs_on(maneuver, seeds, &RoadSpec::Level, RoadKnowledge::None)
 }
 
-/// [`runs`] on the road `road`.
-fn runs_on(maneuver: &str, seeds: u64, road: &RoadSpec) -> Runs {
+/// [`runs`] on the road `road`, of which the estimator is told `known`.
+fn runs_on(maneuver: &str, seeds: u64, road: &RoadSpec, known: RoadKnowledge) -> Runs {
     let settings = VehicleSettings::<f64>::thesis_van();
     let mut cases = Vec::new();
     let model = FourDof::<f64>::thesis_van();
@@ -56,8 +58,10 @@ fn runs_on(maneuver: &str, seeds: u64, road: &RoadSpec) -> Runs {
             let mut cfg = SimConfig::new(Maneuver::from_name(maneuver).unwrap(), load, seed);
             cfg.road = road.clone();
             let run = simulate(&cfg).unwrap();
-            let with = run_case(&run, model.clone(), &settings, true, None).unwrap();
-            let without = run_case(&run, model.clone(), &settings, false, None).unwrap();
+            let case = |update| {
+                run_case_with(&run, model.clone(), &settings, update, known, None).unwrap()
+            };
+            let (with, without) = (case(true), case(false));
             assert_eq!(
                 with.failed + without.failed,
                 0,
@@ -206,8 +210,24 @@ fn route_parameters_within_targets() {
             (36 errors over target); 20 seeds, means: hs -88 / -13 / -88 %, b -7.3 / -4.3 / -8.4 %, \
             mass -4.1 / -0.8 / -14.9 % (docs/validation.md, 'Roads with grade and bank')"]
 fn route_parameters_within_targets_on_a_designed_road() {
-    let r = runs_on("route", ROUTE_SEEDS, &RoadSpec::Designed(DesignedRoad::default()));
+    let designed = RoadSpec::Designed(DesignedRoad::default());
+    let r = runs_on("route", ROUTE_SEEDS, &designed, RoadKnowledge::None);
     check_params("designed-road route", &r, &[0, 1, 2, 3, 4], ROUTE_LIMITS);
+}
+
+/// The designed road with the road known to the estimator (`RoadKnowledge::Truth`, a perfect
+/// map; `VehicleEstimator::set_road`): the route's targets for every parameter and seed, and
+/// the 2-sigma bounds holding in 90 % of the runs. Measured when written (3 seeds, worst
+/// |error| of mass, b, hs, iz, ix [%]): unladen 1.35, 1.09, 2.14, 0.32, 0.39; load 1 0.58,
+/// 0.92, 0.25, 0.72, 4.28; load 2 1.02, 1.04, 1.80, 0.48, 0.92 (on the level road load 1's
+/// `ix` reaches 5.56, above). Unknown, the same road takes `hs` to -88 % (the ignored test
+/// above).
+#[test]
+fn route_parameters_within_targets_with_the_road_known_on_a_designed_road() {
+    let designed = RoadSpec::Designed(DesignedRoad::default());
+    let known = runs_on("route", ROUTE_SEEDS, &designed, RoadKnowledge::Truth);
+    check_params("designed-road route, road known", &known, &[0, 1, 2, 3, 4], ROUTE_LIMITS);
+    check_coverage("designed-road route, road known", &known);
 }
 
 /// Met since session 13 (the wheels at their tyre's effective rolling radius of their load):

@@ -10,7 +10,7 @@ use dekf_core::tire::{SlipMode, TireInput};
 use dekf_core::vehicle::state::{px, sx, ux, wheel, yx, NP, NU, NV, NX};
 use dekf_core::vehicle::{
     coupled_inertias, estimated_inertias, FourDof, Inertial, Integrator, Load, LoadInertia,
-    LoadShape, ModelForm, VehicleParams,
+    LoadShape, ModelForm, Road, VehicleParams,
 };
 use dekf_core::Real;
 
@@ -277,6 +277,108 @@ fn each_wheel_slips_at_its_rolling_radius_of_its_load() {
             assert!(re(wheel::FR) < re(wheel::FL) && re(wheel::RR) < re(wheel::RL));
             // 0.3399 m at the unladen static load: within 3 % below the unloaded radius.
             assert!((0.33..0.345).contains(&re(wheel::FL)), "{}", re(wheel::FL));
+        }
+    }
+}
+
+/// A road 5 % uphill, banked 6 % left side down, its bank turning at 0.03 rad/s.
+fn graded_banked_road() -> Road<f64> {
+    Road { grade: 0.05_f64.atan(), bank: -(0.06_f64.atan()), bank_rate: 0.03 }
+}
+
+#[test]
+fn jacobians_on_a_graded_banked_road_match_finite_differences() {
+    // The road's pull is a constant, but its normal gravity moves the loads, the roll moment,
+    // the pitch and the accelerometer, and the torques' balance gains the wheels' spin-up.
+    let road = |m: &mut FourDof<f64>| m.road = graded_banked_road();
+    jacobians_match_finite_differences_with(SlipMode::Combined, true, true, 31, road);
+    jacobians_match_finite_differences_with(SlipMode::Combined, false, false, 32, road);
+    jacobians_match_finite_differences_with(SlipMode::Pure, false, true, 33, |m| {
+        road(m);
+        m.vehicle.form = ModelForm::Thesis;
+    });
+}
+
+/// Reference values of `Road::gravity` (module docs of `vehicle::road`): exact for the rotation
+/// grade then bank, so the vector keeps its length `g` (1e-12); the checks refuse what is not a
+/// road, naming the field.
+#[test]
+fn road_gravity_and_its_checks() {
+    let g = 9.81;
+    assert_eq!(Road::<f64>::level().gravity(g), [0.0, 0.0, -g]);
+    assert!(Road::<f64>::level().is_level() && !graded_banked_road().is_level());
+    // 5 % uphill: gravity pulls back by g 0.05 / sqrt(1 + 0.05^2).
+    let up = Road { grade: 0.05_f64.atan(), bank: 0.0, bank_rate: 0.0 };
+    let [gx, gy, gz] = up.gravity(g);
+    assert!((gx + g * 0.05 / 1.0025_f64.sqrt()).abs() < 1e-12 && gy == 0.0);
+    assert!((gz + g / 1.0025_f64.sqrt()).abs() < 1e-12);
+    // Left side down (negative bank): gravity pulls to the left (+y).
+    let [gx, gy, gz] = graded_banked_road().gravity(g);
+    assert!(gx < 0.0 && gy > 0.0 && gz < 0.0);
+    assert!(((gx * gx + gy * gy + gz * gz).sqrt() - g).abs() < 1e-12);
+    assert!(graded_banked_road().validate().is_ok());
+    for (road, field) in [
+        (Road { grade: f64::NAN, ..Road::level() }, "road.grade"),
+        (Road { bank: 0.8, ..Road::level() }, "road.bank"),
+        (Road { grade: -0.8, ..Road::level() }, "road.grade"),
+        (Road { bank_rate: f64::INFINITY, ..Road::level() }, "road.bank_rate"),
+    ] {
+        match road.validate() {
+            Err(dekf_core::Error::InvalidParameter { name, .. }) => assert_eq!(name, field),
+            other => panic!("{road:?}: {other:?}"),
+        }
+    }
+}
+
+/// On a road (module docs of `vehicle::road`) the model is the level-road model with gravity
+/// `g_n = g cos(grade) cos(bank)` plus gravity's pull in the road plane on `vx'` and `vy'`,
+/// plus the bank rate on the roll-rate gyroscope, and, with wheel torques, the wheels spun up
+/// by the pull: `ax_drive` lower by `g_x I / (m + I)` with `I = sum cos(delta_i) I_w / r_i^2`.
+/// Both forms, 40 random points each; 1e-12 relative (the same operations but the additions).
+#[test]
+fn on_a_road_the_model_is_the_level_model_at_normal_gravity_plus_the_pull() {
+    let road = graded_banked_road();
+    let [gx, gy, gz] = road.gravity(9.81);
+    let mut rng = Rng(41);
+    for form in [ModelForm::Coupled, ModelForm::Thesis] {
+        let mut on_road = FourDof::<f64>::thesis_van();
+        on_road.vehicle.form = form;
+        on_road.vehicle.ackermann = 0.0;
+        let mut level = on_road.clone();
+        on_road.road = road;
+        level.vehicle.gravity = -gz;
+        assert_eq!(on_road.normal_gravity(), -gz);
+        for _ in 0..40 {
+            let (x, u, p) = random_point(&mut rng);
+            let t: [f64; 4] = core::array::from_fn(|_| rng.range(-2500.0, 1500.0));
+            let a = on_road.eval_driven(&x, &u, &p, Some(&t));
+            let b = level.eval_driven(&x, &u, &p, Some(&t));
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * (1.0 + y.abs());
+            for i in 0..NX {
+                let pull = match i {
+                    sx::VX => gx,
+                    sx::VY => gy,
+                    _ => 0.0,
+                };
+                assert!(close(a.xdot[i], b.xdot[i] + pull), "{form:?} xdot[{i}]");
+            }
+            assert!(close(a.y[yx::ROLL_RATE], b.y[yx::ROLL_RATE] + road.bank_rate));
+            assert_eq!((a.y[yx::YAW_RATE], a.y[yx::AY]), (b.y[yx::YAW_RATE], b.y[yx::AY]));
+            assert_eq!((a.fz, a.fy_body, a.ax, a.ay), (b.fz, b.fy_body, b.ax, b.ay));
+            let cd = u[ux::STEER].cos();
+            let spin: f64 = (0..4)
+                .map(|i| {
+                    let r = if on_road.rolls_at_tyre_radius() {
+                        on_road.tire.effective_rolling_radius(a.fz[i], u[ux::OMEGA[i]])
+                    } else {
+                        on_road.vehicle.wheel_radius
+                    };
+                    (if i < 2 { cd } else { 1.0 }) * on_road.vehicle.wheel_inertia / (r * r)
+                })
+                .sum();
+            let (da, db) = (a.ax_drive.unwrap(), b.ax_drive.unwrap());
+            let want = db - gx * spin / (p[px::MASS] + spin);
+            assert!((da - want).abs() <= 1e-12 * (1.0 + want.abs()), "{form:?}: {da} vs {want}");
         }
     }
 }

@@ -375,3 +375,19 @@ pub fn estimator_settings() -> VehicleSettings<f64> {
     }
     settings
 }
+
+/// What the estimator is told of the road: `ROADIN=truth` (a perfect map) or `ROADIN=map`
+/// with `ROADIN_BANK_SCALE` (relative), `ROADIN_BANK_OFFSET` and `ROADIN_GRADE_OFFSET` [rad]
+/// (default 0); unset: nothing (the level-road model).
+pub fn road_knowledge() -> dekf_core::sim::validation::RoadKnowledge {
+    use dekf_core::sim::validation::RoadKnowledge;
+    match std::env::var("ROADIN").as_deref() {
+        Ok("truth") => RoadKnowledge::Truth,
+        Ok("map") => RoadKnowledge::Map {
+            bank_scale: env_f64("ROADIN_BANK_SCALE").unwrap_or(0.0),
+            bank_offset: env_f64("ROADIN_BANK_OFFSET").unwrap_or(0.0),
+            grade_offset: env_f64("ROADIN_GRADE_OFFSET").unwrap_or(0.0),
+        },
+        _ => RoadKnowledge::None,
+    }
+}

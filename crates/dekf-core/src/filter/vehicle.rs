@@ -25,7 +25,7 @@ use crate::real::{Float, Real};
 use crate::vehicle::coupling::{estimated_inertias, LoadShape};
 use crate::vehicle::state::{px, sx, ux, yx, NP, NU, NW, NX, NY};
 use crate::vehicle::{
-    DiscreteStep, FourDof, Inertial, Integrator, Linearization, Outputs, RollShareSeed,
+    DiscreteStep, FourDof, Inertial, Integrator, Linearization, Outputs, Road, RollShareSeed,
 };
 use nalgebra::{SMatrix, SVector};
 
@@ -853,7 +853,7 @@ fn step_through_model<F, T: Float, C, R>(
     let reference_before = m.model.reference_loads;
     if let Some((x, p)) = at_estimate.filter(|_| rolls) {
         m.model.reference_loads = (ax.is_finite() && ay.is_finite()).then(|| {
-            let ay_cog = ay - m.model.vehicle.gravity * Real::sin(x[sx::ROLL]);
+            let ay_cog = ay - m.model.normal_gravity() * Real::sin(x[sx::ROLL]);
             m.model.loads_for_accelerations(&x, &p, ax, ay_cog)
         });
     }
@@ -2239,6 +2239,25 @@ impl<T: Float> VehicleEstimator<T> {
             VehicleEstimator::Coupled(f) => &f.model().model,
             VehicleEstimator::Independent(f) => &f.model().model,
         }
+    }
+
+    /// Sets the road under the vehicle for the coming steps, held until set again: its grade
+    /// and bank pull the vehicle and its bank rate turns the roll-rate gyroscope (module
+    /// [`crate::vehicle::road`]). [`Road::level`] (the default) is the level-road model,
+    /// operation for operation. A road outside [`Road::validate`]'s range is refused and the
+    /// road kept.
+    pub fn set_road(&mut self, road: Road<T>) -> Result<(), Error> {
+        road.validate()?;
+        match self {
+            VehicleEstimator::Coupled(f) => f.model_mut().model.road = road,
+            VehicleEstimator::Independent(f) => f.model_mut().model.road = road,
+        }
+        Ok(())
+    }
+
+    /// The road the coming steps take ([`Self::set_road`]).
+    pub fn road(&self) -> Road<T> {
+        self.model().road
     }
 
     /// Successful steps so far.

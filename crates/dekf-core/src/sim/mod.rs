@@ -249,6 +249,9 @@ pub struct TruthSample {
     pub road_grade: f64,
     /// The road's bank there, positive right side down [rad] ([`road`]).
     pub road_bank: f64,
+    /// The bank's rate as the vehicle drives through it, `d bank / ds * vx` [rad/s]: what
+    /// the roll-rate gyroscope reads on top of the body's roll rate ([`road`]).
+    pub road_bank_rate: f64,
     /// Lateral offset from the reference path, positive left [m].
     pub lateral_error: f64,
     /// Reference speed of the driver [m/s].
@@ -610,6 +613,7 @@ fn sample(
         path_s: driver.s,
         road_grade: surface.grade,
         road_bank: surface.bank,
+        road_bank_rate: slope[1] * x[ix::VX],
         lateral_error: driver.lateral_error,
         v_ref: out.v_ref,
         drive_torque: aux.drive,

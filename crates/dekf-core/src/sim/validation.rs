@@ -19,12 +19,14 @@
 //! - NEES: `e^T Ps^-1 e` of the state filter's rigid-body states ([`NV`]: `vx, vy, r, phi,
 //!   p`) against the true state, averaged over the run (5 for a consistent filter);
 //! - final parameter errors in % of the truth, and whether the truth lies within the final
-//!   +-2 sigma bound.
+//!   +-2 sigma bound;
+//! - the road: the estimator is told nothing of it ([`RoadKnowledge::None`], the level-road
+//!   model) unless [`run_case_with`] says otherwise.
 
 use super::{LoadCase, SimRecord, SimRun};
 use crate::filter::{Estimate, VehicleEstimator, VehicleReport, VehicleSettings};
 use crate::vehicle::state::{sx, NP, NU, NV, NX, NY};
-use crate::vehicle::FourDof;
+use crate::vehicle::{FourDof, Road};
 use crate::Error;
 use nalgebra::{SMatrix, SVector};
 
@@ -85,6 +87,45 @@ pub struct CaseResult {
     pub steps: u64,
 }
 
+/// What the estimator is told of the road under the simulated vehicle
+/// ([`VehicleEstimator::set_road`], set at each record before its step).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum RoadKnowledge {
+    /// Nothing: the level-road model (the default).
+    #[default]
+    None,
+    /// The simulator's grade, bank and bank rate at each record: a perfect map.
+    Truth,
+    /// A map with errors: the true bank (and its rate) times `1 + bank_scale` plus
+    /// `bank_offset` [rad], the true grade plus `grade_offset` [rad]. A design drawing's
+    /// superelevation against the built road's, say.
+    Map {
+        /// Relative error of the bank and its rate [-].
+        bank_scale: f64,
+        /// Constant error of the bank [rad].
+        bank_offset: f64,
+        /// Constant error of the grade [rad].
+        grade_offset: f64,
+    },
+}
+
+impl RoadKnowledge {
+    /// The road the estimator is given at a record.
+    pub fn road_at(&self, rec: &SimRecord) -> Road<f64> {
+        let t = &rec.truth;
+        let truth = Road { grade: t.road_grade, bank: t.road_bank, bank_rate: t.road_bank_rate };
+        match *self {
+            RoadKnowledge::None => Road::level(),
+            RoadKnowledge::Truth => truth,
+            RoadKnowledge::Map { bank_scale, bank_offset, grade_offset } => Road {
+                grade: truth.grade + grade_offset,
+                bank: truth.bank * (1.0 + bank_scale) + bank_offset,
+                bank_rate: truth.bank_rate * (1.0 + bank_scale),
+            },
+        }
+    }
+}
+
 /// What a per-step observer sees: the record, the estimate after the step and the report.
 pub type StepObserver<'a> = dyn FnMut(&SimRecord, &Estimate<f64>, &VehicleReport<f64>) + 'a;
 
@@ -95,6 +136,18 @@ pub fn run_case(
     model: FourDof<f64>,
     settings: &VehicleSettings<f64>,
     update: bool,
+    observe: Option<&mut StepObserver<'_>>,
+) -> Result<CaseResult, Error> {
+    run_case_with(run, model, settings, update, RoadKnowledge::None, observe)
+}
+
+/// [`run_case`] with the estimator told `road` of the road.
+pub fn run_case_with(
+    run: &SimRun,
+    model: FourDof<f64>,
+    settings: &VehicleSettings<f64>,
+    update: bool,
+    road: RoadKnowledge,
     mut observe: Option<&mut StepObserver<'_>>,
 ) -> Result<CaseResult, Error> {
     let ratio = model.vehicle.steering_ratio;
@@ -123,6 +176,9 @@ pub fn run_case(
             SVector::<f64, NU>::from([rec.steering_wheel_angle / ratio, w[0], w[1], w[2], w[3]]);
         let z =
             SVector::<f64, NY>::from([rec.imu.yaw_rate, rec.imu.ay, rec.imu.roll_rate, rec.imu.ax]);
+        if road != RoadKnowledge::None {
+            f.set_road(road.road_at(rec))?;
+        }
         let Ok(rep) = f.step_driven(dt, &u, &z, Some(&rec.wheel_torques)) else {
             failed += 1;
             continue;

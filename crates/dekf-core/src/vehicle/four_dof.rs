@@ -175,6 +175,16 @@
 //! held by its brake at rest transmits less than the brake torque: the estimator uses the
 //! torques only above a speed ([`crate::filter::DriveTorque::min_speed`]).
 //!
+//! # Road (optional input; not in the thesis)
+//! On a road with grade and bank ([`FourDof::road`], [`super::road`] for the conventions and
+//! the derivation) gravity in the road frame is `(g_x, g_y, -g_n)`: `vx' += g_x`, `vy' +=
+//! g_y`; `g_n` replaces `g` in the static loads, the rolled body's gravity moment, the pitch
+//! and the accelerometer's vertical reading; the wheel torques' balance spins the wheels up
+//! with `ax + g_x`; the roll-rate measurement adds the road's bank rate. `ax`, `ay` remain the
+//! tyre forces' accelerations (the specific force the accelerometer reads; the acceleration
+//! along the road is `ax + g_x`). On the level road (the default) none of these terms is
+//! evaluated.
+//!
 //! # Low speed and standstill
 //! The thesis notes slip is undefined at `v = 0`. Slip denominators are regularised,
 //! `D = (Vcx^4 + v0^4)^(1/4)` with `v0` = [`VehicleParams::low_speed`] (1 m/s): smooth, so
@@ -192,6 +202,7 @@
 //! pull the vehicle. Camber is zero (the model has no suspension kinematics).
 
 use super::params::{ModelForm, VehicleParams};
+use super::road::Road;
 use super::state::{px, sx, ux, wheel, NP, NU, NW, NX, NY};
 use crate::real::{Float, Real};
 use crate::tire::{MagicFormula, TireInput, TireSide};
@@ -252,6 +263,10 @@ pub struct FourDof<T> {
     /// measured accelerations ([`Self::loads_for_accelerations`]); `None` (the default): the
     /// load-transfer loop's first-guess loads at the evaluation's own state.
     pub reference_loads: Option<[T; NW]>,
+    /// The road under the vehicle (module docs, "Road"; [`Road`]), data that the estimator
+    /// sets from a known road ([`crate::filter::VehicleEstimator::set_road`]); level by
+    /// default.
+    pub road: Road<T>,
 }
 
 /// Everything one model evaluation computes, in ISO 8855 body axes, SI.
@@ -373,7 +388,7 @@ impl<T: Float> FourDof<T> {
 
     /// The model of `vehicle` on `tire` (no reference loads).
     pub fn new(vehicle: VehicleParams<T>, tire: MagicFormula<T>) -> Self {
-        Self { vehicle, tire, reference_loads: None }
+        Self { vehicle, tire, reference_loads: None, road: Road::level() }
     }
 
     /// The wheel loads [N] at state `x` and parameters `p` for the CoG accelerations `ax`,
@@ -437,6 +452,26 @@ impl<T: Float> FourDof<T> {
         }
     }
 
+    /// Gravity's components in the road plane `[g_x, g_y]` [m/s^2] on [`Self::road`] (module
+    /// docs, "Road"); `None` on the level road, whose equations then take no road term.
+    fn road_pull(&self) -> Option<[T; 2]> {
+        if self.road.is_level() {
+            return None;
+        }
+        let [gx, gy, _] = self.road.gravity(self.vehicle.gravity);
+        Some([gx, gy])
+    }
+
+    /// Gravity's component normal to the road `g_n = -g_z` [m/s^2] on [`Self::road`] (module
+    /// docs, "Road"): [`VehicleParams::gravity`] itself on the level road.
+    pub fn normal_gravity(&self) -> T {
+        if self.road.grade == T::ZERO && self.road.bank == T::ZERO {
+            self.vehicle.gravity
+        } else {
+            -self.road.gravity(self.vehicle.gravity)[2]
+        }
+    }
+
     /// The load-transfer loop's loads at `(x, p)` with the front axle's roll share `share`,
     /// as a function of its unknowns (module docs, "Vertical loads"): what does not depend on
     /// them, computed once.
@@ -451,7 +486,7 @@ impl<T: Float> FourDof<T> {
         let l = v.wheelbase;
         let c = S::cst(l) - b;
         let h = p[px::HS] + S::cst(v.wheel_radius);
-        let half_mg_per_l = m.scale(T::of(0.5) * v.gravity / l);
+        let half_mg_per_l = m.scale(T::of(0.5) * self.normal_gravity() / l);
         let (tf, tr) = (v.track_front, v.track_rear);
         let (lateral0, per_fy) = match v.form {
             // Eq. 4.19-4.22: m ay h split by the static axle loads.
@@ -574,7 +609,7 @@ impl<T: Float> FourDof<T> {
     fn longitudinal_relaxation_lengths(&self, p: &[T; NP]) -> [T; 2] {
         let (b, v) = (p[px::B], &self.vehicle);
         let l = v.wheelbase;
-        let mg = p[px::MASS] * v.gravity;
+        let mg = p[px::MASS] * self.normal_gravity();
         let c_x = self.tire.coeffs.longitudinal_stiffness;
         let sigma =
             |fz: T| floored_relaxation_length(Real::abs(self.tire.slip_stiffness(fz)) / c_x);
@@ -768,7 +803,9 @@ impl<T: Float> FourDof<T> {
         let (m, b, hs, iz, ix) = (p[px::MASS], p[px::B], p[px::HS], p[px::IZ], p[px::IX]);
         let l = k(v.wheelbase);
         let c = l - b;
-        let g = k(v.gravity);
+        // On a road that is not level, the normal component of gravity (module docs, "Road").
+        let g = k(self.normal_gravity());
+        let pull = self.road_pull();
 
         let Kinematics { xs, ys, steer_sc, kappa, mut tan_alpha, vcx, den, radius } =
             self.kinematics(x, u, p);
@@ -923,7 +960,13 @@ impl<T: Float> FourDof<T> {
                 let co = steer_sc[i].map_or(S::one(), |(_, co)| co);
                 co * inv_r[i] / (m + spin_mass)
             });
-            ((force - drag) / (m + spin_mass), per)
+            // On a grade the wheels spin up with the acceleration along the road, `ax + g_x`
+            // (module docs, "Road").
+            let spin_pull = match pull {
+                Some([gx, _]) => spin_mass.scale(gx),
+                None => S::zero(),
+            };
+            ((force - drag - spin_pull) / (m + spin_mass), per)
         });
         let (ax_drive, ax_per_torque) = match ax_drive {
             Some((a, per)) => (Some(a), Some(per)),
@@ -935,6 +978,8 @@ impl<T: Float> FourDof<T> {
             yaw_moment += xs[i] * set.fy_body[i] - ys[i] * set.fx_body[i] + set.mz[i];
         }
 
+        // Gravity's pull in the road plane (module docs, "Road"), added to `vx'` and `vy'`.
+        let [pull_x, pull_y] = pull.map_or([S::zero(); 2], |g| g.map(S::cst));
         let mut xdot = [S::zero(); NX];
         xdot[sx::VX] = ax + vy * r;
         xdot[sx::YAW_RATE] = yaw_moment / iz;
@@ -948,6 +993,10 @@ impl<T: Float> FourDof<T> {
                 let roll_moment = ms * hs * ay + (ms * g * hs - k(v.roll_stiffness)) * phi
                     - roll_rate.scale(v.roll_damping);
                 xdot[sx::VY] = ay - vx * r;
+                if pull.is_some() {
+                    xdot[sx::VX] += pull_x;
+                    xdot[sx::VY] += pull_y;
+                }
                 let p_dot = roll_moment / (ix + ms * hs.sq());
                 xdot[sx::ROLL_RATE] = p_dot;
                 let ax_cog = ax_drive.unwrap_or(ax);
@@ -989,6 +1038,10 @@ impl<T: Float> FourDof<T> {
                 let a_y = (i_roll * f_lat + c1 * m_roll) / det;
                 let p_dot = (c1 * f_lat + m * m_roll) / det;
                 xdot[sx::VY] = a_y - vx * r;
+                if pull.is_some() {
+                    xdot[sx::VX] += pull_x;
+                    xdot[sx::VY] += pull_y;
+                }
                 xdot[sx::ROLL_RATE] = p_dot;
                 // Quasi-static pitch (module docs) under the tyres' longitudinal force sum
                 // `fx` (body axes); an infinite stiffness gives exactly zero.
@@ -1038,7 +1091,12 @@ impl<T: Float> FourDof<T> {
         let mut y = [S::zero(); NY];
         y[super::state::yx::YAW_RATE] = r;
         y[super::state::yx::AY] = ay_sensor;
-        y[super::state::yx::ROLL_RATE] = roll_rate;
+        // The gyroscope turns with the road (module docs, "Road").
+        y[super::state::yx::ROLL_RATE] = if self.road.bank_rate == T::ZERO {
+            roll_rate
+        } else {
+            roll_rate + S::cst(self.road.bank_rate)
+        };
         y[super::state::yx::AX] = ax_sensor;
 
         let fz_left = fz[wheel::FL] + fz[wheel::RL];

@@ -5,6 +5,7 @@
 //! - [`four_dof`]: `f(x, u, p)`, `h(x, u, p)` and the derived outputs;
 //! - [`jacobian`]: exact Jacobians by forward-mode automatic differentiation;
 //! - [`discretize`]: forward Euler (the thesis) and RK4, with discrete Jacobians;
+//! - [`road`]: the road's grade and bank as a known input;
 //! - [`coupling`]: inertias from mass and CoG by the parallel-axis theorem (section 4.3.2).
 
 pub mod coupling;
@@ -12,6 +13,7 @@ pub mod discretize;
 pub mod four_dof;
 pub mod jacobian;
 pub mod params;
+pub mod road;
 pub mod state;
 
 pub use coupling::{coupled_inertias, estimated_inertias, Load, LoadInertia, LoadShape};
@@ -19,3 +21,4 @@ pub use discretize::{DiscreteStep, Integrator};
 pub use four_dof::{FourDof, Outputs};
 pub use jacobian::{Linearization, RollShareSeed};
 pub use params::{Inertial, ModelForm, VehicleParams};
+pub use road::{Road, MAX_ROAD_ANGLE};
