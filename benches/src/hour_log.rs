@@ -46,6 +46,6 @@ pub fn write_hour_log(path: &Path, seconds: f64) -> Result<usize> {
         "dekf benchmark log: the route manoeuvre (load 1, seed 7) repeated to {seconds} s with a \
          {GAP_S} s gap between repetitions"
     );
-    write_log(&long, FormatArg::Json, path, &label, true)?;
+    write_log(&long, FormatArg::Json, path, &label, true, true)?;
     Ok(long.records.len())
 }

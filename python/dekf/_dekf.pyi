@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Union, final
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -237,6 +237,15 @@ class DualEkf:
     ``read_log()["wheel_torques"]``). The ``ax`` measurement is then predicted from their
     longitudinal balance whenever they are finite, the van moves and ``|ax|`` is large
     enough (the Rust ``DriveTorque``), which lets the longitudinal channel weigh the van.
+
+    ``road (n,3)`` (optional; ``step``: ``(3,)``): the road under the vehicle, ``[grade,
+    bank, bank_rate]`` [rad, rad, rad/s], grade positive uphill, bank positive right side
+    down, the bank's rate as the vehicle drives through it (``read_log()["road"]``, or
+    ``simulate()["truth_road"]`` with ``["truth_road_rate"]``). Each row is set before its
+    step (``set_road``) and held after the call; a row beyond 45 degrees or not finite fails
+    its step (``ok = False``, the filter unchanged). Without it the road set before is kept
+    (level by default). On a banked road a level model reads the bank as roll and takes
+    ``hs`` and ``ix`` far off (docs/validation.md, "Roads with grade and bank").
     """
 
     def __new__(
@@ -254,6 +263,7 @@ class DualEkf:
         u: _ArrayLike,
         z: _ArrayLike,
         torques: Optional[_ArrayLike] = None,
+        road: Optional[_ArrayLike] = None,
     ) -> Dict[str, Any]: ...
     def run(
         self,
@@ -262,7 +272,11 @@ class DualEkf:
         z: _F64,
         outputs: bool = False,
         torques: Optional[_F64] = None,
+        road: Optional[_F64] = None,
     ) -> Dict[str, npt.NDArray[Any]]: ...
+    def set_road(self, grade: float, bank: float, bank_rate: float = 0.0) -> None:
+        """The road for the coming steps [rad, rad, rad/s], held until set again;
+        InvalidParameterError beyond 45 degrees or not finite (the road kept)."""
     def _bench_run_rust(self, t: _F64, u: _F64, z: _F64) -> float: ...
     def linearize(
         self,
@@ -292,6 +306,8 @@ class DualEkf:
     def freeze_state(self) -> str: ...
     @property
     def steps(self) -> int: ...
+    @property
+    def road(self) -> Tuple[float, float, float]: ...
     @property
     def time(self) -> Optional[float]: ...
     @property
@@ -351,6 +367,7 @@ def simulate(
     latency_steering: float = 0.0,
     latency_torques: float = 0.0,
     road: str = "level",
+    road_channel: bool = True,
 ) -> Dict[str, Any]: ...
 def validate(
     maneuver: str,
@@ -380,6 +397,7 @@ def read_log(
     steering_ratio: Optional[float] = None,
     topic_torques: Optional[str] = None,
     latency: Optional[Dict[str, float]] = None,
+    topic_road: Optional[str] = None,
 ) -> Dict[str, Any]: ...
 def replay(
     path: _Path,
@@ -398,4 +416,6 @@ def replay(
     topic_truth: Optional[str] = None,
     topic_torques: Optional[str] = None,
     compression: str = "zstd",
+    topic_road: Optional[str] = None,
+    no_road: bool = False,
 ) -> Dict[str, Any]: ...

@@ -348,3 +348,44 @@ def test_simulate_on_a_designed_road() -> None:
     np.testing.assert_allclose(diff, 9.81 * np.sin(tilt), atol=0.03)
     with pytest.raises(ValueError, match="road"):
         dekf.simulate("dlc", "load1", road="hilly")
+
+
+def test_the_road_known_keeps_hs_on_a_banked_circle(tmp_path: pathlib.Path) -> None:
+    """The designed road's 100 m circle is superelevated 6 %: the level model reads the bank
+    as roll and takes ``hs`` far off; given the road (``run(road=...)`` from the simulated
+    map, or a log's ``/road`` channel through ``read_log`` and ``replay``) it keeps ``hs``
+    within a few percent. Measured when written (load 1, seed 1): ``hs`` -25 % without the
+    road, +2 % with it; the log round trip gives the same road and the replay takes it at
+    every step."""
+    log = tmp_path / "banked.mcap"
+    sim = dekf.simulate("constant-radius", "load1", seed=1, road="designed", output=log)
+    road = np.column_stack([sim["truth_road"], sim["truth_road_rate"]])
+    assert np.abs(road[:, 1]).max() == pytest.approx(np.arctan(0.06), rel=1e-9)
+    hs = sim["truth_params"]["hs"]
+
+    def hs_error(**kw: object) -> float:
+        f = dekf.DualEkf(vx0=vx0_of(sim))
+        out = f.run(sim["t"], sim["u"], sim["z"], torques=sim["wheel_torques"], **kw)
+        assert out["ok"].all()
+        return float(out["params"][-1, 2] / hs - 1.0)
+
+    blind, known = hs_error(), hs_error(road=road)
+    assert abs(known) < 0.06 and abs(blind) > 0.15, (known, blind)
+    # The log carries the road on /road; read_log holds it at the IMU samples as the replay.
+    got = dekf.read_log(log)
+    np.testing.assert_allclose(got["road"], road, rtol=0, atol=1e-12)
+    s = dekf.replay(log, tmp_path / "out.mcap")
+    assert s["steps_with_road"] == s["steps"] > 0
+    assert abs(s["param_error_pct"]["hs"]) < 6.0
+    level = dekf.replay(log, tmp_path / "level.mcap", no_road=True)
+    assert level["steps_with_road"] == 0 and abs(level["param_error_pct"]["hs"]) > 15.0
+    # A road the model cannot take fails its step, the filter unchanged.
+    f = dekf.DualEkf(vx0=vx0_of(sim))
+    bad = road[:3].copy()
+    bad[2, 1] = 1.0
+    out = f.run(sim["t"][:3], sim["u"][:3], sim["z"][:3], road=bad)
+    assert list(out["ok"]) == [True, True, False]
+    with pytest.raises(dekf.InvalidParameterError, match="road.bank"):
+        f.set_road(0.0, float("nan"))
+    f.set_road(0.01, -0.02, 0.003)
+    assert f.road == (0.01, -0.02, 0.003)

@@ -104,6 +104,14 @@ pub struct ReplayArgs {
     /// joints' effort on /joint_states for ROS 2).
     #[arg(long = "topic-torques")]
     pub topic_torques: Option<String>,
+    /// Road topic, optional input (default /road): the road's grade, bank and bank rate
+    /// (`dekf.Road`) from a map or a surveyed track; without it the model takes the road as
+    /// level, and a banked road biases `hs` and `ix` (README, "Limitations").
+    #[arg(long = "topic-road")]
+    pub topic_road: Option<String>,
+    /// Do not read the road topic: the level-road model whatever the log has.
+    #[arg(long = "no-road")]
+    pub no_road: bool,
     /// Chunk compression of the output MCAP (zstd is a third of a replay's CPU time; for a
     /// fleet's logs lz4 or none trade disk for speed).
     #[arg(long, value_enum, default_value_t = CompressionArg::Zstd)]
@@ -218,10 +226,14 @@ pub struct SimulateArgs {
     /// The same for the wheel torques [s] (`[latency] torques`).
     #[arg(long = "latency-torques", value_name = "S", default_value_t = 0.0)]
     pub latency_torques: f64,
-    /// The road's grade and bank along the path (the estimator's model assumes a level road;
-    /// the truth channel does not carry them, the `dekf.simulation` metadata names the road).
+    /// The road's grade and bank along the path. Off the level, the log carries them on
+    /// `/road` (`dekf.Road`: what a map would give; the replay's model takes them) unless
+    /// `--no-road-channel`; the `dekf.simulation` metadata names the road.
     #[arg(long, value_enum, default_value_t = RoadArg::Level)]
     pub road: RoadArg,
+    /// Write no `/road` channel (a vehicle without a map of the road's grade and bank).
+    #[arg(long = "no-road-channel")]
+    pub no_road_channel: bool,
     /// The output MCAP.
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
@@ -259,4 +271,7 @@ pub struct InfoArgs {
     /// Wheel-torque topic (optional input).
     #[arg(long = "topic-torques")]
     pub topic_torques: Option<String>,
+    /// Road topic (optional input, default /road).
+    #[arg(long = "topic-road")]
+    pub topic_road: Option<String>,
 }

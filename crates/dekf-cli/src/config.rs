@@ -240,6 +240,8 @@ pub struct TopicsSection {
     pub steering: Option<String>,
     /// Wheel-torque topic.
     pub torques: Option<String>,
+    /// Road topic (`dekf.Road`).
+    pub road: Option<String>,
     /// Truth topic.
     pub truth: Option<String>,
 }
@@ -755,6 +757,7 @@ imu = "/imu"
 # wheels = "/wheel_speeds" # default: /wheel_speeds (JSON form) or /joint_states (ROS 2 form)
 # steering = "/steering"   # default: /steering (JSON form) or /joint_states (ROS 2 form)
 # torques = "/wheel_torques" # optional; default: /wheel_torques (JSON form) or the wheel joints' effort on /joint_states (ROS 2 form)
+# road = "/road"            # optional; the road's grade, bank and bank rate (dekf.Road) from a map; absent: a level road
 truth = "/truth"
 
 # [latency]                # optional: how long after its measurement each input was logged (transport delays, e.g. CAN); each message is fused at its time minus this

@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::cast_precision_loss)]
 
 use dekf_cli::log::json::{
-    self as schema, ImuMsg, Stamp, SteeringMsg, WheelSpeedsMsg, WheelTorquesMsg,
+    self as schema, ImuMsg, RoadMsg, Stamp, SteeringMsg, WheelSpeedsMsg, WheelTorquesMsg,
 };
 use dekf_cli::log::ros2;
 use dekf_cli::log::write::McapOut;
@@ -959,12 +959,111 @@ fn simulate_on_a_designed_road() {
     // The sine steer starts straight: the crossfall's g sin(2 %) = 0.196 m/s^2 at least there.
     assert!(designed[50] - level[50] > 0.15, "{} vs {}", designed[50], level[50]);
     assert!(mean_diff.abs() > 0.05, "{mean_diff}");
-    let out = d.join("route-designed.out.mcap");
-    let o = run(dekf().arg("replay").arg(&log).arg("-o").arg(&out).arg("--quiet"));
+    // The designed road's log carries it on /road, one message per sample, and the replay's
+    // model takes it at every step; `--no-road` takes the level road; `info` names it.
+    let counts = read_back(&log);
+    assert_eq!(counts["/road"], counts["/imu"]);
+    assert!(!read_back(&d.join("route-level.mcap")).contains_key("/road"));
+    let replay = |name: &str, extra: &[&str]| {
+        let js = d.join(format!("{name}.json"));
+        let o = run(dekf()
+            .arg("replay")
+            .arg(&log)
+            .arg("-o")
+            .arg(d.join(format!("{name}.out.mcap")))
+            .arg("--summary-json")
+            .arg(&js)
+            .args(extra));
+        assert!(o.status.success(), "{}", stderr(&o));
+        (summary(&js), stdout(&o))
+    };
+    let (s, text) = replay("known", &[]);
+    assert!(s["steps"].as_u64().unwrap() > 1000);
+    assert_eq!(s["steps_with_road"], s["steps"]);
+    assert_eq!(s["topics"]["/road"]["used"], s["topics"]["/road"]["messages"]);
+    assert!(text.contains("road (grade, bank): taken at"), "{text}");
+    let (s, _) = replay("level", &["--no-road", "--quiet"]);
+    assert_eq!(s["steps_with_road"], 0);
+    assert!(s["topics"].get("/road").is_none(), "{}", s["topics"]);
+    let o = run(dekf().arg("info").arg(&log));
+    assert!(stdout(&o).contains("road (dekf.Road)"), "{}", stdout(&o));
+    let o = run(dekf()
+        .args(["simulate", "--maneuver", "sine", "--load", "load1", "--road", "designed"])
+        .arg("--no-road-channel")
+        .arg("-o")
+        .arg(d.join("no-map.mcap")));
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!read_back(&d.join("no-map.mcap")).contains_key("/road"));
     let o = run(dekf()
         .args(["simulate", "--maneuver", "dlc", "--load", "load1", "--road", "hilly", "-o"])
         .arg(d.join("bad.mcap")));
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(!d.join("bad.mcap").exists());
+}
+
+/// Road messages (`dekf.Road`) that are not a road are skipped and counted: a `null` angle
+/// as non-finite, a bank beyond 45 degrees as out of range (and in the summary's `rejected`);
+/// the road held before is used meanwhile. A road topic under another schema is refused,
+/// naming the topic and the schema expected.
+#[test]
+fn bad_road_messages_are_skipped_and_counted_and_a_wrong_schema_is_named() {
+    let d = tmpdir("road-bad");
+    let write = |path: &Path, road_schema: &str| {
+        let mut out = McapOut::create(path).unwrap();
+        let sch = |s: &str| schema::schema(s).unwrap_or(serde_json::json!({}));
+        let ch = |out: &mut McapOut, topic: &str, name: &str| {
+            out.json_channel(topic, name, &sch(name), BTreeMap::new()).unwrap()
+        };
+        let imu = ch(&mut out, "/imu", schema::IMU_SCHEMA);
+        let wh = ch(&mut out, "/wheel_speeds", schema::WHEELS_SCHEMA);
+        let st = ch(&mut out, "/steering", schema::STEERING_SCHEMA);
+        let rd = ch(&mut out, "/road", road_schema);
+        let w = 20.0 / 0.35;
+        for k in 0..100u64 {
+            let t = 1_000_000_000 + 10_000_000 * k;
+            let ts = Stamp::from_nanos(t);
+            out.write_json(wh, t, &WheelSpeedsMsg { timestamp: ts, fl: w, fr: w, rl: w, rr: w })
+                .unwrap();
+            out.write_json(st, t, &SteeringMsg { timestamp: ts, steering_wheel_angle: 0.0 })
+                .unwrap();
+            let bank = match k {
+                30 => None,
+                60 => Some(1.2),
+                _ => Some(0.02),
+            };
+            let msg = RoadMsg { timestamp: ts, grade: Some(0.01), bank, bank_rate: None };
+            out.write_json(rd, t, &msg).unwrap();
+            let imu_msg = ImuMsg {
+                timestamp: ts,
+                ax: Some(0.0),
+                ay: Some(-0.196),
+                roll_rate: Some(0.0),
+                yaw_rate: Some(0.0),
+            };
+            out.write_json(imu, t, &imu_msg).unwrap();
+        }
+        out.commit().unwrap();
+    };
+    let log = d.join("r.mcap");
+    write(&log, schema::ROAD_SCHEMA);
+    let js = d.join("s.json");
+    let o = run(dekf().arg("replay").arg(&log).arg("--summary-json").arg(&js));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&js);
+    let road = &s["topics"]["/road"];
+    assert_eq!((road["non_finite"].as_u64(), road["out_of_range"].as_u64()), (Some(1), Some(1)));
+    assert_eq!(road["used"], 98);
+    assert_eq!(s["rejected"]["road_out_of_range"], 1);
+    // The held road bridges the two bad messages: every step takes one.
+    assert_eq!(s["steps"], 99);
+    assert_eq!(s["steps_with_road"], 99);
+    assert!(stdout(&o).contains("road: 1 messages skipped"), "{}", stdout(&o));
+    let bad = d.join("wrong.mcap");
+    write(&bad, schema::IMU_SCHEMA);
+    let out = d.join("wrong.out.mcap");
+    let o = run(dekf().arg("replay").arg(&bad).arg("-o").arg(&out));
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("/road") && e.contains("dekf.Road"), "{e}");
+    assert!(!out.exists());
 }

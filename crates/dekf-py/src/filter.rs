@@ -7,7 +7,7 @@ use crate::params::{slip_mode, PySettings, PyVehicleParams};
 use crate::tire::PyTire;
 use dekf_core::filter::{Decision, Freeze, VehicleEstimator, VehicleReport, VehicleSettings};
 use dekf_core::vehicle::state::{yx, NP, NU, NW, NX, NY};
-use dekf_core::vehicle::{FourDof, Inertial, Integrator};
+use dekf_core::vehicle::{FourDof, Inertial, Integrator, Road};
 use dekf_core::Error;
 use nalgebra::{SMatrix, SVector};
 use numpy::ndarray::{ArrayView1, ArrayView2};
@@ -248,6 +248,7 @@ fn run_loop(
     u: ArrayView2<'_, f64>,
     z: ArrayView2<'_, f64>,
     torques: Option<ArrayView2<'_, f64>>,
+    road: Option<ArrayView2<'_, f64>>,
     rows: &mut Rows,
 ) {
     for k in 0..t.len() {
@@ -255,7 +256,13 @@ fn run_loop(
         let zk = SVector::<f64, NY>::from_fn(|i, _| z[[k, i]]);
         let tq: Option<[f64; NW]> = torques.map(|q| core::array::from_fn(|i| q[[k, i]]));
         let tk = t[k];
+        // The row's road (refused: the row fails, the filter unchanged).
+        let road_err = road.and_then(|r| {
+            let rk = Road { grade: r[[k, 0]], bank: r[[k, 1]], bank_rate: r[[k, 2]] };
+            est.set_road(rk).err()
+        });
         let rep = match *last_t {
+            _ if road_err.is_some() => road_err.map(Err),
             None if tk.is_finite() => {
                 *last_t = Some(tk);
                 None
@@ -475,7 +482,7 @@ impl PyDualEkf {
     /// missing), and optionally the measured wheel torques `torques` (4) [N m]. The
     /// prediction uses the previous step's input (zero-order hold; on the first step, `u`).
     /// A failed step raises and leaves the filter unchanged.
-    #[pyo3(signature = (dt, u, z, torques=None))]
+    #[pyo3(signature = (dt, u, z, torques=None, road=None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -483,6 +490,7 @@ impl PyDualEkf {
         u: &Bound<'py, PyAny>,
         z: &Bound<'py, PyAny>,
         torques: Option<&Bound<'py, PyAny>>,
+        road: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let u = SVector::<f64, NU>::from(fixed::<NU>(u, "u")?);
         let z = SVector::<f64, NY>::from(fixed::<NY>(z, "z")?);
@@ -490,6 +498,10 @@ impl PyDualEkf {
             Some(q) => Some(fixed::<NW>(q, "torques")?),
             None => None,
         };
+        if let Some(r) = road {
+            let [grade, bank, bank_rate] = fixed::<3>(r, "road")?;
+            self.est.set_road(Road { grade, bank, bank_rate }).map_err(BindError::from)?;
+        }
         let r = self.est.step_driven(dt, &u, &z, tq.as_ref()).map_err(BindError::from)?;
         let e = self.est.estimate();
         let d = PyDict::new(py);
@@ -515,10 +527,28 @@ impl PyDualEkf {
         Ok(d)
     }
 
+    /// Sets the road under the vehicle for the coming steps, held until set again: grade and
+    /// bank [rad] (grade positive uphill, bank positive right side down) and the bank's rate
+    /// [rad/s]. `(0, 0, 0)` is the level road (the default). Raises on a road beyond 45
+    /// degrees or not finite, the road kept.
+    #[pyo3(signature = (grade, bank, bank_rate=0.0))]
+    fn set_road(&mut self, grade: f64, bank: f64, bank_rate: f64) -> PyResult<()> {
+        self.est.set_road(Road { grade, bank, bank_rate }).map_err(BindError::from)?;
+        Ok(())
+    }
+
+    /// The road the coming steps take: `(grade, bank, bank_rate)`.
+    #[getter]
+    fn road(&self) -> (f64, f64, f64) {
+        let r = self.est.road();
+        (r.grade, r.bank, r.bank_rate)
+    }
+
     /// Runs the filter over whole arrays: `t` (n,) [s], `u` (n, 5), `z` (n, 4), float64
     /// (any strides; C-contiguous or not, read in place without a copy). See the stubs for
     /// the time semantics and the returned arrays. The loop runs with the GIL released.
-    #[pyo3(signature = (t, u, z, outputs=false, torques=None))]
+    #[pyo3(signature = (t, u, z, outputs=false, torques=None, road=None))]
+    #[allow(clippy::too_many_arguments)]
     fn run<'py>(
         &mut self,
         py: Python<'py>,
@@ -527,29 +557,33 @@ impl PyDualEkf {
         z: &Bound<'py, PyAny>,
         outputs: bool,
         torques: Option<&Bound<'py, PyAny>>,
+        road: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let inp = inputs(t, u, z)?;
         let (tv, uv, zv) = (inp.t.as_array(), inp.u.as_array(), inp.z.as_array());
-        let tq = match torques {
-            Some(q) => {
-                let q = view2(q, "torques", NW)?;
+        let per_sample = |a: Option<&Bound<'py, PyAny>>, name: &str, cols: usize| {
+            a.map(|q| -> PyResult<_> {
+                let q = view2(q, name, cols)?;
                 if q.shape()[0] != tv.len() {
                     return Err(BindError::Value(format!(
-                        "torques must have one row per sample: {} rows for {} samples",
+                        "{name} must have one row per sample: {} rows for {} samples",
                         q.shape()[0],
                         tv.len()
                     ))
                     .into());
                 }
-                Some(q)
-            }
-            None => None,
+                Ok(q)
+            })
+            .transpose()
         };
+        let tq = per_sample(torques, "torques", NW)?;
+        let rd = per_sample(road, "road", 3)?;
         let tqv = tq.as_ref().map(|q| q.as_array());
+        let rdv = rd.as_ref().map(|q| q.as_array());
         let mut rows = Rows::with_capacity(tv.len(), outputs);
         let est = &mut self.est;
         let last_t = &mut self.last_t;
-        py.detach(|| run_loop(est, last_t, tv, uv, zv, tqv, &mut rows));
+        py.detach(|| run_loop(est, last_t, tv, uv, zv, tqv, rdv, &mut rows));
         let d = PyDict::new(py);
         d.set_item("state", out2(py, rows.state, NX)?)?;
         d.set_item("state_std", out2(py, rows.state_std, NX)?)?;
@@ -599,7 +633,7 @@ impl PyDualEkf {
         let secs = py.detach(|| {
             let mut rows = Rows::with_capacity(tv.len(), false);
             let start = Instant::now();
-            run_loop(&mut est, &mut last_t, tv, uv, zv, None, &mut rows);
+            run_loop(&mut est, &mut last_t, tv, uv, zv, None, None, &mut rows);
             let s = start.elapsed().as_secs_f64();
             drop(rows);
             s

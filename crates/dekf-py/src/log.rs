@@ -5,7 +5,7 @@ use crate::arrays::{out1, out2};
 use crate::error::{BindError, BindResult};
 use crate::sim::parse_enum;
 use dekf_cli::cli::{ReplayArgs, TimeSource};
-use dekf_cli::log::read::{InputHold, InputReader, Payload, Topics};
+use dekf_cli::log::read::{InputHold, InputReader, Payload, Topics, DEFAULT_ROAD};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::collections::BTreeMap;
@@ -18,6 +18,7 @@ struct LogArrays {
     swa: Vec<f64>,
     wheels: Vec<f64>,
     torques: Vec<f64>,
+    road: Vec<f64>,
     valid: Vec<bool>,
     truth_ns: Vec<u64>,
     truth: BTreeMap<String, Vec<f64>>,
@@ -37,6 +38,10 @@ fn read(path: &Path, topics: Topics, ts: TimeSource) -> BindResult<LogArrays> {
                     inputs.update_torques(ev.time_ns, q);
                 }
             }
+            Payload::Road { grade, bank, bank_rate } => {
+                // As the replay: a rejected message is skipped, the held road kept.
+                let _ = inputs.update_road(ev.time_ns, grade, bank, bank_rate);
+            }
             Payload::Imu { ax, ay, roll_rate, yaw_rate } => {
                 let t = ev.time_ns;
                 a.t_ns.push(t);
@@ -45,6 +50,8 @@ fn read(path: &Path, topics: Topics, ts: TimeSource) -> BindResult<LogArrays> {
                 a.swa.push(inputs.steering().unwrap_or(f64::NAN));
                 a.wheels.extend_from_slice(&inputs.wheels().unwrap_or([f64::NAN; 4]));
                 a.torques.extend_from_slice(&inputs.torques_at(t).unwrap_or([f64::NAN; 4]));
+                let road = inputs.road_at(t).map(|r| [r.grade, r.bank, r.bank_rate]);
+                a.road.extend_from_slice(&road.unwrap_or([f64::NAN; 3]));
                 a.valid.push(inputs.at(t).is_some());
             }
             Payload::Truth(m) => {
@@ -76,7 +83,8 @@ fn read(path: &Path, topics: Topics, ts: TimeSource) -> BindResult<LogArrays> {
 /// `[latency]` section (`imu`, `wheels`, `steering`, `torques`), undone as the replay does.
 #[pyfunction]
 #[pyo3(signature = (path, *, topic_imu=None, topic_wheels=None, topic_steering=None,
-    topic_truth=None, time_source="log", steering_ratio=None, topic_torques=None, latency=None))]
+    topic_truth=None, time_source="log", steering_ratio=None, topic_torques=None, latency=None,
+    topic_road=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn read_log<'py>(
     py: Python<'py>,
@@ -89,6 +97,7 @@ pub fn read_log<'py>(
     steering_ratio: Option<f64>,
     topic_torques: Option<String>,
     latency: Option<BTreeMap<String, f64>>,
+    topic_road: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let ts: TimeSource = parse_enum("time_source", time_source)?;
     let ratio = steering_ratio
@@ -114,6 +123,7 @@ pub fn read_log<'py>(
     let lat = section.checked().map_err(|e| BindError::Value(format!("{e}")))?;
     let topics = Topics::new(topic_imu, topic_wheels, topic_steering, topic_truth)
         .with_torques(topic_torques)
+        .with_road(Some(topic_road.unwrap_or_else(|| DEFAULT_ROAD.into())))
         .with_latency(lat);
     let a = py.detach(|| read(&path, topics, ts))?;
     let t0 = a.t_ns[0];
@@ -136,6 +146,7 @@ pub fn read_log<'py>(
     d.set_item("steering_wheel_angle", out1(py, a.swa))?;
     d.set_item("wheel_speeds", out2(py, a.wheels, 4)?)?;
     d.set_item("wheel_torques", out2(py, a.torques, 4)?)?;
+    d.set_item("road", out2(py, a.road, 3)?)?;
     d.set_item("u", out2(py, u, 5)?)?;
     d.set_item("valid", out1(py, a.valid))?;
     d.set_item("warnings", a.warnings)?;
@@ -159,7 +170,7 @@ pub fn read_log<'py>(
 #[pyo3(signature = (path, output=None, *, freeze_params=false, vehicle=None, tire=None,
     csv=None, summary_json=None, outputs_only=false, time_source="log", topic_imu=None,
     topic_wheels=None, topic_steering=None, topic_truth=None, topic_torques=None,
-    compression="zstd"))]
+    compression="zstd", topic_road=None, no_road=false))]
 pub fn replay<'py>(
     py: Python<'py>,
     path: PathBuf,
@@ -177,6 +188,8 @@ pub fn replay<'py>(
     topic_truth: Option<String>,
     topic_torques: Option<String>,
     compression: &str,
+    topic_road: Option<String>,
+    no_road: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let ts: TimeSource = parse_enum("time_source", time_source)?;
     let compression = parse_enum("compression", compression)?;
@@ -195,6 +208,8 @@ pub fn replay<'py>(
         topic_steering,
         topic_truth,
         topic_torques,
+        topic_road,
+        no_road,
         compression,
     };
     let text = py.detach(|| -> BindResult<String> {

@@ -69,7 +69,7 @@ fn run_sim(
 #[pyfunction]
 #[pyo3(signature = (maneuver, load, seed=1, rate=100.0, output=None, format="json", torques=true,
     *, imu_position=None, latency_wheels=0.0, latency_steering=0.0, latency_torques=0.0,
-    road="level"))]
+    road="level", road_channel=true))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -85,6 +85,7 @@ pub fn simulate<'py>(
     latency_steering: f64,
     latency_torques: f64,
     road: &str,
+    road_channel: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m: ManeuverArg = parse_enum("maneuver", maneuver)?;
     let road: RoadArg = parse_enum("road", road)?;
@@ -99,7 +100,7 @@ pub fn simulate<'py>(
         let run = run_sim(m, l, seed, rate, place)?;
         if let Some(p) = &output {
             let label = format!("{maneuver} {load} seed {seed} (dekf Python package)");
-            write_log(&run, f, p, &label, torques).map_err(BindError::Log)?;
+            write_log(&run, f, p, &label, torques, road_channel).map_err(BindError::Log)?;
         }
         Ok(run)
     })?;
@@ -116,6 +117,7 @@ pub fn simulate<'py>(
         (f1(()), f1(()), f1(()), f1(()), f1(()), f1(()), f1(()), f1(()));
     let (mut px, mut py_, mut yaw, mut vref) = (f1(()), f1(()), f1(()), f1(()));
     let mut troad = Vec::with_capacity(n * 2);
+    let mut troad_rate = Vec::with_capacity(n);
     let mut fz = Vec::with_capacity(n * 4);
     let mut tws = Vec::with_capacity(n * 4);
     let mut wt = Vec::with_capacity(n * 4);
@@ -147,6 +149,7 @@ pub fn simulate<'py>(
         yaw.push(tr.yaw);
         vref.push(tr.v_ref);
         troad.extend_from_slice(&[tr.road_grade, tr.road_bank]);
+        troad_rate.push(tr.road_bank_rate);
         fz.extend_from_slice(&tr.fz);
         tws.extend_from_slice(&tr.wheel_speeds);
         wt.extend_from_slice(&r.wheel_torques);
@@ -177,6 +180,7 @@ pub fn simulate<'py>(
     d.set_item("truth_yaw", out1(py, yaw))?;
     d.set_item("truth_v_ref", out1(py, vref))?;
     d.set_item("truth_road", out2(py, troad, 2)?)?;
+    d.set_item("truth_road_rate", out1(py, troad_rate))?;
     d.set_item("truth_fz", out2(py, fz, 4)?)?;
     d.set_item("truth_wheel_speeds", out2(py, tws, 4)?)?;
     d.set_item("truth_wheel_torques", out2(py, twt, 4)?)?;

@@ -1,7 +1,7 @@
 //! `dekf info`: which input channels a log has, their rates and time span, what is missing.
 
 use crate::cli::{InfoArgs, TimeSource};
-use crate::log::read::{InputReader, Payload, Role, Topics};
+use crate::log::read::{InputReader, Payload, Role, Topics, DEFAULT_ROAD};
 use anyhow::Result;
 use std::collections::BTreeMap;
 
@@ -23,7 +23,8 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         args.topic_steering.clone(),
         args.topic_truth.clone(),
     )
-    .with_torques(args.topic_torques.clone());
+    .with_torques(args.topic_torques.clone())
+    .with_road(Some(args.topic_road.clone().unwrap_or_else(|| DEFAULT_ROAD.into())));
     let mut reader = InputReader::open(&args.log, topics, TimeSource::Log)?;
     let mut stats: BTreeMap<String, Stats> = BTreeMap::new();
     while let Some(ev) = reader.next_event()? {
@@ -59,7 +60,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         "span s"
     );
     let (mut imu, mut wheels, mut steering, mut truth) = (false, false, false, false);
-    let mut torques = false;
+    let (mut torques, mut road) = (false, false);
     for (topic, s) in &stats {
         let role = roles.get(topic).copied().unwrap_or(Role::Other);
         let name = match role {
@@ -95,6 +96,10 @@ pub fn run(args: &InfoArgs) -> Result<()> {
                 } else {
                     format!("joints (wheels {}, steering {})", s.wheels, s.steering)
                 }
+            }
+            Role::RoadJson => {
+                road = true;
+                "road (dekf.Road)".to_string()
             }
             Role::Truth => {
                 truth = true;
@@ -136,6 +141,10 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     say!(
         "wheel torques (optional): {}",
         if torques { "present (the ax measurement uses them)" } else { "absent" }
+    );
+    say!(
+        "road grade and bank (optional): {}",
+        if road { "present (the model takes the road)" } else { "absent (a level road)" }
     );
     use std::io::Write as _;
     let mut stdout = std::io::stdout().lock();

@@ -17,11 +17,14 @@ use crate::boundary;
 use crate::cli::{ReplayArgs, ReplayCommand};
 use crate::config::{self, Config};
 use crate::log::json::{self as schema, Precision, Stamp};
-use crate::log::read::{Event, InputHold, InputReader, Payload, ThreadedReader, Topics};
+use crate::log::read::{
+    Event, InputHold, InputReader, Payload, RoadRejected, ThreadedReader, Topics, DEFAULT_ROAD,
+};
 use crate::log::write::{AtomicFile, McapOut, ThreadedMcapOut};
 use anyhow::{Context, Result};
 use dekf_core::filter::{Decision, Freeze, VehicleEstimator, VehicleReport};
 use dekf_core::vehicle::state::{px, sx, yx, NP, NV, NY};
+use dekf_core::vehicle::Road;
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::SVector;
 use serde::Serialize;
@@ -47,6 +50,9 @@ pub struct TopicCounts {
     pub time_backwards: u64,
     /// IMU only: skipped because the inputs were missing or stale.
     pub waiting_for_inputs: u64,
+    /// Road only: skipped because the grade or bank is beyond what the model takes
+    /// (`dekf_core::vehicle::MAX_ROAD_ANGLE`, 45 degrees).
+    pub out_of_range: u64,
 }
 
 /// Errors against the truth channel. Truth and estimate of one sample time meet in either
@@ -96,6 +102,9 @@ pub struct Summary {
     /// Filter steps that had fresh wheel torques (the filter uses them for `ax` when
     /// `[filter] drive_torque` is on and the van moves and accelerates enough).
     pub steps_with_torques: u64,
+    /// Filter steps whose model took the road (grade, bank) from the road topic; the others
+    /// took a level road.
+    pub steps_with_road: u64,
     /// Span of the filtered IMU samples [s].
     pub duration_s: f64,
     /// Final parameters: value and standard deviation, SI.
@@ -229,6 +238,7 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
         args.topic_truth.clone().or(cfg.topics.truth.clone()),
     )
     .with_torques(args.topic_torques.clone().or(cfg.topics.torques.clone()))
+    .with_road(road_topic(&cfg, args))
     .with_latency(cfg.latency);
     let out_path = args.output.clone().unwrap_or_else(|| default_output(&args.log));
     if out_path == args.log {
@@ -361,6 +371,14 @@ fn missing_inputs_message(st: &ReplayState, topics: &Topics) -> String {
     }
 }
 
+/// The road topic of a replay: `--topic-road`, else `[topics] road`, else `/road`; `None`
+/// with `--no-road`.
+fn road_topic(cfg: &Config, args: &ReplayArgs) -> Option<String> {
+    (!args.no_road).then(|| {
+        args.topic_road.clone().or(cfg.topics.road.clone()).unwrap_or_else(|| DEFAULT_ROAD.into())
+    })
+}
+
 fn config_metadata(cfg: &Config, args: &ReplayArgs) -> BTreeMap<String, String> {
     let s = &cfg.settings;
     BTreeMap::from([
@@ -397,6 +415,13 @@ fn config_metadata(cfg: &Config, args: &ReplayArgs) -> BTreeMap<String, String> 
             },
         ),
         ("freeze_params".into(), args.freeze_params.to_string()),
+        (
+            "road".into(),
+            match road_topic(cfg, args) {
+                Some(t) => format!("from {t} when present, else level"),
+                None => "level (--no-road)".into(),
+            },
+        ),
         ("time_source".into(), format!("{:?}", args.time_source)),
         (
             "measurement_std".into(),
@@ -418,6 +443,7 @@ struct ReplayState {
     first_imu: Option<u64>,
     imu_seen: u64,
     torque_steps: u64,
+    road_steps: u64,
     /// Per input topic: its counts and the time of its latest message. A handful of topics,
     /// found by a linear search: no allocation per message.
     topics: Vec<TopicState>,
@@ -464,6 +490,7 @@ impl ReplayState {
             first_imu: None,
             imu_seen: 0,
             torque_steps: 0,
+            road_steps: 0,
             topics: Vec::new(),
             resets: 0,
             failed: 0,
@@ -511,6 +538,15 @@ impl ReplayState {
                 counts.non_finite += skipped;
                 if used {
                     counts.used += 1;
+                }
+            }
+            Payload::Road { grade, bank, bank_rate } => {
+                let r = self.inputs.update_road(ev.time_ns, *grade, *bank, *bank_rate);
+                let counts = &mut self.topics[i].counts;
+                match r {
+                    Ok(()) => counts.used += 1,
+                    Err(RoadRejected::NonFinite) => counts.non_finite += 1,
+                    Err(RoadRejected::OutOfRange) => counts.out_of_range += 1,
                 }
             }
             Payload::Truth(t) => {
@@ -586,6 +622,10 @@ impl ReplayState {
             return Ok(());
         }
         let torque = self.inputs.torques_at(t);
+        // The road the model takes over this step: the held one, else level (checked when
+        // it was taken, so this cannot fail).
+        let road = self.inputs.road_at(t);
+        est.set_road(road.unwrap_or_else(Road::level)).context("cannot take the road")?;
         let rep = match est.step_driven(dt, &u, z, torque.as_ref()) {
             Ok(r) => r,
             Err(e) => {
@@ -603,6 +643,9 @@ impl ReplayState {
         self.topics[i].counts.used += 1;
         if torque.is_some() {
             self.torque_steps += 1;
+        }
+        if road.is_some() {
+            self.road_steps += 1;
         }
         let e = est.estimate();
         let t0 = self.first_imu.unwrap_or(t);
@@ -728,6 +771,7 @@ impl ReplayState {
                 rejected: core::array::from_fn(|i| counts[i].2),
                 failed_steps: self.failed,
                 state_resets: self.resets,
+                road_steps: self.road_steps,
             }),
         )?;
         if let Some(f) = csv {
@@ -781,6 +825,10 @@ impl ReplayState {
         }
         rejected.insert("failed_steps".into(), self.failed);
         rejected.insert("state_resets".into(), self.resets);
+        let road_range: u64 = self.topics.iter().map(|t| t.counts.out_of_range).sum();
+        if road_range > 0 {
+            rejected.insert("road_out_of_range".into(), road_range);
+        }
         let n = steps.max(1) as f64;
         let rms_vs_truth = (self.truth.n > 0).then(|| {
             (0..6)
@@ -796,6 +844,7 @@ impl ReplayState {
         Summary {
             steps,
             steps_with_torques: self.torque_steps,
+            steps_with_road: self.road_steps,
             duration_s,
             params,
             torque_gains,
@@ -874,6 +923,12 @@ fn print_summary(s: &Summary, out: &Path) -> std::io::Result<()> {
     say!("output: {}", out.display());
     if s.steps_with_torques > 0 {
         say!("wheel torques: fresh at {} of the {} steps", s.steps_with_torques, s.steps);
+    }
+    if s.steps_with_road > 0 {
+        say!("road (grade, bank): taken at {} of the {} steps", s.steps_with_road, s.steps);
+    }
+    if let Some(n) = s.rejected.get("road_out_of_range") {
+        say!("road: {n} messages skipped, grade or bank beyond 45 degrees");
     }
     say!();
     say!("{:<6} {:>12} {:>12} {:<8} {:>14}", "param", "value", "+-2 sigma", "unit", "converged at");

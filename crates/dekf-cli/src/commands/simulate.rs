@@ -5,19 +5,22 @@
 //! `/joint_states` (`sensor_msgs/msg/JointState` with `wheel_fl`..`wheel_rr` velocities and
 //! efforts, the wheel torques, and the `steering_wheel` position), and `/truth` in JSON
 //! (the truth channel has no ROS form). Every message's log time, publish time and stamp are
-//! the sample time.
+//! the sample time. On a road that is not level (`--road designed`) either form also has
+//! `/road` (`dekf.Road`, JSON: the grade, bank and bank rate under the vehicle, what a map
+//! would give) unless `--no-road-channel`.
 
 use crate::cli::{FormatArg, LoadArg, ManeuverArg, SimulateArgs};
 use crate::log::json::{
-    self as schema, ImuMsg, Stamp, SteeringMsg, TruthMsg, WheelSpeedsMsg, WheelTorquesMsg,
+    self as schema, ImuMsg, RoadMsg, Stamp, SteeringMsg, TruthMsg, WheelSpeedsMsg, WheelTorquesMsg,
 };
 use crate::log::read::{
-    DEFAULT_IMU, DEFAULT_JOINTS_ROS, DEFAULT_STEERING_JSON, DEFAULT_TORQUES_JSON, DEFAULT_TRUTH,
-    DEFAULT_WHEELS_JSON, STEERING_JOINT, WHEEL_JOINTS,
+    DEFAULT_IMU, DEFAULT_JOINTS_ROS, DEFAULT_ROAD, DEFAULT_STEERING_JSON, DEFAULT_TORQUES_JSON,
+    DEFAULT_TRUTH, DEFAULT_WHEELS_JSON, STEERING_JOINT, WHEEL_JOINTS,
 };
 use crate::log::ros2;
 use crate::log::write::McapOut;
 use anyhow::{anyhow, Result};
+use dekf_core::sim::road::RoadSpec;
 use dekf_core::sim::{simulate, LoadCase, Maneuver, SimConfig, SimRun};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -66,19 +69,32 @@ fn ns(t: f64) -> u64 {
 }
 
 /// Writes a simulated run as a log; `torques`: with the measured wheel torques
-/// (`/wheel_torques` in the JSON form, the wheel joints' efforts in the ROS 2 form).
+/// (`/wheel_torques` in the JSON form, the wheel joints' efforts in the ROS 2 form); `road`:
+/// with the road's grade, bank and bank rate on `/road` (`dekf.Road`, in either form) when
+/// the run's road is not level.
 pub fn write_log(
     run: &SimRun,
     format: FormatArg,
     path: &Path,
     label: &str,
     torques: bool,
+    road: bool,
 ) -> Result<()> {
     let mut out = McapOut::create(path)?;
     let none = BTreeMap::new;
     let sch = |n: &str| schema::schema(n).unwrap_or_default();
     let truth_ch =
         out.json_channel(DEFAULT_TRUTH, schema::TRUTH_SCHEMA, &sch(schema::TRUTH_SCHEMA), none())?;
+    let road_ch = if road && run.config.road != RoadSpec::Level {
+        Some(out.json_channel(
+            DEFAULT_ROAD,
+            schema::ROAD_SCHEMA,
+            &sch(schema::ROAD_SCHEMA),
+            none(),
+        )?)
+    } else {
+        None
+    };
     enum Chans {
         Json { imu: u16, wheels: u16, steering: u16, torques: Option<u16> },
         Ros { imu: u16, joints: u16 },
@@ -244,6 +260,15 @@ pub fn write_log(
             }
         }
         let tr = &r.truth;
+        if let Some(ch) = road_ch {
+            let msg = RoadMsg {
+                timestamp: stamp,
+                grade: Some(tr.road_grade),
+                bank: Some(tr.road_bank),
+                bank_rate: Some(tr.road_bank_rate),
+            };
+            out.write_json(ch, t, &msg)?;
+        }
         out.write_json(
             truth_ch,
             t,
@@ -275,7 +300,7 @@ pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
         args.load,
         args.seed
     );
-    write_log(&sim, args.format, &args.output, &label, !args.no_torques)?;
+    write_log(&sim, args.format, &args.output, &label, !args.no_torques, !args.no_road_channel)?;
     if !quiet {
         let p = sim.truth_params;
         // One write: a closed pipe is an I/O error for `main`, not a panic.

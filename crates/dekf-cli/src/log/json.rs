@@ -11,6 +11,12 @@
 //!   net torque that drive and brakes put on each wheel, positive driving forward: a brake's
 //!   torque opposes the wheel's rolling, so it is negative when rolling forward]; a `null`
 //!   wheel makes the message unusable (skipped and counted);
+//! - `dekf.Road` (optional): `{"timestamp":..,"grade":f,"bank":f,"bank_rate":f}`, the road
+//!   under the vehicle along its heading [rad, rad, rad/s]: grade positive uphill, bank
+//!   positive right side down (as the body's roll), `bank_rate` the bank's rate as the vehicle
+//!   drives through it (`null` or absent: from the banks of successive messages); from a
+//!   map or a surveyed track (`dekf_core::vehicle::road`). A `null` angle makes the message
+//!   unusable (skipped and counted);
 //! - `dekf.Truth` (simulated logs): `{"timestamp":..,"vx","vy","yaw_rate","roll","roll_rate",
 //!   "sideslip","mass","b","hs","iz","ix"}`.
 //!
@@ -27,6 +33,8 @@ pub const WHEELS_SCHEMA: &str = "dekf.WheelSpeeds";
 pub const STEERING_SCHEMA: &str = "dekf.Steering";
 /// Wheel torques (optional input).
 pub const TORQUES_SCHEMA: &str = "dekf.WheelTorques";
+/// The road's grade and bank (optional input).
+pub const ROAD_SCHEMA: &str = "dekf.Road";
 /// Truth.
 pub const TRUTH_SCHEMA: &str = "dekf.Truth";
 
@@ -101,6 +109,21 @@ pub struct WheelTorquesMsg {
     pub rl: Option<f64>,
     /// Rear right [N m].
     pub rr: Option<f64>,
+}
+
+/// `dekf.Road`: the road under the vehicle (module docs for the signs; `None`: `null` or
+/// absent).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+pub struct RoadMsg {
+    /// Sample time.
+    pub timestamp: Stamp,
+    /// Grade [rad], positive uphill.
+    pub grade: Option<f64>,
+    /// Bank [rad], positive right side down.
+    pub bank: Option<f64>,
+    /// The bank's rate [rad/s]; `None`: from successive messages' banks.
+    #[serde(default)]
+    pub bank_rate: Option<f64>,
 }
 
 /// `dekf.Steering`.
@@ -299,6 +322,9 @@ pub struct StatusMsg {
     pub failed_steps: u64,
     /// State-filter restarts.
     pub state_resets: u64,
+    /// Filter steps so far whose model took the road from the road topic (`dekf.Road`);
+    /// the others took a level road.
+    pub road_steps: u64,
 }
 
 /// How the output encoders write floats.
@@ -726,6 +752,7 @@ impl EncodeJson for StatusMsg {
         o.u64s(key!("rejected"), &self.rejected);
         o.u64(key!("failed_steps"), self.failed_steps);
         o.u64(key!("state_resets"), self.state_resets);
+        o.u64(key!("road_steps"), self.road_steps);
         o.end();
         Ok(())
     }
@@ -733,13 +760,23 @@ impl EncodeJson for StatusMsg {
 
 /// A JSON Schema (draft 2020-12) of an object with the given fields.
 fn object(title: &str, description: &str, fields: &[(&str, Value)]) -> Value {
+    object_with_optional(title, description, fields, &[])
+}
+
+/// [`object`] with the `optional` fields listed but not required.
+fn object_with_optional(
+    title: &str,
+    description: &str,
+    fields: &[(&str, Value)],
+    optional: &[(&str, Value)],
+) -> Value {
     let mut props = serde_json::Map::new();
     props.insert(
         "timestamp".into(),
         json!({"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}},
                "required": ["sec", "nsec"]}),
     );
-    for (k, v) in fields {
+    for (k, v) in fields.iter().chain(optional) {
         props.insert((*k).into(), v.clone());
     }
     let required: Vec<&str> =
@@ -793,6 +830,14 @@ pub fn schema(name: &str) -> Option<Value> {
                 ("rl", num_or_null("N m")),
                 ("rr", num_or_null("N m")),
             ],
+        ),
+        ROAD_SCHEMA => object_with_optional(
+            ROAD_SCHEMA,
+            "the road under the vehicle along its heading (a map's or a surveyed track's): grade \
+             positive uphill, bank positive right side down; bank_rate null or absent: from \
+             successive messages",
+            &[("grade", num_or_null("rad")), ("bank", num_or_null("rad"))],
+            &[("bank_rate", num_or_null("rad/s"))],
         ),
         STEERING_SCHEMA => object(
             STEERING_SCHEMA,
@@ -901,6 +946,7 @@ pub fn schema(name: &str) -> Option<Value> {
                 ("rejected", array(4, "gated-out samples per measurement")),
                 ("failed_steps", json!({"type": "integer"})),
                 ("state_resets", json!({"type": "integer"})),
+                ("road_steps", json!({"type": "integer", "description": "steps whose model took the road from the road topic (dekf.Road); the others a level road"})),
             ],
         ),
         _ => return None,
@@ -936,6 +982,7 @@ mod tests {
             WHEELS_SCHEMA,
             STEERING_SCHEMA,
             TORQUES_SCHEMA,
+            ROAD_SCHEMA,
             TRUTH_SCHEMA,
             STATE_SCHEMA,
             PARAMS_SCHEMA,
@@ -1214,6 +1261,7 @@ mod tests {
                 rejected: core::array::from_fn(|i| big(seed * 5 + i as u64)),
                 failed_steps: big(seed + 11),
                 state_resets: seed,
+                road_steps: big(seed + 13),
             });
         }
     }

@@ -14,12 +14,13 @@
 
 use super::decode;
 use super::json::{
-    ImuMsg, Stamp, SteeringMsg, TruthMsg, WheelSpeedsMsg, WheelTorquesMsg, IMU_SCHEMA,
-    STEERING_SCHEMA, TORQUES_SCHEMA, TRUTH_SCHEMA, WHEELS_SCHEMA,
+    ImuMsg, RoadMsg, Stamp, SteeringMsg, TruthMsg, WheelSpeedsMsg, WheelTorquesMsg, IMU_SCHEMA,
+    ROAD_SCHEMA, STEERING_SCHEMA, TORQUES_SCHEMA, TRUTH_SCHEMA, WHEELS_SCHEMA,
 };
 use super::ros2::{Imu, JointState, IMU_SCHEMA_NAME, JOINT_STATE_SCHEMA_NAME};
 use crate::cli::TimeSource;
 use anyhow::{anyhow, bail, Result};
+use dekf_core::vehicle::Road;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::fs::File;
@@ -50,6 +51,8 @@ pub const DEFAULT_TORQUES_JSON: &str = "/wheel_torques";
 pub const DEFAULT_JOINTS_ROS: &str = "/joint_states";
 /// Truth.
 pub const DEFAULT_TRUTH: &str = "/truth";
+/// The road's grade and bank (optional input, `dekf.Road` in either form of log).
+pub const DEFAULT_ROAD: &str = "/road";
 
 /// Which topics carry which input. `None` for wheels or steering means "the default of
 /// whichever form the log uses" (`/wheel_speeds` or `/steering` in JSON, `/joint_states` in
@@ -67,6 +70,8 @@ pub struct Topics {
     pub torques: Option<String>,
     /// Truth topic.
     pub truth: String,
+    /// Road topic (`dekf.Road`); `None`: the road is not read (the level-road model).
+    pub road: Option<String>,
     /// The inputs' latencies.
     pub latency: Latency,
 }
@@ -102,6 +107,7 @@ impl Topics {
             steering,
             torques: None,
             truth: truth.unwrap_or_else(|| DEFAULT_TRUTH.into()),
+            road: Some(DEFAULT_ROAD.into()),
             latency: Latency::default(),
         }
     }
@@ -115,6 +121,12 @@ impl Topics {
     /// The same topics with the wheel torques on `torques` (`None`: the defaults).
     pub fn with_torques(mut self, torques: Option<String>) -> Self {
         self.torques = torques;
+        self
+    }
+
+    /// The same topics with the road on `road` (`None`: not read).
+    pub fn with_road(mut self, road: Option<String>) -> Self {
+        self.road = road;
         self
     }
 
@@ -146,6 +158,20 @@ pub const MAX_TORQUE_AGE_NS: u64 = 50_000_000;
 /// Inputs older than this at an IMU sample are stale [ns].
 pub const MAX_INPUT_AGE_NS: u64 = 250_000_000;
 
+/// A road older than this at an IMU sample is not used [ns]: the level road is taken until
+/// the next one (a map's road changes over tens of metres; a map-matching that stops
+/// publishing has lost the vehicle).
+pub const MAX_ROAD_AGE_NS: u64 = 1_000_000_000;
+
+/// Why a road message was not taken.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RoadRejected {
+    /// A NaN, infinite or missing angle or rate.
+    NonFinite,
+    /// A grade or bank beyond [`dekf_core::vehicle::MAX_ROAD_ANGLE`].
+    OutOfRange,
+}
+
 /// The sample-and-hold of the filter inputs: the latest finite wheel speeds and
 /// steering-wheel angle, and whether they are fresh at an IMU sample. The one rule the replay
 /// and the Python `read_log` share.
@@ -154,6 +180,7 @@ pub struct InputHold {
     wheels: Option<(u64, [f64; 4])>,
     steering: Option<(u64, f64)>,
     torques: Option<(u64, [f64; 4])>,
+    road: Option<(u64, Road<f64>)>,
 }
 
 impl InputHold {
@@ -199,6 +226,40 @@ impl InputHold {
         (time_ns.saturating_sub(t) <= MAX_TORQUE_AGE_NS).then_some(v)
     }
 
+    /// Takes a road message at `time_ns`: grade and bank [rad] and the bank's rate [rad/s]
+    /// (`None`: the banks' difference quotient since the held road, if that is at most
+    /// [`MAX_ROAD_AGE_NS`] older, else 0). A rejected message leaves the held road.
+    pub fn update_road(
+        &mut self,
+        time_ns: u64,
+        grade: Option<f64>,
+        bank: Option<f64>,
+        bank_rate: Option<f64>,
+    ) -> Result<(), RoadRejected> {
+        let (Some(grade), Some(bank)) = (grade, bank) else {
+            return Err(RoadRejected::NonFinite);
+        };
+        let bank_rate = bank_rate.unwrap_or_else(|| match self.road {
+            Some((t, r)) if time_ns > t && time_ns - t <= MAX_ROAD_AGE_NS => {
+                (bank - r.bank) / ((time_ns - t) as f64 * 1e-9)
+            }
+            _ => 0.0,
+        });
+        let road = Road { grade, bank, bank_rate };
+        if [grade, bank, bank_rate].iter().any(|v| !v.is_finite()) {
+            return Err(RoadRejected::NonFinite);
+        }
+        road.validate().map_err(|_| RoadRejected::OutOfRange)?;
+        self.road = Some((time_ns, road));
+        Ok(())
+    }
+
+    /// The held road at `time_ns`, if not older than [`MAX_ROAD_AGE_NS`].
+    pub fn road_at(&self, time_ns: u64) -> Option<Road<f64>> {
+        let (t, r) = self.road?;
+        (time_ns.saturating_sub(t) <= MAX_ROAD_AGE_NS).then_some(r)
+    }
+
     /// The held `(steering_wheel_angle, wheel_speeds)` at `time_ns`, if both exist and
     /// neither is older than [`MAX_INPUT_AGE_NS`].
     pub fn at(&self, time_ns: u64) -> Option<(f64, [f64; 4])> {
@@ -241,6 +302,8 @@ pub enum Role {
         /// The topic is mapped to the wheel torques.
         torques: bool,
     },
+    /// `dekf.Road`.
+    RoadJson,
     /// `dekf.Truth`.
     Truth,
     /// Not an input: copied through only.
@@ -270,6 +333,15 @@ pub enum Payload {
         steering: Option<f64>,
         /// Net wheel torques fl, fr, rl, rr [N m], if the message has them.
         torques: Option<[f64; 4]>,
+    },
+    /// The road under the vehicle (`None`: `null` or absent).
+    Road {
+        /// Grade [rad], positive uphill.
+        grade: Option<f64>,
+        /// Bank [rad], positive right side down.
+        bank: Option<f64>,
+        /// The bank's rate [rad/s].
+        bank_rate: Option<f64>,
     },
     /// Truth sample.
     Truth(TruthMsg),
@@ -394,6 +466,12 @@ impl InputReader {
                 _ => Err(unknown("dekf.Truth (json)")),
             };
         }
+        if self.topics.road.as_deref() == Some(topic) {
+            return match (schema, json) {
+                (ROAD_SCHEMA, true) => Ok(Role::RoadJson),
+                _ => Err(unknown("dekf.Road (json)")),
+            };
+        }
         let w = self.topics.is_wheels(topic);
         let s = self.topics.is_steering(topic);
         let t = self.topics.is_torques(topic);
@@ -455,7 +533,7 @@ impl InputReader {
                     lat.torques
                 }
             }
-            Role::Truth | Role::Other => 0,
+            Role::RoadJson | Role::Truth | Role::Other => 0,
         }
     }
 
@@ -576,6 +654,12 @@ impl InputReader {
                 }
                 (Payload::Inputs { wheels: w, steering: s, torques: t }, m.header.stamp.to_nanos())
             }
+            Role::RoadJson => {
+                let m: RoadMsg = serde_json::from_slice(&msg.data)
+                    .map_err(|e| ctx(format!("bad dekf.Road JSON: {e}")))?;
+                let t = stamp(m.timestamp);
+                (Payload::Road { grade: m.grade, bank: m.bank, bank_rate: m.bank_rate }, t)
+            }
             Role::Truth => {
                 let m: TruthMsg = match decode::truth(&msg.data) {
                     Some(m) => m,
@@ -646,7 +730,7 @@ impl InputReader {
         self.newest = self.newest.max(time_ns);
         let topic = msg.channel.topic.clone();
         let rank = match payload {
-            Payload::Inputs { .. } => 0,
+            Payload::Inputs { .. } | Payload::Road { .. } => 0,
             Payload::Imu { .. } => 1,
             Payload::Truth(_) => 2,
             Payload::Other => 3,
@@ -807,6 +891,39 @@ impl ThreadedReader {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The road's hold: a missing rate is the banks' difference quotient since the held road
+    /// (0 without one or after [`MAX_ROAD_AGE_NS`]); a null angle or one beyond 45 degrees is
+    /// refused with the held road kept; the road goes stale after [`MAX_ROAD_AGE_NS`].
+    #[test]
+    fn road_hold_derives_the_bank_rate_and_refuses_what_is_not_a_road() {
+        let mut h = InputHold::default();
+        assert_eq!(h.road_at(0), None);
+        assert_eq!(h.update_road(0, Some(0.01), Some(0.02), None), Ok(()));
+        assert_eq!(h.road_at(0), Some(Road { grade: 0.01, bank: 0.02, bank_rate: 0.0 }));
+        // 0.1 s later the bank is 0.005 larger: 0.05 rad/s.
+        assert_eq!(h.update_road(100_000_000, Some(0.01), Some(0.025), None), Ok(()));
+        let r = h.road_at(100_000_000).unwrap();
+        assert!((r.bank_rate - 0.05).abs() < 1e-12, "{r:?}");
+        // A given rate is taken as it is.
+        assert_eq!(h.update_road(200_000_000, Some(0.0), Some(0.03), Some(-0.01)), Ok(()));
+        assert_eq!(h.road_at(200_000_000).unwrap().bank_rate, -0.01);
+        let held = h.road_at(200_000_000);
+        assert_eq!(h.update_road(300_000_000, None, Some(0.0), None), Err(RoadRejected::NonFinite));
+        assert_eq!(
+            h.update_road(300_000_000, Some(0.0), Some(f64::NAN), None),
+            Err(RoadRejected::NonFinite)
+        );
+        assert_eq!(
+            h.update_road(300_000_000, Some(0.9), Some(0.0), None),
+            Err(RoadRejected::OutOfRange)
+        );
+        assert_eq!(h.road_at(300_000_000), held);
+        // Stale after a second; after a longer gap the rate starts from 0 again.
+        assert_eq!(h.road_at(200_000_000 + MAX_ROAD_AGE_NS + 1), None);
+        assert_eq!(h.update_road(3_000_000_000, Some(0.0), Some(0.06), None), Ok(()));
+        assert_eq!(h.road_at(3_000_000_000).unwrap().bank_rate, 0.0);
+    }
 
     #[test]
     fn input_hold_skips_non_finite_values_and_goes_stale() {
