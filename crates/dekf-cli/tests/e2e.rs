@@ -115,6 +115,44 @@ impl JsonLog {
     }
 }
 
+/// A steady, straight JSON-form log of 100 samples at 100 Hz and 20 m/s (IMU, wheel speeds,
+/// steering) with one more channel `topic` of schema `name`, whose message of sample `k` at
+/// time `t` (stamp `ts`) `extra(out, channel, t, ts, k)` writes.
+fn straight_log_with(
+    path: &Path,
+    topic: &str,
+    name: &str,
+    mut extra: impl FnMut(&mut McapOut, u16, u64, Stamp, u64),
+) {
+    let mut out = McapOut::create(path).unwrap();
+    let sch = |s: &str| schema::schema(s).unwrap_or(serde_json::json!({}));
+    let ch = |out: &mut McapOut, topic: &str, name: &str| {
+        out.json_channel(topic, name, &sch(name), BTreeMap::new()).unwrap()
+    };
+    let imu = ch(&mut out, "/imu", schema::IMU_SCHEMA);
+    let wh = ch(&mut out, "/wheel_speeds", schema::WHEELS_SCHEMA);
+    let st = ch(&mut out, "/steering", schema::STEERING_SCHEMA);
+    let more = ch(&mut out, topic, name);
+    let w = 20.0 / 0.35;
+    for k in 0..100u64 {
+        let t = 1_000_000_000 + 10_000_000 * k;
+        let ts = Stamp::from_nanos(t);
+        out.write_json(wh, t, &WheelSpeedsMsg { timestamp: ts, fl: w, fr: w, rl: w, rr: w })
+            .unwrap();
+        out.write_json(st, t, &SteeringMsg { timestamp: ts, steering_wheel_angle: 0.0 }).unwrap();
+        extra(&mut out, more, t, ts, k);
+        let imu_msg = ImuMsg {
+            timestamp: ts,
+            ax: Some(0.0),
+            ay: Some(0.0),
+            roll_rate: Some(0.0),
+            yaw_rate: Some(0.0),
+        };
+        out.write_json(imu, t, &imu_msg).unwrap();
+    }
+    out.commit().unwrap();
+}
+
 fn summary(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -755,45 +793,13 @@ fn wheel_torques_are_read_from_both_forms_and_weigh_the_van() {
 fn a_non_finite_wheel_torque_is_skipped_and_counted() {
     let d = tmpdir("torque-nan");
     let log = d.join("t.mcap");
-    {
-        let mut out = McapOut::create(&log).unwrap();
-        let sch = |s: &str| schema::schema(s).unwrap_or(serde_json::json!({}));
-        let ch = |out: &mut McapOut, topic: &str, name: &str| {
-            out.json_channel(topic, name, &sch(name), BTreeMap::new()).unwrap()
-        };
-        let imu = ch(&mut out, "/imu", schema::IMU_SCHEMA);
-        let wh = ch(&mut out, "/wheel_speeds", schema::WHEELS_SCHEMA);
-        let st = ch(&mut out, "/steering", schema::STEERING_SCHEMA);
-        let tq = ch(&mut out, "/wheel_torques", schema::TORQUES_SCHEMA);
-        let w = 20.0 / 0.35;
-        for k in 0..100u64 {
-            let t = 1_000_000_000 + 10_000_000 * k;
-            let ts = Stamp::from_nanos(t);
-            out.write_json(wh, t, &WheelSpeedsMsg { timestamp: ts, fl: w, fr: w, rl: w, rr: w })
-                .unwrap();
-            out.write_json(st, t, &SteeringMsg { timestamp: ts, steering_wheel_angle: 0.0 })
-                .unwrap();
-            // JSON has no NaN: a logger writes null for a value it does not have.
-            let rl = if k == 50 { None } else { Some(100.0) };
-            let msg = WheelTorquesMsg {
-                timestamp: ts,
-                fl: Some(0.0),
-                fr: Some(0.0),
-                rl,
-                rr: Some(100.0),
-            };
-            out.write_json(tq, t, &msg).unwrap();
-            let imu_msg = ImuMsg {
-                timestamp: ts,
-                ax: Some(0.0),
-                ay: Some(0.0),
-                roll_rate: Some(0.0),
-                yaw_rate: Some(0.0),
-            };
-            out.write_json(imu, t, &imu_msg).unwrap();
-        }
-        out.commit().unwrap();
-    }
+    straight_log_with(&log, "/wheel_torques", schema::TORQUES_SCHEMA, |out, ch, t, ts, k| {
+        // JSON has no NaN: a logger writes null for a value it does not have.
+        let rl = if k == 50 { None } else { Some(100.0) };
+        let msg =
+            WheelTorquesMsg { timestamp: ts, fl: Some(0.0), fr: Some(0.0), rl, rr: Some(100.0) };
+        out.write_json(ch, t, &msg).unwrap();
+    });
     let js = d.join("s.json");
     let o = run(dekf().arg("replay").arg(&log).arg("--summary-json").arg(&js).arg("-q"));
     assert!(o.status.success(), "{}", stderr(&o));
@@ -1009,40 +1015,15 @@ fn simulate_on_a_designed_road() {
 fn bad_road_messages_are_skipped_and_counted_and_a_wrong_schema_is_named() {
     let d = tmpdir("road-bad");
     let write = |path: &Path, road_schema: &str| {
-        let mut out = McapOut::create(path).unwrap();
-        let sch = |s: &str| schema::schema(s).unwrap_or(serde_json::json!({}));
-        let ch = |out: &mut McapOut, topic: &str, name: &str| {
-            out.json_channel(topic, name, &sch(name), BTreeMap::new()).unwrap()
-        };
-        let imu = ch(&mut out, "/imu", schema::IMU_SCHEMA);
-        let wh = ch(&mut out, "/wheel_speeds", schema::WHEELS_SCHEMA);
-        let st = ch(&mut out, "/steering", schema::STEERING_SCHEMA);
-        let rd = ch(&mut out, "/road", road_schema);
-        let w = 20.0 / 0.35;
-        for k in 0..100u64 {
-            let t = 1_000_000_000 + 10_000_000 * k;
-            let ts = Stamp::from_nanos(t);
-            out.write_json(wh, t, &WheelSpeedsMsg { timestamp: ts, fl: w, fr: w, rl: w, rr: w })
-                .unwrap();
-            out.write_json(st, t, &SteeringMsg { timestamp: ts, steering_wheel_angle: 0.0 })
-                .unwrap();
+        straight_log_with(path, "/road", road_schema, |out, ch, t, ts, k| {
             let bank = match k {
                 30 => None,
                 60 => Some(1.2),
                 _ => Some(0.02),
             };
             let msg = RoadMsg { timestamp: ts, grade: Some(0.01), bank, bank_rate: None };
-            out.write_json(rd, t, &msg).unwrap();
-            let imu_msg = ImuMsg {
-                timestamp: ts,
-                ax: Some(0.0),
-                ay: Some(-0.196),
-                roll_rate: Some(0.0),
-                yaw_rate: Some(0.0),
-            };
-            out.write_json(imu, t, &imu_msg).unwrap();
-        }
-        out.commit().unwrap();
+            out.write_json(ch, t, &msg).unwrap();
+        });
     };
     let log = d.join("r.mcap");
     write(&log, schema::ROAD_SCHEMA);
