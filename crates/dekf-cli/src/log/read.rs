@@ -159,9 +159,10 @@ pub const MAX_TORQUE_AGE_NS: u64 = 50_000_000;
 pub const MAX_INPUT_AGE_NS: u64 = 250_000_000;
 
 /// A road older than this at an IMU sample is not used [ns]: the level road is taken until
-/// the next one (a map's road changes over tens of metres; a map-matching that stops
-/// publishing has lost the vehicle).
-pub const MAX_ROAD_AGE_NS: u64 = 1_000_000_000;
+/// the next one. Two missed messages of a 1 Hz map feed (a map's road changes over tens of
+/// metres: 50 m at 90 km/h); a map-matching that stops publishing has lost the vehicle. A
+/// feed that publishes only on change must repeat its road at least this often.
+pub const MAX_ROAD_AGE_NS: u64 = 2_000_000_000;
 
 /// Why a road message was not taken.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -921,8 +922,9 @@ mod tests {
         assert_eq!(h.road_at(300_000_000), held);
         // Stale after a second; after a longer gap the rate starts from 0 again.
         assert_eq!(h.road_at(200_000_000 + MAX_ROAD_AGE_NS + 1), None);
-        assert_eq!(h.update_road(3_000_000_000, Some(0.0), Some(0.06), None), Ok(()));
-        assert_eq!(h.road_at(3_000_000_000).unwrap().bank_rate, 0.0);
+        let later = 200_000_000 + MAX_ROAD_AGE_NS + 1;
+        assert_eq!(h.update_road(later, Some(0.0), Some(0.06), None), Ok(()));
+        assert_eq!(h.road_at(later).unwrap().bank_rate, 0.0);
     }
 
     #[test]
