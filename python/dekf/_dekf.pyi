@@ -378,8 +378,14 @@ def validate(
     tire: Optional[Tire] = None,
     settings: Optional[Settings] = None,
     imu_position: Optional[Sequence[float]] = None,
+    road: str = "level",
+    road_known: bool = False,
 ) -> Dict[str, Dict[str, Any]]:
     """One validation case scored as the Rust validation does (``with`` / ``without`` update).
+
+    ``road``: the simulator's road (``"level"`` or ``"designed"``, as ``simulate``);
+    ``road_known``: the estimator is given it at every sample (a perfect map), else it takes
+    the road as level.
 
     Each of ``with`` and ``without``: ``param_err_pct`` (5,), ``param_std_pct`` (5,),
     ``inside_2sigma`` (list of 5 bools), ``rms`` (dict ax, ay, roll_rate, roll, yaw_rate,

@@ -59,6 +59,24 @@ def test_validate_with_the_imu_off_the_cog() -> None:
         dekf.simulate("dlc", "load1", imu_position=(math.inf, 0.0, 0.0))
 
 
+def test_validate_on_a_designed_road_with_and_without_the_road() -> None:
+    # The 6 % superelevated circle, load 2 (docs/validation.md: hs -41 % unknown, +1.5 %
+    # known over 20 seeds); the same run scored as a Python run given the simulated road.
+    blind = dekf.validate("constant-radius", "load2", seed=2, road="designed")
+    known = dekf.validate("constant-radius", "load2", seed=2, road="designed", road_known=True)
+    hs_blind, hs_known = blind["with"]["param_err_pct"][2], known["with"]["param_err_pct"][2]
+    assert abs(hs_known) < 8.0 and hs_blind < -20.0, (hs_known, hs_blind)
+    sim = dekf.simulate("constant-radius", "load2", seed=2, road="designed")
+    road = np.column_stack([sim["truth_road"], sim["truth_road_rate"]])
+    out = dekf.DualEkf(vx0=vx0_of(sim)).run(sim["t"], sim["u"], sim["z"],
+                                            torques=sim["wheel_torques"], road=road)
+    truth = np.array([sim["truth_params"][k] for k in dekf.PARAM_NAMES])
+    np.testing.assert_allclose(known["with"]["param_err_pct"],
+                               100 * (out["params"][-1] - truth) / truth, rtol=0, atol=1e-9)
+    with pytest.raises(ValueError, match="road"):
+        dekf.validate("dlc", "load1", road="hilly")
+
+
 def test_simulate_input_latencies() -> None:
     # Wheel speeds 30 ms (three samples) older than the IMU sample they come with; the IMU
     # and the truth are those of the same drive.

@@ -242,10 +242,13 @@ fn case_dict<'py>(
 /// `gain_inside_2sigma` (2 bools), `rms` (dict: ax, ay, roll_rate, roll, yaw_rate, sideslip;
 /// SI), `nees`, `failed`, `steps`. `imu_position` places the simulated IMU as in
 /// [`simulate`]; the estimator reads it where `vehicle.imu_position` says (give both the same
-/// position, or leave one out to see what ignoring it costs).
+/// position, or leave one out to see what ignoring it costs). `road` drives on that road as
+/// [`simulate`]; `road_known = True` gives the estimator the simulated road at every sample
+/// (`RoadKnowledge::Truth`, a perfect map), else it takes the road as level.
 #[pyfunction]
 #[pyo3(signature = (maneuver, load, seed=1, *, vehicle=None, tire=None, settings=None,
-    imu_position=None))]
+    imu_position=None, road="level", road_known=false))]
+#[allow(clippy::too_many_arguments)]
 pub fn validate<'py>(
     py: Python<'py>,
     maneuver: &str,
@@ -255,9 +258,13 @@ pub fn validate<'py>(
     tire: Option<PyRef<'py, crate::tire::PyTire>>,
     settings: Option<PyRef<'py, crate::params::PySettings>>,
     imu_position: Option<[f64; 3]>,
+    road: &str,
+    road_known: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use dekf_core::sim::validation::run_case;
+    use dekf_core::sim::validation::{run_case_with, RoadKnowledge};
     let m: ManeuverArg = parse_enum("maneuver", maneuver)?;
+    let road: RoadArg = parse_enum("road", road)?;
+    let known = if road_known { RoadKnowledge::Truth } else { RoadKnowledge::None };
     let l: LoadArg = parse_enum("load", load)?;
     let vehicle = vehicle.map(|v| v.clone()).unwrap_or_else(crate::params::PyVehicleParams::thesis);
     let tire = tire.map(|t| t.clone()).unwrap_or_else(crate::tire::PyTire::thesis_tire);
@@ -265,9 +272,10 @@ pub fn validate<'py>(
         settings.map(|s| s.clone()).unwrap_or_else(crate::params::PySettings::default_settings);
     let (model, core_settings) = crate::filter::model_and_settings(&vehicle, &tire, &settings)?;
     let (with, without) = py.detach(|| -> BindResult<_> {
-        let run = run_sim(m, l, seed, 100.0, Placement { imu_position, ..Placement::default() })?;
-        let with = run_case(&run, model.clone(), &core_settings, true, None)?;
-        let without = run_case(&run, model, &core_settings, false, None)?;
+        let place = Placement { imu_position, road, ..Placement::default() };
+        let run = run_sim(m, l, seed, 100.0, place)?;
+        let with = run_case_with(&run, model.clone(), &core_settings, true, known, None)?;
+        let without = run_case_with(&run, model, &core_settings, false, known, None)?;
         Ok((with, without))
     })?;
     let d = PyDict::new(py);
