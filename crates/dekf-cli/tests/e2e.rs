@@ -1048,3 +1048,41 @@ fn bad_road_messages_are_skipped_and_counted_and_a_wrong_schema_is_named() {
     assert!(e.contains("/road") && e.contains("dekf.Road"), "{e}");
     assert!(!out.exists());
 }
+
+/// A replay without a road whose roll-rate innovations look like a banked road's warns
+/// (`BANK_WARNING_ROLL_RATE_NIS`): the designed road's 6 % banked circle without its `/road`
+/// channel (measured when written: roll-rate mean NIS 0.77, load 1), but neither the same log
+/// with the channel (0.13) nor the level road's (0.13).
+#[test]
+fn a_banked_road_without_its_road_channel_is_warned_about() {
+    let d = tmpdir("bank-warning");
+    let replay = |name: &str, sim_args: &[&str]| {
+        let log = d.join(format!("{name}.mcap"));
+        let o = run(dekf()
+            .args(["simulate", "--maneuver", "constant-radius", "--load", "load1", "-q", "-o"])
+            .arg(&log)
+            .args(sim_args));
+        assert!(o.status.success(), "{}", stderr(&o));
+        let js = d.join(format!("{name}.json"));
+        let o = run(dekf()
+            .arg("replay")
+            .arg(&log)
+            .arg("-o")
+            .arg(d.join(format!("{name}.out.mcap")))
+            .arg("--summary-json")
+            .arg(&js));
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s = summary(&js);
+        let warned = s["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("roll-rate innovations are large"));
+        assert_eq!(warned, stderr(&o).contains("roll-rate innovations are large"));
+        (warned, s["nis"]["mean_each"][2].as_f64().unwrap())
+    };
+    let (blind, nis_blind) = replay("blind", &["--road", "designed", "--no-road-channel"]);
+    let (known, nis_known) = replay("known", &["--road", "designed"]);
+    let (level, nis_level) = replay("level", &[]);
+    assert!(blind && !known && !level, "NIS {nis_blind} / {nis_known} / {nis_level}");
+}

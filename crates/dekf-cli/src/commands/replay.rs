@@ -328,6 +328,7 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
         );
     }
     summary.warnings.extend(st.warnings.iter().cloned());
+    summary.warnings.extend(bank_warning(&summary));
     out.commit()?;
     if let Some(f) = csv {
         f.commit()?;
@@ -345,6 +346,37 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
         eprintln!("warning: {w}");
     }
     Ok(summary)
+}
+
+/// The roll-rate channel's mean NIS above which a replay without a road warns that the road
+/// may be banked. Measured on the truth simulator's logs (one seed each, every manoeuvre and
+/// load): on a level road 0.12-0.22 (the highest the double lane change with load 1); on the
+/// designed road without its road, 0.41-0.77 on the 6 % banked circle and 0.94-1.51 on the
+/// route, where `hs` ends 13-88 % off (docs/validation.md, "Roads with grade and bank"), and
+/// 0.12-0.30 on the straight roads with only their crossfall; given the road, 0.12-0.13. The
+/// roll-rate gyroscope reads the road turning under the van, which a level-road model cannot
+/// follow.
+pub const BANK_WARNING_ROLL_RATE_NIS: f64 = 0.35;
+
+/// Steps (at 100 Hz, 10 s) before [`bank_warning`] speaks.
+const BANK_WARNING_MIN_STEPS: u64 = 1000;
+
+/// A warning when the replay took no road and the roll-rate innovations are as large as a
+/// banked road makes them ([`BANK_WARNING_ROLL_RATE_NIS`]).
+fn bank_warning(s: &Summary) -> Option<String> {
+    let nis = s.nis.mean_each[yx::ROLL_RATE];
+    (s.steps_with_road == 0
+        && s.steps >= BANK_WARNING_MIN_STEPS
+        && nis > BANK_WARNING_ROLL_RATE_NIS)
+        .then(|| {
+            format!(
+                "the roll-rate innovations are large (mean NIS {nis:.2}; 0.12-0.22 on a level \
+                 road, 0.4-1.5 on banked roads in the simulator): a banked road (superelevated \
+                 curves) without its /road channel, or a roll model off ([vehicle] \
+                 roll_stiffness, roll_damping, imu_position); hs and ix are then not to be \
+                 trusted (README, \"Roads with grade and bank\")"
+            )
+        })
 }
 
 fn missing_inputs_message(st: &ReplayState, topics: &Topics) -> String {
