@@ -978,8 +978,6 @@ impl<T: Float> FourDof<T> {
             yaw_moment += xs[i] * set.fy_body[i] - ys[i] * set.fx_body[i] + set.mz[i];
         }
 
-        // Gravity's pull in the road plane (module docs, "Road"), added to `vx'` and `vy'`.
-        let [pull_x, pull_y] = pull.map_or([S::zero(); 2], |g| g.map(S::cst));
         let mut xdot = [S::zero(); NX];
         xdot[sx::VX] = ax + vy * r;
         xdot[sx::YAW_RATE] = yaw_moment / iz;
@@ -993,10 +991,6 @@ impl<T: Float> FourDof<T> {
                 let roll_moment = ms * hs * ay + (ms * g * hs - k(v.roll_stiffness)) * phi
                     - roll_rate.scale(v.roll_damping);
                 xdot[sx::VY] = ay - vx * r;
-                if pull.is_some() {
-                    xdot[sx::VX] += pull_x;
-                    xdot[sx::VY] += pull_y;
-                }
                 let p_dot = roll_moment / (ix + ms * hs.sq());
                 xdot[sx::ROLL_RATE] = p_dot;
                 let ax_cog = ax_drive.unwrap_or(ax);
@@ -1038,10 +1032,6 @@ impl<T: Float> FourDof<T> {
                 let a_y = (i_roll * f_lat + c1 * m_roll) / det;
                 let p_dot = (c1 * f_lat + m * m_roll) / det;
                 xdot[sx::VY] = a_y - vx * r;
-                if pull.is_some() {
-                    xdot[sx::VX] += pull_x;
-                    xdot[sx::VY] += pull_y;
-                }
                 xdot[sx::ROLL_RATE] = p_dot;
                 // Quasi-static pitch (module docs) under the tyres' longitudinal force sum
                 // `fx` (body axes); an infinite stiffness gives exactly zero.
@@ -1088,6 +1078,12 @@ impl<T: Float> FourDof<T> {
                 (a_sy * cp + vert * sp, ax_sensor, theta, sensor_per_ax)
             }
         };
+        // Gravity's pull in the road plane (module docs, "Road"); the accelerations above are
+        // the tyres' (specific force), the state's are along the road.
+        if let Some([gx, gy]) = pull {
+            xdot[sx::VX] += S::cst(gx);
+            xdot[sx::VY] += S::cst(gy);
+        }
         let mut y = [S::zero(); NY];
         y[super::state::yx::YAW_RATE] = r;
         y[super::state::yx::AY] = ay_sensor;
