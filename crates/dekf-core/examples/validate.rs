@@ -25,7 +25,9 @@
 //! ay roll_rate ax; adds its columns to the tables); the
 //! simulator's knobs of `common::apply_truth_knobs` (`P_FRS`, `RELAX`, `RELAX_LAT_ONLY`,
 //! `NOLAG`, `NOBIAS`, `NOTORQUEGAIN`, `CDAMP`, `IDEAL`, `NOWHEELNOISE`, `NOQUANT`, `IMU`,
-//! `ROAD=level|designed` with `ROAD_CROSSFALL`, `ROAD_SUPER`, `ROAD_GRADE`);
+//! `ROAD=level|designed` with `ROAD_CROSSFALL`, `ROAD_SUPER`, `ROAD_GRADE`); what the estimator
+//! is told of the road, `ROADIN=truth|map` with `ROADIN_BANK_SCALE`, `ROADIN_BANK_OFFSET`,
+//! `ROADIN_GRADE_OFFSET` (`common::road_knowledge`; unset: the level road);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
 //! update in the window).
 #![allow(clippy::cast_precision_loss)]
