@@ -350,7 +350,8 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
 
 /// The roll-rate channel's mean NIS above which a replay without a road warns that the road
 /// may be banked. Measured on the truth simulator's logs (one seed each, every manoeuvre and
-/// load): on a level road 0.12-0.22 (the highest the double lane change with load 1); on the
+/// load, and seeds 1-6 of the double lane change and the route with load 1): on a level road
+/// 0.12-0.23 (the highest the double lane change with load 1); on the
 /// designed road without its road, 0.41-0.77 on the 6 % banked circle and 0.94-1.51 on the
 /// route, where `hs` ends 13-88 % off (docs/validation.md, "Roads with grade and bank"), and
 /// 0.12-0.30 on the straight roads with only their crossfall; given the road, 0.12-0.13. The
@@ -370,7 +371,7 @@ fn bank_warning(s: &Summary) -> Option<String> {
         && nis > BANK_WARNING_ROLL_RATE_NIS)
         .then(|| {
             format!(
-                "the roll-rate innovations are large (mean NIS {nis:.2}; 0.12-0.22 on a level \
+                "the roll-rate innovations are large (mean NIS {nis:.2}; 0.12-0.23 on a level \
                  road, 0.4-1.5 on banked roads in the simulator): a banked road (superelevated \
                  curves) without its /road channel, or a roll model off ([vehicle] \
                  roll_stiffness, roll_damping, imu_position); hs and ix are then not to be \
