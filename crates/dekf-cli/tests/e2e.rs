@@ -1039,6 +1039,30 @@ fn bad_road_messages_are_skipped_and_counted_and_a_wrong_schema_is_named() {
     assert_eq!(s["steps"], 99);
     assert_eq!(s["steps_with_road"], 99);
     assert!(stdout(&o).contains("road: 1 messages skipped"), "{}", stdout(&o));
+    // The road topic from the vehicle file (`[topics] road`, commented in `dekf config`):
+    // a log whose road is elsewhere is read there, and not at all on /road.
+    let moved = d.join("moved.mcap");
+    straight_log_with(&moved, "/map/road", schema::ROAD_SCHEMA, |out, ch, t, ts, _| {
+        let msg = RoadMsg { timestamp: ts, grade: Some(0.0), bank: Some(0.02), bank_rate: None };
+        out.write_json(ch, t, &msg).unwrap();
+    });
+    let defaults = stdout(&run(dekf().arg("config")));
+    assert!(defaults.contains("# road = \"/road\""), "{defaults}");
+    let toml = d.join("v.toml");
+    std::fs::write(&toml, defaults.replace("# road = \"/road\"", "road = \"/map/road\"")).unwrap();
+    let steps_with_road = |vehicle: Option<&Path>| {
+        let js = d.join("moved.json");
+        let mut cmd = dekf();
+        cmd.arg("replay").arg(&moved).arg("-o").arg(d.join("moved.out.mcap")).arg("-q");
+        if let Some(v) = vehicle {
+            cmd.arg("--vehicle").arg(v);
+        }
+        let o = run(cmd.arg("--summary-json").arg(&js));
+        assert!(o.status.success(), "{}", stderr(&o));
+        summary(&js)["steps_with_road"].as_u64().unwrap()
+    };
+    assert_eq!(steps_with_road(Some(&toml)), 99);
+    assert_eq!(steps_with_road(None), 0);
     let bad = d.join("wrong.mcap");
     write(&bad, schema::IMU_SCHEMA);
     let out = d.join("wrong.out.mcap");
