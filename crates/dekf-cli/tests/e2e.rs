@@ -172,6 +172,27 @@ fn read_back(path: &Path) -> BTreeMap<String, usize> {
     counts
 }
 
+/// Replays `log` into `dir` under `name` with the extra arguments `extra`, which must succeed;
+/// returns the summary (`--summary-json`) and the run's output.
+fn replay_summary(
+    dir: &Path,
+    log: &Path,
+    name: &str,
+    extra: &[&str],
+) -> (serde_json::Value, Output) {
+    let js = dir.join(format!("{name}.json"));
+    let o = run(dekf()
+        .arg("replay")
+        .arg(log)
+        .arg("-o")
+        .arg(dir.join(format!("{name}.out.mcap")))
+        .arg("--summary-json")
+        .arg(&js)
+        .args(extra));
+    assert!(o.status.success(), "{}", stderr(&o));
+    (summary(&js), o)
+}
+
 /// Replays `log` into `dir` under `name` (with the vehicle file `vehicle`, if any) and returns
 /// the summary's final value of parameter `param`.
 fn replayed_param(dir: &Path, log: &Path, vehicle: Option<&Path>, name: &str, param: &str) -> f64 {
@@ -971,17 +992,8 @@ fn simulate_on_a_designed_road() {
     assert_eq!(counts["/road"], counts["/imu"]);
     assert!(!read_back(&d.join("route-level.mcap")).contains_key("/road"));
     let replay = |name: &str, extra: &[&str]| {
-        let js = d.join(format!("{name}.json"));
-        let o = run(dekf()
-            .arg("replay")
-            .arg(&log)
-            .arg("-o")
-            .arg(d.join(format!("{name}.out.mcap")))
-            .arg("--summary-json")
-            .arg(&js)
-            .args(extra));
-        assert!(o.status.success(), "{}", stderr(&o));
-        (summary(&js), stdout(&o))
+        let (s, o) = replay_summary(&d, &log, name, extra);
+        (s, stdout(&o))
     };
     let (s, text) = replay("known", &[]);
     assert!(s["steps"].as_u64().unwrap() > 1000);
@@ -1050,19 +1062,11 @@ fn bad_road_messages_are_skipped_and_counted_and_a_wrong_schema_is_named() {
     assert!(defaults.contains("# road = \"/road\""), "{defaults}");
     let toml = d.join("v.toml");
     std::fs::write(&toml, defaults.replace("# road = \"/road\"", "road = \"/map/road\"")).unwrap();
-    let steps_with_road = |vehicle: Option<&Path>| {
-        let js = d.join("moved.json");
-        let mut cmd = dekf();
-        cmd.arg("replay").arg(&moved).arg("-o").arg(d.join("moved.out.mcap")).arg("-q");
-        if let Some(v) = vehicle {
-            cmd.arg("--vehicle").arg(v);
-        }
-        let o = run(cmd.arg("--summary-json").arg(&js));
-        assert!(o.status.success(), "{}", stderr(&o));
-        summary(&js)["steps_with_road"].as_u64().unwrap()
-    };
-    assert_eq!(steps_with_road(Some(&toml)), 99);
-    assert_eq!(steps_with_road(None), 0);
+    let toml_arg = toml.to_str().unwrap();
+    let (with_file, _) = replay_summary(&d, &moved, "moved", &["-q", "--vehicle", toml_arg]);
+    let (without, _) = replay_summary(&d, &moved, "moved-default", &["-q"]);
+    assert_eq!(with_file["steps_with_road"], 99);
+    assert_eq!(without["steps_with_road"], 0);
     let bad = d.join("wrong.mcap");
     write(&bad, schema::IMU_SCHEMA);
     let out = d.join("wrong.out.mcap");
@@ -1087,16 +1091,7 @@ fn a_banked_road_without_its_road_channel_is_warned_about() {
             .arg(&log)
             .args(sim_args));
         assert!(o.status.success(), "{}", stderr(&o));
-        let js = d.join(format!("{name}.json"));
-        let o = run(dekf()
-            .arg("replay")
-            .arg(&log)
-            .arg("-o")
-            .arg(d.join(format!("{name}.out.mcap")))
-            .arg("--summary-json")
-            .arg(&js));
-        assert!(o.status.success(), "{}", stderr(&o));
-        let s = summary(&js);
+        let (s, o) = replay_summary(&d, &log, name, &[]);
         let warned = s["warnings"]
             .as_array()
             .unwrap()
