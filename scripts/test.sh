@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The one test command (README.md, .ci/run): formatting, clippy (warnings are errors), the
-# workspace tests, the no_std proof, and the Python package's tests (scripts/python-tests.sh:
-# a virtual environment under .venv with maturin, numpy, pytest, filterpy, mcap, mypy).
+# workspace tests, the no_std proof, the microcontroller check (scripts/embedded.sh: the
+# estimator on an emulated Cortex-M4F; installs the Rust target and QEMU), and the Python
+# package's tests (scripts/python-tests.sh: a virtual environment under .venv with maturin,
+# numpy, pytest, filterpy, mcap, mypy).
 # Installs what it needs itself.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,6 +32,9 @@ cargo test --release --locked -p dekf-core --features sim --test validation -- -
 
 step "no_std proof: nostd-check (#![no_std] staticlib, own panic handler, dekf-core without std)"
 CARGO_TARGET_DIR="$PWD/target/nostd" cargo build --release --locked --manifest-path nostd-check/Cargo.toml
+
+step "microcontroller: the f32 Dual EKF on a Cortex-M4F under QEMU, bit for bit the host's (scripts/embedded.sh)"
+bash scripts/embedded.sh
 
 step "Python package: build into .venv, pytest, stubtest"
 bash scripts/python-tests.sh

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# dekf on a microcontroller (run by scripts/test.sh; also on its own):
+#   1. simulates a double lane change with load 1 (the truth simulator) and writes it as an
+#      f32 drive (embedded/src/lib.rs has the layout);
+#   2. replays it through the f32 Dual EKF on the host;
+#   3. builds the bare-metal firmware (embedded/src/bin/firmware.rs) for a Cortex-M4F
+#      (thumbv7em-none-eabihf, hard float) with the drive compiled in, and runs it under QEMU's
+#      MPS2 AN386 board;
+#   4. fails unless the target prints the host's `result` lines exactly: the same steps, the
+#      same fingerprint of every step's estimate, the same final bits.
+# Prints the firmware's section sizes, its peak stack and its instructions per step.
+# Installs what it needs itself: the Rust target (rustup) and QEMU (Debian's qemu-system-arm,
+# with apt-get as root or through sudo).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+export PATH="$HOME/.cargo/bin:$PATH"
+export CARGO_TARGET_DIR="$ROOT/target/embedded"
+TARGET=thumbv7em-none-eabihf
+OUT="$ROOT/target/embedded-check"
+mkdir -p "$OUT"
+
+fail() { echo "error: embedded check: $*" >&2; exit 1; }
+retry() { # tries a command three times
+  local i
+  for i in 1 2 3; do
+    "$@" && return 0
+    echo "embedded check: '$*' failed (try $i of 3)" >&2
+    sleep 5
+  done
+  return 1
+}
+
+if ! rustup target list --installed | grep -qx "$TARGET"; then
+  retry rustup target add "$TARGET" || fail "could not install the Rust target $TARGET"
+fi
+
+if ! command -v qemu-system-arm >/dev/null 2>&1; then
+  if [ "$(id -u)" -eq 0 ]; then SUDO=(); elif command -v sudo >/dev/null 2>&1; then SUDO=(sudo); else
+    fail "qemu-system-arm is missing and this user cannot install it (Debian: apt-get install qemu-system-arm)"
+  fi
+  apt() { "${SUDO[@]}" env DEBIAN_FRONTEND=noninteractive apt-get "$@"; }
+  apt install -y -q --no-install-recommends qemu-system-arm >"$OUT/apt.log" 2>&1 \
+    || { apt update -q >>"$OUT/apt.log" 2>&1 \
+      && retry apt install -y -q --no-install-recommends qemu-system-arm >>"$OUT/apt.log" 2>&1; } \
+    || { tail -5 "$OUT/apt.log" >&2; fail "could not install qemu-system-arm (log: $OUT/apt.log)"; }
+fi
+
+cd embedded
+cargo fmt -- --check
+cargo clippy --release --locked --features host --bin host -- -D warnings
+cargo build --release --locked --features host --bin host
+HOST="$CARGO_TARGET_DIR/release/host"
+"$HOST" drive "$OUT/drive.bin"
+"$HOST" replay "$OUT/drive.bin" >"$OUT/host.txt"
+
+export DEKF_DRIVE="$OUT/drive.bin"
+cargo clippy --release --locked --target "$TARGET" --features firmware --bin firmware -- -D warnings
+cargo build --release --locked --target "$TARGET" --features firmware --bin firmware
+FIRMWARE="$CARGO_TARGET_DIR/$TARGET/release/firmware"
+
+# -icount shift=0: one guest instruction per virtual nanosecond (the firmware's instruction
+# count); semihosting carries its output and its exit status.
+rc=0
+timeout 600 qemu-system-arm -cpu cortex-m4 -machine mps2-an386 -nographic -monitor none \
+  -semihosting-config enable=on,target=native -icount shift=0 -kernel "$FIRMWARE" \
+  >"$OUT/target.txt" 2>"$OUT/target.err" || rc=$?
+[ "$rc" -eq 0 ] || { cat "$OUT/target.txt" "$OUT/target.err" >&2; fail "the firmware exited with $rc under QEMU"; }
+grep '^result ' "$OUT/target.txt" >"$OUT/target.result" || true
+[ -s "$OUT/host.txt" ] || fail "the host replay printed nothing"
+if ! diff -u "$OUT/host.txt" "$OUT/target.result"; then
+  fail "the Cortex-M4F's estimates differ from the host's (diff above)"
+fi
+echo "the Cortex-M4F replay matches the host bit for bit:"
+sed 's/^/  /' "$OUT/host.txt"
+grep '^target ' "$OUT/target.txt" | sed 's/^target /  target: /'
+size -A "$FIRMWARE" | awk '$1 ~ /^\.(vector_table|text|rodata|data|bss)$/ {printf "  firmware %s: %d bytes\n", $1, $2}'
+echo "  (the drive in .rodata: $(stat -c %s "$OUT/drive.bin") bytes)"
