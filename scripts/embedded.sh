@@ -6,7 +6,7 @@
 #   3. builds the bare-metal firmware (embedded/src/bin/firmware.rs) for a Cortex-M4F
 #      (thumbv7em-none-eabihf, hard float) with the drive compiled in, and runs it under QEMU's
 #      MPS2 AN386 board;
-#   4. fails unless the target prints the host's `result` lines exactly: the same steps, the
+#   4. (after the drive format's own tests) fails unless the target prints the host's `result` lines exactly: the same steps, the
 #      same fingerprint of every step's estimate, the same final bits.
 # Prints the firmware's section sizes, its peak stack and its instructions per step.
 # Installs what it needs itself: the Rust target (rustup) and QEMU (Debian's qemu-system-arm,
@@ -48,7 +48,8 @@ fi
 
 cd embedded
 cargo fmt -- --check
-cargo clippy --release --locked --features host --bin host -- -D warnings
+cargo clippy --release --locked --features host --lib --tests --bin host -- -D warnings
+cargo test --release --locked --features host --lib
 cargo build --release --locked --features host --bin host
 HOST="$CARGO_TARGET_DIR/release/host"
 "$HOST" drive "$OUT/drive.bin"

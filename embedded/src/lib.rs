@@ -230,3 +230,84 @@ pub fn write_outcome(o: &Outcome, w: &mut dyn fmt::Write) -> fmt::Result {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::vec::Vec;
+
+    fn record(k: f32) -> Record {
+        Record {
+            dt: 0.01,
+            u: [0.01 * k, 50.0, 50.5, 49.5, 50.0],
+            z: [0.1, 1.5 * k, -0.02, -0.3],
+            torque: [10.0, -10.0, 250.0, 251.0],
+        }
+    }
+
+    fn drive_bytes(n: u32) -> Vec<u8> {
+        let mut b = header_bytes(n, 17.5).to_vec();
+        for k in 0..n {
+            // k < 10: exact in f32.
+            #[allow(clippy::cast_precision_loss)]
+            b.extend_from_slice(&record(k as f32).to_bytes());
+        }
+        b
+    }
+
+    #[test]
+    fn a_drive_reads_back_what_was_written() {
+        let bytes = drive_bytes(3);
+        let d = Drive::parse(&bytes).unwrap();
+        assert_eq!((d.len(), d.vx0), (3, 17.5));
+        let read: Vec<Record> = d.records().collect();
+        assert_eq!(read, [record(0.0), record(1.0), record(2.0)]);
+    }
+
+    #[test]
+    fn bad_drives_are_errors_that_say_what_is_wrong() {
+        assert_eq!(Drive::parse(b"DEKF").unwrap_err(), DriveError::NotADrive);
+        let mut bytes = drive_bytes(2);
+        bytes[0] = b'X';
+        assert_eq!(Drive::parse(&bytes).unwrap_err(), DriveError::NotADrive);
+        let mut bytes = drive_bytes(2);
+        bytes[12] = 13;
+        assert_eq!(Drive::parse(&bytes).unwrap_err(), DriveError::Width(13));
+        let mut bytes = drive_bytes(2);
+        bytes.pop();
+        let e = Drive::parse(&bytes).unwrap_err();
+        assert_eq!(e, DriveError::Length { records: 2, bytes: bytes.len() });
+        assert!(std::format!("{e}").contains("does not hold the 2 records"), "{e}");
+    }
+
+    #[test]
+    fn the_replay_fingerprint_sees_every_step() {
+        // A short straight drive: a change in one step's measurement changes the fingerprint
+        // but not the step count.
+        let straight = |ay_at_5: f32| {
+            let mut b = header_bytes(10, 20.0).to_vec();
+            for k in 0..10 {
+                let w = 20.0 / 0.35;
+                let ay = if k == 5 { ay_at_5 } else { 0.0 };
+                let r = Record {
+                    dt: 0.01,
+                    u: [0.0, w, w, w, w],
+                    z: [0.0, ay, 0.0, 0.0],
+                    torque: [0.0; NW],
+                };
+                b.extend_from_slice(&r.to_bytes());
+            }
+            b
+        };
+        let (a, b) = (straight(0.0), straight(0.5));
+        let oa = replay(&Drive::parse(&a).unwrap()).unwrap();
+        let ob = replay(&Drive::parse(&b).unwrap()).unwrap();
+        assert_eq!((oa.steps, oa.failed), (10, 0));
+        assert_eq!((ob.steps, ob.failed), (10, 0));
+        assert_ne!(oa.fingerprint, ob.fingerprint);
+        let mut text = std::string::String::new();
+        write_outcome(&oa, &mut text).unwrap();
+        assert!(text.starts_with("result steps 10 failed 0\n"), "{text}");
+    }
+}
