@@ -315,20 +315,21 @@ if h and h.get("params"):
 w("")
 
 # ---------------------------------------------------------------- size
-w("## no_std code size (`benches/nostd-size`, x86_64, f32, fat LTO, panic = abort)")
+w("## no_std code size (`benches/nostd-size`, f32, fat LTO, panic = abort)")
 w("")
-w("| profile | entry points | .text bytes | .rodata bytes |")
-w("| --- | --- | --- | --- |")
+w("| target | profile | entry points | .text bytes | .rodata bytes |")
+w("| --- | --- | --- | --- | --- |")
 desc = {"estimator": "VehicleEstimator init + Dual-EKF step + parameter read-out",
         "model": "model `f` + `step_linearized` + one tyre"}
+tname = {"x86_64-unknown-linux-gnu": "x86_64", "thumbv7em-none-eabihf": "Cortex-M4F (thumbv7em-none-eabihf)"}
 for line in read("size.tsv").splitlines():
-    prof, feat, text, rod = line.split("\t")
-    w(f"| {'opt-level 3' if prof == 'release' else 'opt-level s'} | {desc.get(feat, feat)} | "
-      f"{int(text):,} | {int(rod):,} |")
+    target, prof, feat, text, rod = line.split("\t")
+    w(f"| {tname.get(target, target)} | {'opt-level 3' if prof == 'release' else 'opt-level s'} | "
+      f"{desc.get(feat, feat)} | {int(text):,} | {int(rod):,} |")
 w("")
-nmtxt = read("size_release_estimator.nm.txt")
+nmtxt = read("size_x86_64-unknown-linux-gnu_release_estimator.nm.txt")
 if nmtxt:
-    w("Largest functions of the estimator build (opt-level 3):")
+    w("Largest functions of the estimator build (x86_64, opt-level 3):")
     w("")
     w("| bytes | function |")
     w("| --- | --- |")
@@ -339,6 +340,56 @@ if nmtxt:
             syms.append((int(parts[0], 16), parts[2]))
     for size, name in sorted(syms, reverse=True)[:8]:
         w(f"| {size:,} | `{name[:110]}` |")
+    w("")
+
+# ---------------------------------------------------------------- microcontroller
+def embedded(name):
+    txt = read(name)
+    if "matches the host bit for bit" not in txt:
+        return None
+    kv = {}
+    for l in txt.splitlines():
+        l = l.strip()
+        m = re.match(r"target: (\w+) (\d+)$", l)
+        if m:
+            kv[m.group(1)] = int(m.group(2))
+        m = re.match(r"firmware \.(\w+): (\d+) bytes$", l)
+        if m:
+            kv["sec_" + m.group(1)] = int(m.group(2))
+        m = re.match(r"result mass (\S+)", l)
+        if m:
+            kv["mass"] = float(m.group(1))
+    return kv
+
+
+e3, es = embedded("embedded_3.txt"), embedded("embedded_s.txt")
+if e3 or es:
+    w("## On a Cortex-M4F (`bash scripts/embedded.sh`, QEMU MPS2 AN386, f32)")
+    w("")
+    w("The firmware (`embedded/`) replays a simulated double lane change with load 1 (1315 steps) "
+      "through `VehicleEstimator<f32>`; the host replays the same drive. Both runs below matched "
+      "the host bit for bit (every step's fingerprint and the final bits). Instructions from "
+      "QEMU's `-icount shift=0` (instructions, not cycles: no board here).")
+    w("")
+    w("| quantity | opt-level 3 | opt-level s |")
+    w("| --- | --- | --- |")
+    rows = [("instructions per Dual-EKF step", "instructions_per_step"),
+            ("peak stack [bytes] (the estimator on it)", "stack_peak_bytes"),
+            ("`VehicleEstimator<f32>` [bytes]", "estimator_bytes"),
+            ("firmware .text [bytes]", "sec_text"),
+            ("firmware .rodata [bytes] (the drive included)", "sec_rodata")]
+    for label, key in rows:
+        cell = lambda e: "n/a" if not e or key not in e else f"{e[key]:,}"
+        w(f"| {label} | {cell(e3)} | {cell(es)} |")
+    if e3 and "mass" in e3:
+        w(f"| final mass [kg] (truth 3700) | {e3['mass']:.1f} | "
+          f"{'the same' if es and es.get('mass') == e3['mass'] else 'n/a'} |")
+    f32ins = ins.get(("dual_coupled_shared", "f32"))
+    if e3 and f32ins and "instructions_per_step" in e3:
+        w("")
+        w(f"Against the x86_64 f32 step ({f32ins:,.0f} instructions, callgrind above): "
+          f"{e3['instructions_per_step'] / f32ins:.1f}x the instructions (no SIMD for the dual "
+          f"numbers on the Cortex-M4).")
     w("")
 
 # ---------------------------------------------------------------- profile

@@ -68,25 +68,36 @@ for prec in f32 f64; do
     >"$OUT/profile_dual_$prec.inclusive.txt" 2>/dev/null || true
 done
 
-step "no_std code size (benches/nostd-size, x86_64, f32)"
+step "no_std code size (benches/nostd-size, f32: x86_64 and Cortex-M4F)"
 : >"$OUT/size.tsv"
 NSD="$ROOT/target/nostd-size"
-for profile in release release-size; do
-  for feat in estimator model; do
-    CARGO_TARGET_DIR="$NSD" cargo build --quiet --manifest-path benches/nostd-size/Cargo.toml \
-      --profile "$profile" --no-default-features --features "$feat"
-    lib="$NSD/$profile/libdekf_nostd_size.a"
-    tmp=$(mktemp -d)
-    member=$(ar t "$lib" | grep '^dekf_nostd_size' | head -1)
-    (cd "$tmp" && ar x "$lib" "$member")
-    read -r text rodata < <(size -A "$tmp/$member" \
-      | awk '$1 ~ /^\.text/ {t+=$2} $1 ~ /^\.rodata/ {r+=$2} END {print t+0, r+0}')
-    nm -C --size-sort --defined-only "$tmp/$member" | grep -i ' [tT] ' \
-      >"$OUT/size_${profile}_${feat}.nm.txt" || true
-    printf '%s\t%s\t%s\t%s\n' "$profile" "$feat" "$text" "$rodata" | tee -a "$OUT/size.tsv" >&2
-    rm -rf "$tmp"
+# The Cortex-M4F's standard library (scripts/embedded.sh installs it too).
+rustup target list --installed | grep -qx thumbv7em-none-eabihf \
+  || rustup target add thumbv7em-none-eabihf >&2
+for target in x86_64-unknown-linux-gnu thumbv7em-none-eabihf; do
+  for profile in release release-size; do
+    for feat in estimator model; do
+      CARGO_TARGET_DIR="$NSD" cargo build --quiet --manifest-path benches/nostd-size/Cargo.toml \
+        --target "$target" --profile "$profile" --no-default-features --features "$feat"
+      lib="$NSD/$target/$profile/libdekf_nostd_size.a"
+      tmp=$(mktemp -d)
+      member=$(ar t "$lib" | grep '^dekf_nostd_size' | head -1)
+      (cd "$tmp" && ar x "$lib" "$member")
+      read -r text rodata < <(size -A "$tmp/$member" \
+        | awk '$1 ~ /^\.text/ {t+=$2} $1 ~ /^\.rodata/ {r+=$2} END {print t+0, r+0}')
+      nm -C --size-sort --defined-only "$tmp/$member" | grep -i ' [tT] ' \
+        >"$OUT/size_${target}_${profile}_${feat}.nm.txt" || true
+      printf '%s\t%s\t%s\t%s\t%s\n' "$target" "$profile" "$feat" "$text" "$rodata" \
+        | tee -a "$OUT/size.tsv" >&2
+      rm -rf "$tmp"
+    done
   done
 done
+
+step "microcontroller: the estimator on a Cortex-M4F under QEMU (scripts/embedded.sh)"
+bash scripts/embedded.sh >"$OUT/embedded_3.txt"
+EMBEDDED_OPT=s bash scripts/embedded.sh >"$OUT/embedded_s.txt"
+grep -h 'instructions_per_step\|stack_peak' "$OUT"/embedded_*.txt >&2
 
 step "end to end: dekf replay"
 DEKF="$ROOT/target/release/dekf"

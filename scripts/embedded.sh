@@ -9,6 +9,7 @@
 #   4. (after the drive format's own tests) fails unless the target prints the host's `result` lines exactly: the same steps, the
 #      same fingerprint of every step's estimate, the same final bits.
 # Prints the firmware's section sizes, its peak stack and its instructions per step.
+# EMBEDDED_OPT=s builds the firmware at opt-level s instead of 3 (benches/run.sh measures both).
 # Installs what it needs itself: the Rust target (rustup) and QEMU (Debian's qemu-system-arm,
 # with apt-get as root or through sudo).
 set -euo pipefail
@@ -56,6 +57,12 @@ HOST="$CARGO_TARGET_DIR/release/host"
 "$HOST" replay "$OUT/drive.bin" >"$OUT/host.txt"
 
 export DEKF_DRIVE="$OUT/drive.bin"
+OPT=${EMBEDDED_OPT:-3}
+case "$OPT" in
+  3) ;;
+  s | z | 2) export CARGO_PROFILE_RELEASE_OPT_LEVEL="$OPT" CARGO_TARGET_DIR="$CARGO_TARGET_DIR-o$OPT" ;;
+  *) fail "EMBEDDED_OPT must be 3, 2, s or z, not '$OPT'" ;;
+esac
 cargo clippy --release --locked --target "$TARGET" --features firmware --bin firmware -- -D warnings
 cargo build --release --locked --target "$TARGET" --features firmware --bin firmware
 FIRMWARE="$CARGO_TARGET_DIR/$TARGET/release/firmware"
@@ -72,7 +79,7 @@ grep '^result ' "$OUT/target.txt" >"$OUT/target.result" || true
 if ! diff -u "$OUT/host.txt" "$OUT/target.result"; then
   fail "the Cortex-M4F's estimates differ from the host's (diff above)"
 fi
-echo "the Cortex-M4F replay matches the host bit for bit:"
+echo "the Cortex-M4F replay (opt-level $OPT) matches the host bit for bit:"
 sed 's/^/  /' "$OUT/host.txt"
 grep '^target ' "$OUT/target.txt" | sed 's/^target /  target: /'
 size -A "$FIRMWARE" | awk '$1 ~ /^\.(vector_table|text|rodata|data|bss)$/ {printf "  firmware %s: %d bytes\n", $1, $2}'
