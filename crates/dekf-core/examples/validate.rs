@@ -29,11 +29,15 @@
 //! is told of the road, `ROADIN=truth|map` with `ROADIN_BANK_SCALE`, `ROADIN_BANK_OFFSET`,
 //! `ROADIN_GRADE_OFFSET` (`common::road_knowledge`; unset: the level road);
 //! output `PERSEED` (each seed's errors), `TRACE` (every 2 s), `UPDTRACE=t0:t1` (each mass
-//! update in the window).
+//! update in the window). `PRECISION=f32` runs the estimator in f32 (the microcontroller's),
+//! its model and settings configured in f64 with every knob above and then cast
+//! (`FourDof::cast`, `VehicleSettings::cast`); the per-step printers are f64 only.
 #![allow(clippy::cast_precision_loss)]
 
 use dekf_core::filter::{Estimate, VehicleReport, VehicleSettings};
-use dekf_core::sim::validation::{run_case_with, CaseResult, LOADS, MANEUVERS, RMS_NAMES};
+use dekf_core::sim::validation::{
+    run_case_in, run_case_with, CaseResult, LOADS, MANEUVERS, RMS_NAMES,
+};
 use dekf_core::sim::{simulate, LoadCase, Maneuver, SimConfig, SimRecord, SimRun};
 use dekf_core::vehicle::state::NP;
 
@@ -122,7 +126,12 @@ fn run_one(
         settings.initial = run.truth_params;
     }
     let road = common::road_knowledge();
-    let r = run_case_with(run, common::estimator_model(), &settings, update, road, Some(&mut obs))?;
+    let model = common::estimator_model();
+    let r = match std::env::var("PRECISION").as_deref() {
+        Err(_) | Ok("f64") => run_case_with(run, model, &settings, update, road, Some(&mut obs))?,
+        Ok("f32") => run_case_in(run, model.cast::<f32>(), &settings.cast(), update, road, None)?,
+        Ok(other) => return Err(format!("PRECISION must be f32 or f64, not `{other}`").into()),
+    };
     if update && env_set("NLL") {
         let (sum, n) = NLL.with(std::cell::Cell::get);
         eprintln!(
@@ -149,7 +158,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .and_then(|i| args.get(i + 1))
         .map(String::as_str);
     let settings = common::estimator_settings();
-    println!("# dekf validation against the truth simulator ({seeds} noise seeds)\n");
+    let precision = match std::env::var("PRECISION").as_deref() {
+        Ok("f32") => ", estimator in f32",
+        _ => "",
+    };
+    println!("# dekf validation against the truth simulator ({seeds} noise seeds{precision})\n");
     // `--maneuver` also takes the simulator's other manoeuvres (accel-brake, sine).
     let list: Vec<&str> = only.map_or_else(|| MANEUVERS.to_vec(), |o| vec![o]);
     // With the rolling-radius scale estimated (RRSCALE), two more columns: its error against

@@ -280,6 +280,40 @@ impl_float!(
     libm::fabsf
 );
 
+/// `cast::<U>()` for a struct of settings or parameters: the same data in the float type `U`
+/// (`f64 -> f32` rounds to nearest, `f32 -> f64` is exact), each field by its kind: `floats`
+/// (`T`), `arrays` (`[T; N]`), `copied` (no float in it), `nested` (a type with its own
+/// `cast`), `optional` (an `Option` of such a type), `optional_arrays` (`Option<[T; N]>`).
+/// Every field must be named: a field added to the struct and not here is a compile error in
+/// the struct literal.
+macro_rules! impl_cast {
+    (
+        $ty:ident {
+            floats: [$($f:ident),* $(,)?],
+            arrays: [$($a:ident),* $(,)?],
+            copied: [$($c:ident),* $(,)?],
+            nested: [$($n:ident),* $(,)?],
+            optional: [$($o:ident),* $(,)?]
+            $(, optional_arrays: [$($oa:ident),* $(,)?])? $(,)?
+        }
+    ) => {
+        impl<T: $crate::real::Float> $ty<T> {
+            /// The same data in another float type (`f64 -> f32` rounds to nearest).
+            pub fn cast<U: $crate::real::Float>(&self) -> $ty<U> {
+                $ty {
+                    $($f: U::of(self.$f.as_f64()),)*
+                    $($a: self.$a.map(|v| U::of(v.as_f64())),)*
+                    $($c: self.$c,)*
+                    $($n: self.$n.cast(),)*
+                    $($o: self.$o.as_ref().map(|v| v.cast()),)*
+                    $($($oa: self.$oa.map(|a| a.map(|v| U::of(v.as_f64()))),)*)?
+                }
+            }
+        }
+    };
+}
+pub(crate) use impl_cast;
+
 #[cfg(test)]
 mod tests {
     use super::*;

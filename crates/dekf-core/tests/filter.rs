@@ -1779,3 +1779,83 @@ fn the_road_is_set_checked_and_held() {
         assert_eq!(f.road(), bank);
     }
 }
+
+/// Settings with every optional part switched on and no default left in a float, so that
+/// a field the cast forgot or mixed up shows.
+fn settings_with_everything_on() -> VehicleSettings<f64> {
+    let mut s = VehicleSettings::<f64>::thesis_van();
+    s.freeze_rel_std = Some([0.011, 0.012, 0.013, 0.014, 0.015]);
+    s.rolling_radius = Some(RollingRadius::default());
+    s.lambda = 0.9987;
+    s.gate = 23.7;
+    s.qs[3] = 3.3e-6;
+    s.noise.ay = 0.0712;
+    s.load_shape.k_roll_sq = 0.1234;
+    if let Some(d) = s.drive_torque.as_mut() {
+        d.rel_std = 0.0321;
+    }
+    s
+}
+
+#[test]
+fn a_cast_to_the_same_precision_changes_nothing() {
+    let s = settings_with_everything_on();
+    assert_eq!(s.cast::<f64>(), s);
+    let mut model = FourDof::<f64>::thesis_van();
+    model.reference_loads = Some([4100.0, 4200.0, 4300.0, 4400.0]);
+    model.road = dekf_core::vehicle::Road { grade: 0.03, bank: -0.02, bank_rate: 0.001 };
+    assert_eq!(model.cast::<f64>(), model);
+    // f32 -> f64 -> f32 is exact too.
+    let s32 = s.cast::<f32>();
+    assert_eq!(s32.cast::<f64>().cast::<f32>(), s32);
+}
+
+#[test]
+fn a_cast_to_f32_rounds_every_value_to_nearest() {
+    let s = settings_with_everything_on();
+    let s32 = s.cast::<f32>();
+    #[allow(clippy::cast_possible_truncation)]
+    let r = |v: f64| v as f32;
+    assert_eq!(s32.lambda, r(0.9987));
+    assert_eq!(s32.gate, r(23.7));
+    assert_eq!(s32.qs.map(f64::from), s.qs.map(|v| f64::from(r(v))));
+    assert_eq!(s32.noise.ay, r(0.0712));
+    assert_eq!(s32.load_shape.k_roll_sq, r(0.1234));
+    assert_eq!(s32.drive_torque.map(|d| d.rel_std), Some(r(0.0321)));
+    assert_eq!(s32.freeze_rel_std.map(|a| a[4]), Some(r(0.015)));
+    assert_eq!(s32.empty.mass, 2200.0);
+    assert_eq!((s32.coupling, s32.linearization), (s.coupling, s.linearization));
+    let m32 = FourDof::<f64>::thesis_van().cast::<f32>();
+    let d32 = FourDof::<f32>::thesis_van();
+    assert_eq!(m32.vehicle.steering_ratio, d32.vehicle.steering_ratio);
+    assert_eq!(m32.tire.coeffs.fnomin, d32.tire.coeffs.fnomin);
+}
+
+#[test]
+fn an_f32_estimator_configured_in_f64_is_the_f32_default() {
+    // The thesis van's f64 defaults cast to f32 are the f32 defaults: the same estimator.
+    let cast = VehicleEstimator::new(
+        FourDof::<f64>::thesis_van().cast::<f32>(),
+        &VehicleSettings::<f64>::thesis_van().cast::<f32>(),
+        20.0,
+    )
+    .unwrap();
+    let direct = VehicleEstimator::new(
+        FourDof::<f32>::thesis_van(),
+        &VehicleSettings::<f32>::thesis_van(),
+        20.0,
+    )
+    .unwrap();
+    let (mut a, mut b) = (cast, direct);
+    let w = 20.0 / 0.3405;
+    let u = SVector::<f32, NU>::from([0.02, w, w, w, w]);
+    let z = SVector::<f32, 4>::from([0.1, 1.9, 0.0, 0.05]);
+    for _ in 0..50 {
+        a.step(0.01, &u, &z).unwrap();
+        b.step(0.01, &u, &z).unwrap();
+    }
+    let (ea, eb) = (a.estimate(), b.estimate());
+    assert_eq!(ea.state, eb.state);
+    assert_eq!(ea.params, eb.params);
+    assert_eq!(ea.params_std, eb.params_std);
+}

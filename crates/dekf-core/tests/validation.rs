@@ -25,7 +25,7 @@
 use dekf_core::filter::VehicleSettings;
 use dekf_core::sim::road::{DesignedRoad, RoadSpec};
 use dekf_core::sim::validation::{
-    run_case, run_case_with, CaseResult, RoadKnowledge, LOADS, RMS_NAMES,
+    run_case, run_case_in, run_case_with, CaseResult, RoadKnowledge, LOADS, RMS_NAMES,
 };
 use dekf_core::sim::{simulate, Maneuver, SimConfig};
 use dekf_core::vehicle::state::NP;
@@ -47,19 +47,44 @@ fn runs(maneuver: &str, seeds: u64) -> Runs {
     runs_on(maneuver, seeds, &RoadSpec::Level, RoadKnowledge::None)
 }
 
+/// The estimator's precision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Precision {
+    F64,
+    /// The microcontroller's.
+    F32,
+}
+
 /// [`runs`] on the road `road`, of which the estimator is told `known`.
 fn runs_on(maneuver: &str, seeds: u64, road: &RoadSpec, known: RoadKnowledge) -> Runs {
+    runs_in(maneuver, seeds, road, known, Precision::F64)
+}
+
+/// [`runs_on`] with the estimator in `precision` (the same defaults).
+fn runs_in(
+    maneuver: &str,
+    seeds: u64,
+    road: &RoadSpec,
+    known: RoadKnowledge,
+    precision: Precision,
+) -> Runs {
     let settings = VehicleSettings::<f64>::thesis_van();
     let mut cases = Vec::new();
     let model = FourDof::<f64>::thesis_van();
+    let (settings32, model32) = (settings.cast::<f32>(), model.cast::<f32>());
     for (name, load) in LOADS {
         let mut per_seed = Vec::new();
         for seed in 1..=seeds {
             let mut cfg = SimConfig::new(Maneuver::from_name(maneuver).unwrap(), load, seed);
             cfg.road = road.clone();
             let run = simulate(&cfg).unwrap();
-            let case = |update| {
-                run_case_with(&run, model.clone(), &settings, update, known, None).unwrap()
+            let case = |update| match precision {
+                Precision::F64 => {
+                    run_case_with(&run, model.clone(), &settings, update, known, None).unwrap()
+                }
+                Precision::F32 => {
+                    run_case_in(&run, model32.clone(), &settings32, update, known, None).unwrap()
+                }
             };
             let (with, without) = (case(true), case(false));
             assert_eq!(
@@ -77,6 +102,11 @@ fn runs_on(maneuver: &str, seeds: u64, road: &RoadSpec, known: RoadKnowledge) ->
 fn dlc() -> &'static Runs {
     static R: OnceLock<Runs> = OnceLock::new();
     R.get_or_init(|| runs("dlc", SEEDS))
+}
+
+fn dlc_f32() -> &'static Runs {
+    static R: OnceLock<Runs> = OnceLock::new();
+    R.get_or_init(|| runs_in("dlc", SEEDS, &RoadSpec::Level, RoadKnowledge::None, Precision::F32))
 }
 
 fn route() -> &'static Runs {
@@ -190,6 +220,39 @@ fn double_lane_change_update_never_worsens_a_state_unladen() {
 fn double_lane_change_two_sigma_bounds_hold_in_90_percent_of_runs() {
     check_coverage("DLC", dlc());
 }
+
+/// The microcontroller's estimator (f32, the defaults cast from f64; `embedded/` runs it on a
+/// Cortex-M4F bit for bit): the double lane change's targets and bounds as in f64, and each
+/// seed's final parameters close to the f64 estimator's on the same run.
+#[test]
+fn double_lane_change_targets_hold_in_f32() {
+    let (r32, r64) = (dlc_f32(), dlc());
+    check_params("DLC f32", r32, &[0, 1, 2, 3, 4], DLC_LIMITS);
+    check_coverage("DLC f32", r32);
+    check_update_not_worse("DLC f32", r32, &["load 1", "load 2"]);
+    let mut worst = [0.0f64; NP];
+    for ((_, s32), (_, s64)) in r32.cases.iter().zip(&r64.cases) {
+        for ((w32, _), (w64, _)) in s32.iter().zip(s64) {
+            for i in 0..NP {
+                worst[i] = worst[i].max((w32.param_err_pct[i] - w64.param_err_pct[i]).abs());
+            }
+        }
+    }
+    println!("DLC f32 against f64: worst |difference| [% points] of {PARAM_NAMES:?}: {worst:.6?}");
+    for i in 0..NP {
+        assert!(
+            worst[i] <= F32_AGREEMENT_PCT,
+            "DLC f32 {} differs from f64 by {:.3} % points (limit {F32_AGREEMENT_PCT})",
+            PARAM_NAMES[i],
+            worst[i]
+        );
+    }
+}
+
+/// How far the f32 estimator's final parameters may be from the f64 one's on the same run
+/// [% of the truth]: a fortieth of the tightest target (the route's 2 %). Measured in session
+/// 17 on the 10 seeds x 3 loads: at most 0.00013 (`ix`); mass 0.00008.
+const F32_AGREEMENT_PCT: f64 = 0.05;
 
 #[test]
 #[ignore = "target not met (issue 4): 3 seeds, ix +5.56 % load 1 seed 2 (limit 5 %; +5.50 % \

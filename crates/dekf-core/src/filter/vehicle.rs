@@ -21,7 +21,7 @@ use super::ekf::{CovarianceUpdate, EkfModel};
 use super::joint::{JointEkf, JointReport};
 use crate::dual::Dual;
 use crate::error::Error;
-use crate::real::{Float, Real};
+use crate::real::{impl_cast, Float, Real};
 use crate::vehicle::coupling::{estimated_inertias, LoadShape};
 use crate::vehicle::state::{px, sx, ux, yx, NP, NU, NW, NX, NY};
 use crate::vehicle::{
@@ -446,6 +446,14 @@ pub struct Excitation<T> {
     /// Minimum yaw acceleration for `iz` [rad/s^2]. Default 0.1.
     pub yaw_acc_min: T,
 }
+
+impl_cast!(Excitation {
+    floats: [min_speed, ax_min, ay_min, yaw_acc_min],
+    arrays: [],
+    copied: [],
+    nested: [],
+    optional: [],
+});
 
 impl<T: Float> Default for Excitation<T> {
     fn default() -> Self {
@@ -1156,6 +1164,14 @@ pub struct SensorNoise<T> {
     pub steering_wheel: T,
 }
 
+impl_cast!(SensorNoise {
+    floats: [yaw_rate, ay, roll_rate, ax, wheel_speed, steering_wheel],
+    arrays: [],
+    copied: [],
+    nested: [],
+    optional: [],
+});
+
 impl<T: Float> Default for SensorNoise<T> {
     fn default() -> Self {
         Self {
@@ -1229,6 +1245,8 @@ pub struct AccelBias<T> {
     pub walk: T,
 }
 
+impl_cast!(AccelBias { floats: [std0, walk], arrays: [], copied: [], nested: [], optional: [] });
+
 /// Use of measured wheel torques ([`VehicleEstimator::step_driven`]): the `ax` measurement is
 /// predicted from the torques' longitudinal balance instead of the tyres' slip forces
 /// (module docs of [`crate::vehicle::four_dof`], "Drive torque"), which makes the
@@ -1263,6 +1281,14 @@ pub struct DriveTorque<T> {
     /// or long logs drift (docs/diagnosis.md sections 11-12).
     pub gain: Option<TorqueGain<T>>,
 }
+
+impl_cast!(DriveTorque {
+    floats: [std, rel_std, min_speed, min_accel],
+    arrays: [],
+    copied: [braking],
+    nested: [],
+    optional: [gain],
+});
 
 impl<T: Float> Default for DriveTorque<T> {
     fn default() -> Self {
@@ -1303,6 +1329,14 @@ pub struct TorqueGain<T> {
     /// their uncertainty is carried). Default true.
     pub estimate: bool,
 }
+
+impl_cast!(TorqueGain {
+    floats: [drive_std, brake_std],
+    arrays: [],
+    copied: [estimate],
+    nested: [],
+    optional: [],
+});
 
 impl<T: Float> Default for TorqueGain<T> {
     fn default() -> Self {
@@ -1365,6 +1399,14 @@ pub struct RollShare<T> {
     /// Upper bound [-]. Default 0.9.
     pub max: T,
 }
+
+impl_cast!(RollShare {
+    floats: [std0, min, max],
+    arrays: [],
+    copied: [],
+    nested: [],
+    optional: []
+});
 
 impl<T: Float> Default for RollShare<T> {
     fn default() -> Self {
@@ -1441,6 +1483,14 @@ pub struct RollingRadius<T> {
     /// Which measurement channels may update the scale (layout [`yx`]). Default all but `ax`.
     pub channels: [bool; NY],
 }
+
+impl_cast!(RollingRadius {
+    floats: [std0, min, max, min_speed],
+    arrays: [],
+    copied: [channels],
+    nested: [],
+    optional: [],
+});
 
 impl<T: Float> Default for RollingRadius<T> {
     fn default() -> Self {
@@ -1588,6 +1638,27 @@ pub struct VehicleSettings<T: Float> {
     /// at 1. Default off.
     pub rolling_radius: Option<RollingRadius<T>>,
 }
+
+// Configured in one precision, run in another: an `f64` configuration (a TOML file, say) for
+// an `f32` estimator on a microcontroller.
+impl_cast!(VehicleSettings {
+    floats: [lambda, gate, param_r_scale],
+    arrays: [param_std0, param_walk0, param_walk_min, param_std_min, p_min, p_max, qs, state_std0],
+    copied: [
+        coupling,
+        gate_max_consecutive,
+        param_jacobian,
+        param_innovation,
+        freeze_hold_steps,
+        integrator,
+        linearization,
+        consider_params,
+        slip_ax_params,
+    ],
+    nested: [initial, empty, load_shape, noise, excitation],
+    optional: [accel_bias, drive_torque, roll_share, rolling_radius],
+    optional_arrays: [freeze_rel_std],
+});
 
 impl<T: Float> VehicleSettings<T> {
     /// Defaults for a vehicle of wheelbase `wheelbase` [m] whose empty-vehicle parameters are

@@ -21,13 +21,16 @@
 //! - final parameter errors in % of the truth, and whether the truth lies within the final
 //!   +-2 sigma bound;
 //! - the road: the estimator is told nothing of it ([`RoadKnowledge::None`], the level-road
-//!   model) unless [`run_case_with`] says otherwise.
+//!   model) unless [`run_case_with`] says otherwise;
+//! - precision: the estimator runs in `f64` unless [`run_case_in`] is given an `f32` one (the
+//!   microcontroller's); the simulator's records are then rounded to `f32` at the filter's
+//!   input, as an `f32` ECU would read them, and the scoring is done in `f64`.
 
 use super::{LoadCase, SimRecord, SimRun};
 use crate::filter::{Estimate, VehicleEstimator, VehicleReport, VehicleSettings};
 use crate::vehicle::state::{sx, NP, NU, NV, NX, NY};
 use crate::vehicle::{FourDof, Road};
-use crate::Error;
+use crate::{Error, Float};
 use nalgebra::{SMatrix, SVector};
 
 /// The state quantities compared with the truth, in the order of thesis Tables 6-1 / 6-2.
@@ -46,8 +49,9 @@ pub const MANEUVERS: [&str; 3] = ["dlc", "constant-radius", "route"];
 /// The rolling-radius scale ([`crate::filter::RollingRadius`]) that takes the estimator
 /// `model`'s rolling radius to the simulator `plant`'s, both at the estimator tyre's nominal
 /// load `FNOMIN` and standstill spin.
-pub fn true_radius_scale(plant: &super::PlantParams, model: &FourDof<f64>) -> f64 {
-    plant.rolling_radius(model.tire.coeffs.fnomin, 0.0) / model.nominal_rolling_radius()
+pub fn true_radius_scale<T: Float>(plant: &super::PlantParams, model: &FourDof<T>) -> f64 {
+    plant.rolling_radius(model.tire.coeffs.fnomin.as_f64(), 0.0)
+        / model.nominal_rolling_radius().as_f64()
 }
 
 /// One filter run on one simulated log, scored.
@@ -126,8 +130,9 @@ impl RoadKnowledge {
     }
 }
 
-/// What a per-step observer sees: the record, the estimate after the step and the report.
-pub type StepObserver<'a> = dyn FnMut(&SimRecord, &Estimate<f64>, &VehicleReport<f64>) + 'a;
+/// What a per-step observer sees: the record, the estimate after the step and the report (of
+/// an estimator in precision `T`, `f64` by default).
+pub type StepObserver<'a, T = f64> = dyn FnMut(&SimRecord, &Estimate<T>, &VehicleReport<T>) + 'a;
 
 /// Runs the estimator (`model`, `settings`) over `run` and scores it; `update = false` freezes
 /// the parameters at the initial guess. `observe` is called after every successful step.
@@ -148,10 +153,25 @@ pub fn run_case_with(
     settings: &VehicleSettings<f64>,
     update: bool,
     road: RoadKnowledge,
-    mut observe: Option<&mut StepObserver<'_>>,
+    observe: Option<&mut StepObserver<'_>>,
 ) -> Result<CaseResult, Error> {
-    let ratio = model.vehicle.steering_ratio;
-    let r = model.nominal_rolling_radius();
+    run_case_in(run, model, settings, update, road, observe)
+}
+
+/// [`run_case_with`] for an estimator in precision `T` (module docs, "precision"): `f64` is
+/// [`run_case_with`] itself, `f32` the microcontroller's estimator
+/// ([`FourDof::cast`], [`VehicleSettings::cast`] take an `f64` configuration there).
+pub fn run_case_in<T: Float>(
+    run: &SimRun,
+    model: FourDof<T>,
+    settings: &VehicleSettings<T>,
+    update: bool,
+    road: RoadKnowledge,
+    mut observe: Option<&mut StepObserver<'_, T>>,
+) -> Result<CaseResult, Error> {
+    let c = T::of;
+    let ratio = model.vehicle.steering_ratio.as_f64();
+    let r = model.nominal_rolling_radius().as_f64();
     let Some(first) = run.records.first() else {
         return Err(Error::InvalidParameter {
             name: "run.records",
@@ -160,7 +180,7 @@ pub fn run_case_with(
         });
     };
     let vx0 = first.wheel_speeds.iter().sum::<f64>() * 0.25 * r;
-    let mut f = VehicleEstimator::new(model, settings, vx0)?;
+    let mut f = VehicleEstimator::new(model, settings, c(vx0))?;
     if !update {
         f.freeze(true);
     }
@@ -172,14 +192,16 @@ pub fn run_case_with(
         let dt = rec.t - prev_t;
         prev_t = rec.t;
         let w = rec.wheel_speeds;
-        let u =
-            SVector::<f64, NU>::from([rec.steering_wheel_angle / ratio, w[0], w[1], w[2], w[3]]);
-        let z =
-            SVector::<f64, NY>::from([rec.imu.yaw_rate, rec.imu.ay, rec.imu.roll_rate, rec.imu.ax]);
+        let u = SVector::<T, NU>::from(
+            [rec.steering_wheel_angle / ratio, w[0], w[1], w[2], w[3]].map(c),
+        );
+        let i = &rec.imu;
+        let z = SVector::<T, NY>::from([i.yaw_rate, i.ay, i.roll_rate, i.ax].map(c));
+        let torques = rec.wheel_torques.map(c);
         if road != RoadKnowledge::None {
-            f.set_road(road.road_at(rec))?;
+            f.set_road(road.road_at(rec).cast())?;
         }
-        let Ok(rep) = f.step_driven(dt, &u, &z, Some(&rec.wheel_torques)) else {
+        let Ok(rep) = f.step_driven(c(dt), &u, &z, Some(&torques)) else {
             failed += 1;
             continue;
         };
@@ -188,12 +210,12 @@ pub fn run_case_with(
         if let Some(obs) = observe.as_mut() {
             obs(rec, &e, &rep);
         }
-        let x: [f64; NX] = core::array::from_fn(|i| e.state[i]);
-        let out = f.outputs(&u, Some(&rec.wheel_torques), rec.imu.ax);
+        let x: [f64; NX] = core::array::from_fn(|i| e.state[i].as_f64());
+        let out = f.outputs(&u, Some(&torques), c(rec.imu.ax));
         let t = &rec.truth;
         let est = [
-            out.ax_drive.unwrap_or(out.ax),
-            out.ay,
+            out.ax_drive.unwrap_or(out.ax).as_f64(),
+            out.ay.as_f64(),
             x[sx::ROLL_RATE],
             x[sx::ROLL],
             x[sx::YAW_RATE],
@@ -209,8 +231,8 @@ pub fn run_case_with(
         }
         // NEES over the rigid-body states (the truth has no axle-level relaxed slips).
         let xt = SVector::<f64, NV>::from([t.vx, t.vy, t.yaw_rate, t.roll, t.roll_rate]);
-        let err = e.state.fixed_rows::<NV>(0) - xt;
-        let full: SMatrix<f64, NX, NX> = f.state_cov();
+        let err = e.state.fixed_rows::<NV>(0).map(|v| v.as_f64()) - xt;
+        let full: SMatrix<f64, NX, NX> = f.state_cov().map(|v| v.as_f64());
         let pcov = full.fixed_view::<NV, NV>(0, 0).into_owned();
         if let Some(inv) = pcov.try_inverse() {
             nees += (err.transpose() * inv * err)[(0, 0)];
@@ -218,26 +240,29 @@ pub fn run_case_with(
         n += 1.0;
     }
     let e = f.estimate();
+    let params = e.params.map(|v| v.as_f64());
+    let params_std = e.params_std.map(|v| v.as_f64());
     let truth = run.truth_params.to_array();
     let mut param_err_pct = [0.0; NP];
     let mut inside_2sigma = [false; NP];
     let mut param_std_pct = [0.0; NP];
     for i in 0..NP {
-        param_err_pct[i] = 100.0 * (e.params[i] - truth[i]) / truth[i];
-        inside_2sigma[i] = (e.params[i] - truth[i]).abs() <= 2.0 * e.params_std[i];
-        param_std_pct[i] = 100.0 * e.params_std[i] / truth[i];
+        param_err_pct[i] = 100.0 * (params[i] - truth[i]) / truth[i];
+        inside_2sigma[i] = (params[i] - truth[i]).abs() <= 2.0 * params_std[i];
+        param_std_pct[i] = 100.0 * params_std[i] / truth[i];
     }
     let mut gain_err_pct = [0.0; 2];
     let mut gain_inside_2sigma = [false; 2];
     for i in 0..2 {
         let want = 1.0 / (1.0 + run.torque_gain_error[i]);
-        gain_err_pct[i] = 100.0 * (e.torque_gain[i] - want) / want;
-        gain_inside_2sigma[i] = (e.torque_gain[i] - want).abs() <= 2.0 * e.torque_gain_std[i];
+        let (gain, std) = (e.torque_gain[i].as_f64(), e.torque_gain_std[i].as_f64());
+        gain_err_pct[i] = 100.0 * (gain - want) / want;
+        gain_inside_2sigma[i] = (gain - want).abs() <= 2.0 * std;
     }
     let rms = core::array::from_fn(|i| (sq[i] / if i == 5 { n_beta } else { n }.max(1.0)).sqrt());
-    let roll_share_err = e.roll_share - run.config.vehicle.front_roll_share;
+    let roll_share_err = e.roll_share.as_f64() - run.config.vehicle.front_roll_share;
     let c_true = true_radius_scale(&run.config.vehicle, f.model());
-    let radius_err = e.rolling_radius_scale - c_true;
+    let radius_err = e.rolling_radius_scale.as_f64() - c_true;
     Ok(CaseResult {
         param_err_pct,
         inside_2sigma,
@@ -245,9 +270,9 @@ pub fn run_case_with(
         gain_err_pct,
         gain_inside_2sigma,
         roll_share_err,
-        roll_share_inside_2sigma: roll_share_err.abs() <= 2.0 * e.roll_share_std,
+        roll_share_inside_2sigma: roll_share_err.abs() <= 2.0 * e.roll_share_std.as_f64(),
         radius_scale_err_pct: 100.0 * radius_err / c_true,
-        radius_scale_inside_2sigma: radius_err.abs() <= 2.0 * e.rolling_radius_scale_std,
+        radius_scale_inside_2sigma: radius_err.abs() <= 2.0 * e.rolling_radius_scale_std.as_f64(),
         rms,
         nees: nees / n.max(1.0),
         failed,

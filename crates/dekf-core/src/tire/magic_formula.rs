@@ -117,6 +117,14 @@ pub struct MagicFormula<T> {
     pub side: TireSide,
 }
 
+crate::real::impl_cast!(MagicFormula {
+    floats: [],
+    arrays: [],
+    copied: [version, side],
+    nested: [coeffs],
+    optional: [],
+});
+
 /// The magic formula `D sin(C atan(B x - E (B x - atan(B x))))` (4.E17 form, NOTES item 12).
 #[inline]
 fn mf_sin<S: Real>(b: S, c: S, d: S, e: S, x: S) -> S {

@@ -44,6 +44,14 @@ pub struct LoadShape<T> {
     pub k_roll_sq_std: T,
 }
 
+crate::real::impl_cast!(LoadShape {
+    floats: [k_yaw_sq, k_roll_sq, min_load_mass, k_yaw_sq_std, k_roll_sq_std],
+    arrays: [],
+    copied: [],
+    nested: [],
+    optional: [],
+});
+
 impl<T: Float> Default for LoadShape<T> {
     fn default() -> Self {
         Self {

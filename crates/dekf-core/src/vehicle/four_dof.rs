@@ -269,6 +269,16 @@ pub struct FourDof<T> {
     pub road: Road<T>,
 }
 
+// The model in another precision: an `f64` configuration for an `f32` estimator.
+crate::real::impl_cast!(FourDof {
+    floats: [],
+    arrays: [],
+    copied: [],
+    nested: [vehicle, tire, road],
+    optional: [],
+    optional_arrays: [reference_loads],
+});
+
 /// Everything one model evaluation computes, in ISO 8855 body axes, SI.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Outputs<S> {

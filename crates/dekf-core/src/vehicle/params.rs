@@ -344,6 +344,14 @@ pub struct Inertial<T> {
     pub ix: T,
 }
 
+crate::real::impl_cast!(Inertial {
+    floats: [mass, b, hs, iz, ix],
+    arrays: [],
+    copied: [],
+    nested: [],
+    optional: [],
+});
+
 impl<T: Float> Inertial<T> {
     /// The thesis' unladen van (Table 5-1).
     pub fn unladen() -> Self {

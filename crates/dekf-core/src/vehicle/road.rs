@@ -57,6 +57,14 @@ pub struct Road<T> {
     pub bank_rate: T,
 }
 
+crate::real::impl_cast!(Road {
+    floats: [grade, bank, bank_rate],
+    arrays: [],
+    copied: [],
+    nested: [],
+    optional: [],
+});
+
 impl<T: Float> Road<T> {
     /// The level road: the model's equations are then the level-road ones, operation for
     /// operation.
