@@ -424,4 +424,5 @@ def replay(
     compression: str = "zstd",
     topic_road: Optional[str] = None,
     no_road: bool = False,
+    filter_precision: str = "f64",
 ) -> Dict[str, Any]: ...

@@ -174,6 +174,31 @@ def test_replay_summary(log: tuple[pathlib.Path, dict], tmp_path: pathlib.Path) 
     assert "dekf.config" in meta and "dekf_version" in meta["dekf.config"]
 
 
+def test_replay_in_f32(log: tuple[pathlib.Path, dict], tmp_path: pathlib.Path) -> None:
+    """``filter_precision="f32"``: the microcontroller's arithmetic. The same steps, estimates
+    a few parts per million from f64's (not equal: it is another computation), recorded in the
+    summary and in the output's ``dekf.config`` metadata."""
+    p, _ = log
+    s64 = dekf.replay(p, tmp_path / "f64.mcap", outputs_only=True)
+    out = tmp_path / "f32.mcap"
+    s32 = dekf.replay(p, out, outputs_only=True, filter_precision="f32")
+    assert (s64["filter_precision"], s32["filter_precision"]) == ("f64", "f32")
+    assert s32["steps"] == s64["steps"] and s32["rejected"] == s64["rejected"]
+    differ = 0
+    for name in dekf.PARAM_NAMES:
+        a, b = s64["params"][name]["value"], s32["params"][name]["value"]
+        assert b == pytest.approx(a, rel=1e-4), name
+        differ += a != b
+    assert differ > 0, "the f32 replay gave the f64 numbers: it did not run in f32"
+    from mcap.reader import make_reader
+
+    with open(out, "rb") as fh:
+        meta = {m.name: m.metadata for m in make_reader(fh).iter_metadata()}
+    assert meta["dekf.config"]["filter_precision"] == "f32"
+    with pytest.raises(ValueError, match="filter_precision"):
+        dekf.replay(p, tmp_path / "o.mcap", filter_precision="f16")
+
+
 def test_replay_errors(log: tuple[pathlib.Path, dict], tmp_path: pathlib.Path) -> None:
     p, _ = log
     with pytest.raises(dekf.LogError, match="cannot open"):

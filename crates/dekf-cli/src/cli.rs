@@ -116,6 +116,11 @@ pub struct ReplayArgs {
     /// fleet's logs lz4 or none trade disk for speed).
     #[arg(long, value_enum, default_value_t = CompressionArg::Zstd)]
     pub compression: CompressionArg,
+    /// The estimator's arithmetic: f64, or f32 to see what an ECU with a single-precision FPU
+    /// would estimate from this log (the same bits as dekf-core built for a Cortex-M4F).
+    /// Inputs and outputs stay f64 at the boundary.
+    #[arg(long = "filter-precision", value_enum, default_value_t = FilterPrecision::F64)]
+    pub filter_precision: FilterPrecision,
 }
 
 /// Maneuvers of the truth simulator.
@@ -162,6 +167,27 @@ impl RoadArg {
         match self {
             RoadArg::Level => RoadSpec::Level,
             RoadArg::Designed => RoadSpec::Designed(DesignedRoad::default()),
+        }
+    }
+}
+
+/// The estimator's floating-point arithmetic in `dekf replay`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum FilterPrecision {
+    /// f64 (the default).
+    #[default]
+    F64,
+    /// f32: a microcontroller's single-precision FPU, bit for bit (README, "On a
+    /// microcontroller"). The configuration is read in f64 and rounded once.
+    F32,
+}
+
+impl FilterPrecision {
+    /// The name in the output's metadata and the summary: `f64` or `f32`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FilterPrecision::F64 => "f64",
+            FilterPrecision::F32 => "f32",
         }
     }
 }

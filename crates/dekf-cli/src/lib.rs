@@ -7,4 +7,5 @@ pub mod boundary;
 pub mod cli;
 pub mod commands;
 pub mod config;
+pub mod estimator;
 pub mod log;

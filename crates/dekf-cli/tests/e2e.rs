@@ -1105,3 +1105,45 @@ fn a_banked_road_without_its_road_channel_is_warned_about() {
     let (level, nis_level) = replay("level", &[]);
     assert!(blind && !known && !level, "NIS {nis_blind} / {nis_known} / {nis_level}");
 }
+
+/// `--filter-precision f32`: the estimator in a microcontroller's arithmetic. A simulated
+/// lane change with load 1 replays with the same steps and inputs, estimates within a few
+/// parts per million of f64's (and not equal to them: another computation), the mass within
+/// the DLC target of the truth; the summary, its printout and the output's metadata name the
+/// arithmetic; an unknown precision is a usage error (exit 2).
+#[test]
+fn the_filter_runs_in_f32_on_request() {
+    let d = tmpdir("f32");
+    let log = d.join("dlc.mcap");
+    let o = run(dekf()
+        .args(["simulate", "--maneuver", "dlc", "--load", "load1", "--seed", "1", "-o"])
+        .arg(&log));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (s64, o64) = replay_summary(&d, &log, "f64", &[]);
+    let (s32, o32) = replay_summary(&d, &log, "f32", &["--filter-precision", "f32"]);
+    assert_eq!(
+        (s64["filter_precision"].as_str(), s32["filter_precision"].as_str()),
+        (Some("f64"), Some("f32"))
+    );
+    assert!(!stdout(&o64).contains("filter arithmetic"), "{}", stdout(&o64));
+    assert!(stdout(&o32).contains("filter arithmetic: f32"), "{}", stdout(&o32));
+    assert_eq!(s32["steps"], s64["steps"]);
+    assert_eq!(s32["rejected"], s64["rejected"]);
+    let mut differ = 0;
+    for p in ["mass", "b", "hs", "iz", "ix"] {
+        let a = s64["params"][p]["value"].as_f64().unwrap();
+        let b = s32["params"][p]["value"].as_f64().unwrap();
+        assert!((a - b).abs() <= 1e-4 * a.abs(), "{p}: f64 {a} f32 {b}");
+        differ += usize::from(a != b);
+    }
+    assert!(differ > 0, "the f32 replay gave the f64 numbers");
+    let mass_err = s32["param_error_pct"]["mass"].as_f64().unwrap();
+    assert!(mass_err.abs() < 3.0, "f32 mass error {mass_err} %");
+    let data = std::fs::read(d.join("f32.out.mcap")).unwrap();
+    let summary = mcap::Summary::read(&data).unwrap().unwrap();
+    let index = summary.metadata_indexes.iter().find(|m| m.name == "dekf.config").unwrap();
+    let meta = mcap::read::metadata(&data, index).unwrap();
+    assert_eq!(meta.metadata.get("filter_precision").map(String::as_str), Some("f32"));
+    let o = run(dekf().arg("replay").arg(&log).args(["--filter-precision", "f16"]));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

@@ -283,7 +283,8 @@ impl_float!(
 /// `cast::<U>()` for a struct of settings or parameters: the same data in the float type `U`
 /// (`f64 -> f32` rounds to nearest, `f32 -> f64` is exact), each field by its kind: `floats`
 /// (`T`), `arrays` (`[T; N]`), `copied` (no float in it), `nested` (a type with its own
-/// `cast`), `optional` (an `Option` of such a type), `optional_arrays` (`Option<[T; N]>`).
+/// `cast`), `optional` (an `Option` of such a type), `optional_arrays` (`Option<[T; N]>`),
+/// `optional_floats` (`Option<T>`). `arrays` takes nalgebra's fixed vectors and matrices too.
 /// Every field must be named: a field added to the struct and not here is a compile error in
 /// the struct literal.
 macro_rules! impl_cast {
@@ -294,7 +295,8 @@ macro_rules! impl_cast {
             copied: [$($c:ident),* $(,)?],
             nested: [$($n:ident),* $(,)?],
             optional: [$($o:ident),* $(,)?]
-            $(, optional_arrays: [$($oa:ident),* $(,)?])? $(,)?
+            $(, optional_arrays: [$($oa:ident),* $(,)?])?
+            $(, optional_floats: [$($of:ident),* $(,)?])? $(,)?
         }
     ) => {
         impl<T: $crate::real::Float> $ty<T> {
@@ -307,6 +309,7 @@ macro_rules! impl_cast {
                     $($n: self.$n.cast(),)*
                     $($o: self.$o.as_ref().map(|v| v.cast()),)*
                     $($($oa: self.$oa.map(|a| a.map(|v| U::of(v.as_f64()))),)*)?
+                    $($($of: self.$of.map(|v| U::of(v.as_f64())),)*)?
                 }
             }
         }

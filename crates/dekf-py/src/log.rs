@@ -170,7 +170,7 @@ pub fn read_log<'py>(
 #[pyo3(signature = (path, output=None, *, freeze_params=false, vehicle=None, tire=None,
     csv=None, summary_json=None, outputs_only=false, time_source="log", topic_imu=None,
     topic_wheels=None, topic_steering=None, topic_truth=None, topic_torques=None,
-    compression="zstd", topic_road=None, no_road=false))]
+    compression="zstd", topic_road=None, no_road=false, filter_precision="f64"))]
 pub fn replay<'py>(
     py: Python<'py>,
     path: PathBuf,
@@ -190,9 +190,11 @@ pub fn replay<'py>(
     compression: &str,
     topic_road: Option<String>,
     no_road: bool,
+    filter_precision: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let ts: TimeSource = parse_enum("time_source", time_source)?;
     let compression = parse_enum("compression", compression)?;
+    let filter_precision = parse_enum("filter_precision", filter_precision)?;
     let args = ReplayArgs {
         log: path,
         output,
@@ -211,6 +213,7 @@ pub fn replay<'py>(
         topic_road,
         no_road,
         compression,
+        filter_precision,
     };
     let text = py.detach(|| -> BindResult<String> {
         // The configuration first, so that its errors are ConfigError, not LogError.

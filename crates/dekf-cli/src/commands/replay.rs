@@ -14,15 +14,17 @@
 //! - A filter step that fails numerically leaves the filter unchanged (counted, warned).
 
 use crate::boundary;
+use crate::cli::FilterPrecision;
 use crate::cli::{ReplayArgs, ReplayCommand};
 use crate::config::{self, Config};
+use crate::estimator::AnyEstimator;
 use crate::log::json::{self as schema, Precision, Stamp};
 use crate::log::read::{
     Event, InputHold, InputReader, Payload, RoadRejected, ThreadedReader, Topics, DEFAULT_ROAD,
 };
 use crate::log::write::{AtomicFile, McapOut, ThreadedMcapOut};
 use anyhow::{Context, Result};
-use dekf_core::filter::{Decision, Freeze, VehicleEstimator, VehicleReport};
+use dekf_core::filter::{Decision, Freeze, VehicleReport};
 use dekf_core::vehicle::state::{px, sx, yx, NP, NV, NY};
 use dekf_core::vehicle::Road;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -99,6 +101,8 @@ const TRUTH_STATES: [&str; 6] = ["vx", "vy", "yaw_rate", "roll", "roll_rate", "s
 pub struct Summary {
     /// Filter steps.
     pub steps: u64,
+    /// The estimator's arithmetic, `f64` or `f32` (`--filter-precision`).
+    pub filter_precision: &'static str,
     /// Filter steps that had fresh wheel torques (the filter uses them for `ax` when
     /// `[filter] drive_torque` is on and the van moves and accelerates enough).
     pub steps_with_torques: u64,
@@ -302,7 +306,7 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
         b
     };
 
-    let mut st = ReplayState::new(cfg, args.freeze_params);
+    let mut st = ReplayState::new(cfg, args.freeze_params, args.filter_precision);
     let mut n_batches = 0u64;
     let mut batch = Vec::new();
     while let Some(events) = reader.next_batch(batch)? {
@@ -421,6 +425,7 @@ fn config_metadata(cfg: &Config, args: &ReplayArgs) -> BTreeMap<String, String> 
         ("coupling".into(), format!("{:?}", s.coupling)),
         ("param_jacobian".into(), format!("{:?}", s.param_jacobian)),
         ("linearization".into(), s.linearization.name().into()),
+        ("filter_precision".into(), args.filter_precision.name().into()),
         (
             "accel_bias".into(),
             match &s.accel_bias {
@@ -470,7 +475,8 @@ fn config_metadata(cfg: &Config, args: &ReplayArgs) -> BTreeMap<String, String> 
 struct ReplayState {
     cfg: Config,
     freeze: bool,
-    est: Option<VehicleEstimator<f64>>,
+    precision: FilterPrecision,
+    est: Option<AnyEstimator>,
     inputs: InputHold,
     last_imu: Option<u64>,
     first_imu: Option<u64>,
@@ -513,10 +519,11 @@ fn topic_index(topics: &mut Vec<TopicState>, name: &str) -> usize {
 }
 
 impl ReplayState {
-    fn new(cfg: Config, freeze: bool) -> Self {
+    fn new(cfg: Config, freeze: bool, precision: FilterPrecision) -> Self {
         Self {
             cfg,
             freeze,
+            precision,
             est: None,
             inputs: InputHold::default(),
             last_imu: None,
@@ -628,8 +635,9 @@ impl ReplayState {
         let vx0 = boundary::speed_from_wheels(wheels, r);
         let u = boundary::input(swa, wheels, self.cfg.model.vehicle.steering_ratio);
         let Some(prev) = self.last_imu else {
-            let mut est = VehicleEstimator::new(self.cfg.model.clone(), &self.cfg.settings, vx0)
-                .context("cannot start the filter")?;
+            let mut est =
+                AnyEstimator::new(&self.cfg.model, &self.cfg.settings, vx0, self.precision)
+                    .context("cannot start the filter")?;
             if self.freeze {
                 est.freeze(true);
             }
@@ -876,6 +884,7 @@ impl ReplayState {
         };
         Summary {
             steps,
+            filter_precision: self.precision.name(),
             steps_with_torques: self.torque_steps,
             steps_with_road: self.road_steps,
             duration_s,
@@ -954,6 +963,9 @@ fn print_summary(s: &Summary, out: &Path) -> std::io::Result<()> {
         s.steps as f64 / s.wall_s.max(1e-9)
     );
     say!("output: {}", out.display());
+    if s.filter_precision != FilterPrecision::F64.name() {
+        say!("filter arithmetic: {} (--filter-precision)", s.filter_precision);
+    }
     if s.steps_with_torques > 0 {
         say!("wheel torques: fresh at {} of the {} steps", s.steps_with_torques, s.steps);
     }

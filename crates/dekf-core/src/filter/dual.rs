@@ -486,6 +486,23 @@ pub struct StepReport<T: Float, const NY: usize, const NP: usize> {
     pub freeze: Freeze,
 }
 
+impl<T: Float, const NY: usize, const NP: usize> StepReport<T, NY, NP> {
+    /// The same report in another float type (`f64 -> f32` rounds to nearest).
+    pub fn cast<U: Float>(&self) -> StepReport<U, NY, NP> {
+        let c = |v: T| U::of(v.as_f64());
+        StepReport {
+            innovation: self.innovation.map(c),
+            innovation_var: self.innovation_var.map(c),
+            nis_each: self.nis_each.map(c),
+            nis: c(self.nis),
+            used: self.used,
+            decisions: self.decisions,
+            params_updated: self.params_updated,
+            freeze: self.freeze,
+        }
+    }
+}
+
 /// The Dual EKF over a [`DualModel`].
 #[derive(Clone, Debug)]
 pub struct DualEkf<T: Float, M, const NX: usize, const NU: usize, const NY: usize, const NP: usize>

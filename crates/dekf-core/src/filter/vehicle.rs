@@ -1843,6 +1843,24 @@ pub struct Estimate<T: Float> {
     pub rolling_radius_scale_std: T,
 }
 
+// An `f32` estimator's estimate, read out in `f64` (the CLI's `--filter-precision f32`).
+impl_cast!(Estimate {
+    floats: [roll_share, roll_share_std, rolling_radius_scale, rolling_radius_scale_std],
+    arrays: [
+        state,
+        state_std,
+        params,
+        params_std,
+        accel_bias,
+        accel_bias_std,
+        torque_gain,
+        torque_gain_std,
+    ],
+    copied: [],
+    nested: [],
+    optional: [],
+});
+
 /// The vehicle Dual EKF in either parameterisation.
 #[derive(Clone, Debug)]
 pub enum VehicleEstimator<T: Float> {

@@ -327,6 +327,16 @@ pub struct Outputs<S> {
     pub mz: [S; NW],
 }
 
+crate::real::impl_cast!(Outputs {
+    floats: [ax, ay, ay_sensor, ax_sensor, pitch, beta, ltr],
+    arrays: [xdot, y, fz, kappa, alpha, fx_body, fy_body, mz],
+    copied: [],
+    nested: [],
+    optional: [],
+    optional_arrays: [ax_sensor_per_torque],
+    optional_floats: [ax_drive],
+});
+
 /// The wheels' positions, steer angles and kinematic slips at one point (they do not depend
 /// on the loads), layout [`wheel`].
 struct Kinematics<S: Real> {
