@@ -49,12 +49,14 @@ fi
 
 cd embedded
 cargo fmt -- --check
-cargo clippy --release --locked --features host --lib --tests --bin host -- -D warnings
-cargo test --release --locked --features host --lib
-cargo build --release --locked --features host --bin host
-HOST="$CARGO_TARGET_DIR/release/host"
-"$HOST" drive "$OUT/drive.bin"
+cargo clippy --profile host --locked --features host --lib --tests --bin host -- -D warnings
+cargo test --profile host --locked --features host --lib
+cargo build --profile host --locked --features host --bin host
+HOST="$CARGO_TARGET_DIR/host/host"
+SAMPLE="$ROOT/examples/sample.mcap"
+"$HOST" drive "$SAMPLE" "$OUT/drive.bin"
 "$HOST" replay "$OUT/drive.bin" >"$OUT/host.txt"
+"$HOST" cli "$SAMPLE" >"$OUT/cli.txt"
 
 export DEKF_DRIVE="$OUT/drive.bin"
 OPT=${EMBEDDED_OPT:-3}
@@ -79,7 +81,16 @@ grep '^result ' "$OUT/target.txt" >"$OUT/target.result" || true
 if ! diff -u "$OUT/host.txt" "$OUT/target.result"; then
   fail "the Cortex-M4F's estimates differ from the host's (diff above)"
 fi
-echo "the Cortex-M4F replay (opt-level $OPT) matches the host bit for bit:"
+# The f32 replay's final parameters and steps against the target's.
+awk '$1 == "result" && $2 == "steps" {print "cli steps", $3}
+     $1 == "result" && $(NF-1) == "bits" && $2 !~ /^state/ {print "cli", $2, "bits", $NF}' \
+  "$OUT/target.result" >"$OUT/target.cli"
+[ "$(wc -l <"$OUT/cli.txt")" -eq 6 ] || fail "the f32 replay printed $(wc -l <"$OUT/cli.txt") lines, not 6"
+if ! diff -u "$OUT/cli.txt" "$OUT/target.cli"; then
+  fail "dekf replay --filter-precision f32 differs from the Cortex-M4F (diff above)"
+fi
+echo "the Cortex-M4F replay (opt-level $OPT) of examples/sample.mcap matches the host's and"
+echo "dekf replay --filter-precision f32's bit for bit:"
 sed 's/^/  /' "$OUT/host.txt"
 grep '^target ' "$OUT/target.txt" | sed 's/^target /  target: /'
 size -A "$FIRMWARE" | awk '$1 ~ /^\.(vector_table|text|rodata|data|bss)$/ {printf "  firmware %s: %d bytes\n", $1, $2}'

@@ -8,7 +8,7 @@
 //! (`f32`); then `n` records of `f32`: the step `dt` [s], the input
 //! `u = [steer, omega_fl, omega_fr, omega_rl, omega_rr]` [rad, rad/s], the measurement
 //! `z = [yaw_rate, ay, roll_rate, ax]` [rad/s, m/s^2] and the wheel torques [N m] (layouts of
-//! `dekf_core::vehicle::state`). The host writes it from the truth simulator.
+//! `dekf_core::vehicle::state`). The host writes it from a dekf log (the bundled sample).
 //!
 //! The estimator is the thesis van's ([`FourDof::thesis_van`],
 //! [`VehicleSettings::thesis_van`]: coupled parameters, the torques' `ax`, the default
@@ -214,7 +214,7 @@ pub fn replay(drive: &Drive<'_>) -> Result<Outcome, dekf_core::Error> {
 }
 
 /// The parameters' names, in the order of [`Outcome::params`].
-const PARAM_NAMES: [&str; NP] = ["mass", "b", "hs", "iz", "ix"];
+pub const PARAM_NAMES: [&str; NP] = ["mass", "b", "hs", "iz", "ix"];
 
 /// Writes the outcome as `result ...` lines, each value in decimal and as its bits: the
 /// lines the host and the target must print alike.
