@@ -345,7 +345,7 @@ if nmtxt:
 # ---------------------------------------------------------------- microcontroller
 def embedded(name):
     txt = read(name)
-    if "matches the host bit for bit" not in txt:
+    if "bit for bit" not in txt or "matches the host" not in txt:
         return None
     kv = {}
     for l in txt.splitlines():
@@ -366,10 +366,11 @@ e3, es = embedded("embedded_3.txt"), embedded("embedded_s.txt")
 if e3 or es:
     w("## On a Cortex-M4F (`bash scripts/embedded.sh`, QEMU MPS2 AN386, f32)")
     w("")
-    w("The firmware (`embedded/`) replays a simulated double lane change with load 1 (1315 steps) "
-      "through `VehicleEstimator<f32>`; the host replays the same drive. Both runs below matched "
-      "the host bit for bit (every step's fingerprint and the final bits). Instructions from "
-      "QEMU's `-icount shift=0` (instructions, not cycles: no board here).")
+    w("The firmware (`embedded/`) replays the bundled sample log (a simulated double lane change "
+      "with load 1, 1315 steps) through `VehicleEstimator<f32>`; the host replays the same drive, "
+      "and `dekf replay --filter-precision f32` the log. Both runs below matched them bit for bit "
+      "(every step's fingerprint and the final bits). Instructions from QEMU's `-icount "
+      "shift=0` (instructions, not cycles: no board here).")
     w("")
     w("| quantity | opt-level 3 | opt-level s |")
     w("| --- | --- | --- |")
