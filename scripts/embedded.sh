@@ -11,7 +11,8 @@
 # Prints the firmware's section sizes, its peak stack and its instructions per step.
 # EMBEDDED_OPT=s builds the firmware at opt-level s instead of 3 (benches/run.sh measures both).
 # Installs what it needs itself: the Rust target (rustup) and QEMU (Debian's qemu-system-arm,
-# with apt-get as root or through sudo).
+# with apt-get as root or through passwordless sudo). Elsewhere, install qemu-system-arm
+# yourself (or, knowingly, skip the check with DEKF_SKIP_EMBEDDED=1; CI does not).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -22,6 +23,10 @@ OUT="$ROOT/target/embedded-check"
 mkdir -p "$OUT"
 
 fail() { echo "error: embedded check: $*" >&2; exit 1; }
+if [ "${DEKF_SKIP_EMBEDDED:-}" = 1 ]; then
+  echo "embedded check SKIPPED (DEKF_SKIP_EMBEDDED=1): the Cortex-M4F replay did not run" >&2
+  exit 0
+fi
 retry() { # tries a command three times
   local i
   for i in 1 2 3; do
@@ -37,8 +42,12 @@ if ! rustup target list --installed | grep -qx "$TARGET"; then
 fi
 
 if ! command -v qemu-system-arm >/dev/null 2>&1; then
-  if [ "$(id -u)" -eq 0 ]; then SUDO=(); elif command -v sudo >/dev/null 2>&1; then SUDO=(sudo); else
-    fail "qemu-system-arm is missing and this user cannot install it (Debian: apt-get install qemu-system-arm)"
+  if ! command -v apt-get >/dev/null 2>&1; then
+    fail "qemu-system-arm is missing and there is no apt-get to install it: install QEMU's Arm system emulator"
+  elif [ "$(id -u)" -eq 0 ]; then SUDO=()
+  elif sudo -n true 2>/dev/null; then SUDO=(sudo -n)
+  else
+    fail "qemu-system-arm is missing and this user cannot install it (Debian: sudo apt-get install qemu-system-arm)"
   fi
   apt() { "${SUDO[@]}" env DEBIAN_FRONTEND=noninteractive apt-get "$@"; }
   apt install -y -q --no-install-recommends qemu-system-arm >"$OUT/apt.log" 2>&1 \
