@@ -246,6 +246,11 @@ class DualEkf:
     its step (``ok = False``, the filter unchanged). Without it the road set before is kept
     (level by default). On a banked road a level model reads the bank as roll and takes
     ``hs`` and ``ix`` far off (docs/validation.md, "Roads with grade and bank").
+
+    ``precision``: the filter's arithmetic, ``"f64"`` (default) or ``"f32"``, a
+    microcontroller's single-precision FPU (the configuration cast once, each sample rounded
+    at the filter, the results read out exactly into the float64 arrays): the computation of
+    ``replay(filter_precision="f32")`` and of dekf-core on a Cortex-M4F, bit for bit.
     """
 
     def __new__(
@@ -254,9 +259,10 @@ class DualEkf:
         tire: Optional[Tire] = None,
         settings: Optional[Settings] = None,
         vx0: float = 0.0,
+        precision: str = "f64",
     ) -> DualEkf: ...
     @staticmethod
-    def from_config(path: _Path, vx0: float = 0.0) -> DualEkf: ...
+    def from_config(path: _Path, vx0: float = 0.0, precision: str = "f64") -> DualEkf: ...
     def step(
         self,
         dt: float,
@@ -308,6 +314,8 @@ class DualEkf:
     def steps(self) -> int: ...
     @property
     def road(self) -> Tuple[float, float, float]: ...
+    @property
+    def precision(self) -> str: ...
     @property
     def time(self) -> Optional[float]: ...
     @property

@@ -197,6 +197,17 @@ def test_replay_in_f32(log: tuple[pathlib.Path, dict], tmp_path: pathlib.Path) -
     assert meta["dekf.config"]["filter_precision"] == "f32"
     with pytest.raises(ValueError, match="filter_precision"):
         dekf.replay(p, tmp_path / "o.mcap", filter_precision="f16")
+    # DualEkf(precision="f32") over read_log's rows is the same computation, bit for bit.
+    r = dekf.read_log(p)
+    v = r["valid"]
+    vx0 = dekf.speed_from_wheels(r["u"][v][0, 1:])
+    f = dekf.DualEkf(vx0=vx0, precision="f32")
+    assert f.precision == "f32" and 'precision="f32"' in repr(f)
+    est = f.run(r["t"][v], r["u"][v], r["z"][v], torques=r["wheel_torques"][v])
+    for i, name in enumerate(dekf.PARAM_NAMES):
+        assert est["params"][-1, i] == s32["params"][name]["value"], name
+    with pytest.raises(ValueError, match="precision"):
+        dekf.DualEkf(precision="f16")
 
 
 def test_replay_errors(log: tuple[pathlib.Path, dict], tmp_path: pathlib.Path) -> None:

@@ -9,7 +9,7 @@
 use crate::cli::FilterPrecision;
 use dekf_core::filter::{Estimate, Freeze, VehicleEstimator, VehicleReport, VehicleSettings};
 use dekf_core::vehicle::state::{NP, NU, NW, NX, NY};
-use dekf_core::vehicle::{FourDof, Outputs, Road};
+use dekf_core::vehicle::{FourDof, Integrator, Outputs, Road};
 use dekf_core::{Error, Float};
 use nalgebra::{SMatrix, SVector};
 
@@ -133,6 +133,35 @@ impl AnyEstimator {
     /// [`VehicleEstimator::state_cov`].
     pub fn state_cov(&self) -> SMatrix<f64, NX, NX> {
         each!(self, e => e.state_cov().map(Float::as_f64))
+    }
+
+    /// [`VehicleEstimator::reset`].
+    pub fn reset(&mut self) {
+        each!(self, e => e.reset());
+    }
+
+    /// [`VehicleEstimator::road`].
+    pub fn road(&self) -> Road<f64> {
+        each!(self, e => e.road().cast())
+    }
+
+    /// The model the estimator runs, in `f64` (for an `f32` estimator its rounded values).
+    pub fn model(&self) -> FourDof<f64> {
+        each!(self, e => e.model().cast())
+    }
+
+    /// The integrator of its discrete transition.
+    pub fn integrator(&self) -> Integrator {
+        each!(self, e => match e {
+            VehicleEstimator::Coupled(f) => f.model().integrator,
+            VehicleEstimator::Independent(f) => f.model().integrator,
+        })
+    }
+
+    /// Whether `iz` and `ix` are coupled to `m, b, hs` by the parallel-axis theorem
+    /// ([`VehicleEstimator::Coupled`]) rather than estimated on their own.
+    pub fn is_coupled(&self) -> bool {
+        each!(self, e => matches!(e, VehicleEstimator::Coupled(_)))
     }
 
     /// [`VehicleEstimator::steps`].

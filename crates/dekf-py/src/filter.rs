@@ -4,8 +4,11 @@
 use crate::arrays::{fixed, mat, out1, out2, state, view1, view2};
 use crate::error::{BindError, BindResult};
 use crate::params::{slip_mode, PySettings, PyVehicleParams};
+use crate::sim::parse_enum;
 use crate::tire::PyTire;
-use dekf_core::filter::{Decision, Freeze, VehicleEstimator, VehicleReport, VehicleSettings};
+use dekf_cli::cli::FilterPrecision;
+use dekf_cli::estimator::AnyEstimator;
+use dekf_core::filter::{Decision, Freeze, VehicleReport, VehicleSettings};
 use dekf_core::vehicle::state::{yx, NP, NU, NW, NX, NY};
 use dekf_core::vehicle::{FourDof, Inertial, Integrator, Road};
 use dekf_core::Error;
@@ -78,29 +81,23 @@ pub fn model_and_settings(
     Ok((model, settings.core(vehicle)?))
 }
 
-/// The estimator of the given vehicle, tyre and settings, at speed `vx0`.
+/// The estimator of the given vehicle, tyre and settings, at speed `vx0`, in `precision`.
 fn build(
     vehicle: &PyVehicleParams,
     tire: &PyTire,
     settings: &PySettings,
     vx0: f64,
-) -> BindResult<VehicleEstimator<f64>> {
+    precision: FilterPrecision,
+) -> BindResult<AnyEstimator> {
     let (model, s) = model_and_settings(vehicle, tire, settings)?;
     if !vx0.is_finite() {
         return Err(Error::NonFinite { what: "initial speed vx0" }.into());
     }
-    let mut est = VehicleEstimator::new(model, &s, vx0)?;
+    let mut est = AnyEstimator::new(&model, &s, vx0, precision)?;
     if settings.freeze {
         est.freeze(true);
     }
     Ok(est)
-}
-
-fn integrator_of(est: &VehicleEstimator<f64>) -> Integrator {
-    match est {
-        VehicleEstimator::Coupled(f) => f.model().integrator,
-        VehicleEstimator::Independent(f) => f.model().integrator,
-    }
 }
 
 /// The per-sample results of a run, row-major.
@@ -184,7 +181,7 @@ impl Rows {
     /// initialised the time.
     fn push(
         &mut self,
-        est: &VehicleEstimator<f64>,
+        est: &AnyEstimator,
         u: &SVector<f64, NU>,
         drive: Option<(&[f64; NW], f64)>,
         rep: Option<&Result<VehicleReport<f64>, Error>>,
@@ -242,7 +239,7 @@ impl Rows {
 /// The loop of `run` (and of the Rust-side benchmark): one `VehicleEstimator::step` per
 /// sample after the first one the filter sees, which only sets the time.
 fn run_loop(
-    est: &mut VehicleEstimator<f64>,
+    est: &mut AnyEstimator,
     last_t: &mut Option<f64>,
     t: ArrayView1<'_, f64>,
     u: ArrayView2<'_, f64>,
@@ -423,7 +420,7 @@ pub fn linearize<'py>(
 #[pyclass(module = "dekf._dekf", name = "DualEkf")]
 #[derive(Debug)]
 pub struct PyDualEkf {
-    est: VehicleEstimator<f64>,
+    est: AnyEstimator,
     vehicle: PyVehicleParams,
     tire: PyTire,
     settings: PySettings,
@@ -438,35 +435,40 @@ fn vec_of<'py, const N: usize>(py: Python<'py>, v: &SVector<f64, N>) -> Bound<'p
 #[pymethods]
 impl PyDualEkf {
     /// A filter for `vehicle` (default: the thesis van), `tire` (default: the thesis tyre)
-    /// and `settings` (default: `Settings()`), starting at speed `vx0` [m/s].
+    /// and `settings` (default: `Settings()`), starting at speed `vx0` [m/s], computing in
+    /// `precision` (`"f64"`, or `"f32"`: a microcontroller's arithmetic, as `dekf replay
+    /// --filter-precision f32`; inputs and results stay float64 arrays).
     #[new]
-    #[pyo3(signature = (vehicle=None, tire=None, settings=None, vx0=0.0))]
+    #[pyo3(signature = (vehicle=None, tire=None, settings=None, vx0=0.0, precision="f64"))]
     fn new(
         vehicle: Option<PyRef<'_, PyVehicleParams>>,
         tire: Option<PyRef<'_, PyTire>>,
         settings: Option<PyRef<'_, PySettings>>,
         vx0: f64,
+        precision: &str,
     ) -> PyResult<Self> {
+        let precision: FilterPrecision = parse_enum("precision", precision)?;
         let vehicle = vehicle.map(|v| v.clone()).unwrap_or_else(PyVehicleParams::thesis);
         let tire = tire.map(|t| t.clone()).unwrap_or_else(PyTire::thesis_tire);
         let settings = match settings {
             Some(s) => s.clone(),
             None => PySettings::default_settings(),
         };
-        let est = build(&vehicle, &tire, &settings, vx0)?;
+        let est = build(&vehicle, &tire, &settings, vx0, precision)?;
         Ok(Self { est, vehicle, tire, freeze_on_reset: settings.freeze, settings, last_t: None })
     }
 
     /// A filter configured by a dekf vehicle configuration file (TOML), as `dekf replay
     /// --vehicle PATH` configures it.
     #[staticmethod]
-    #[pyo3(signature = (path, vx0=0.0))]
-    fn from_config(path: PathBuf, vx0: f64) -> PyResult<Self> {
+    #[pyo3(signature = (path, vx0=0.0, precision="f64"))]
+    fn from_config(path: PathBuf, vx0: f64, precision: &str) -> PyResult<Self> {
+        let precision: FilterPrecision = parse_enum("precision", precision)?;
         let cfg = dekf_cli::config::load(Some(&path), None).map_err(BindError::Config)?;
         if !vx0.is_finite() {
             return Err(BindError::from(Error::NonFinite { what: "initial speed vx0" }).into());
         }
-        let est = VehicleEstimator::new(cfg.model.clone(), &cfg.settings, vx0)
+        let est = AnyEstimator::new(&cfg.model, &cfg.settings, vx0, precision)
             .map_err(BindError::from)?;
         let vehicle = PyVehicleParams::from_config(&cfg);
         let mut settings = PySettings::from_core(&cfg.settings, cfg.model.vehicle.slip_mode);
@@ -656,8 +658,8 @@ impl PyDualEkf {
             Some(p) => fixed::<NP>(p, "p")?,
             None => core::array::from_fn(|i| self.est.estimate().params[i]),
         };
-        let integ = integrator_of(&self.est);
-        Ok(lin_dict(py, self.est.model(), integ, state(x, "x")?, fixed::<NU>(u, "u")?, p, dt)?)
+        let integ = self.est.integrator();
+        Ok(lin_dict(py, &self.est.model(), integ, state(x, "x")?, fixed::<NU>(u, "u")?, p, dt)?)
     }
 
     /// Freezes (`True`) or resumes (`False`) the parameter filter.
@@ -764,15 +766,19 @@ impl PyDualEkf {
         self.settings.clone()
     }
 
+    /// The filter's arithmetic: `"f64"` or `"f32"`.
+    #[getter]
+    fn precision(&self) -> &'static str {
+        self.est.precision().name()
+    }
+
     fn __repr__(&self) -> String {
-        let coupling = match self.est {
-            VehicleEstimator::Coupled(_) => "parallel-axis",
-            VehicleEstimator::Independent(_) => "independent",
-        };
+        let coupling = if self.est.is_coupled() { "parallel-axis" } else { "independent" };
         format!(
-            "DualEkf(coupling={coupling:?}, steps={}, freeze={:?})",
+            "DualEkf(coupling={coupling:?}, steps={}, freeze={:?}, precision={:?})",
             self.steps(),
-            self.freeze_state()
+            self.freeze_state(),
+            self.precision()
         )
     }
 }
