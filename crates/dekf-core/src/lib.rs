@@ -26,7 +26,27 @@
 //!
 //! ## Features
 //! - `std` (default): the `.tir` reader and `std::error::Error`. Without it the crate is
-//!   `no_std` and allocation-free; `nostd-check/` proves it in CI.
+//!   `no_std` and allocation-free; `nostd-check/` proves it in CI, and `embedded/` runs the
+//!   `f32` estimator on a Cortex-M4F under QEMU, bit for bit the host's.
+//!
+//! ## Precision
+//! Everything is generic over [`Float`] (`f32`, `f64`). A configuration built in `f64` (a
+//! TOML file, say) goes to an `f32` estimator with `cast`, once:
+//!
+//! ```
+//! use dekf_core::filter::{VehicleEstimator, VehicleSettings};
+//! use dekf_core::vehicle::FourDof;
+//! use nalgebra::SVector;
+//!
+//! let model = FourDof::<f64>::thesis_van().cast::<f32>();
+//! let settings = VehicleSettings::<f64>::thesis_van().cast::<f32>();
+//! let mut est = VehicleEstimator::new(model, &settings, 20.0_f32)?;
+//! let w = 20.0 / est.model().nominal_rolling_radius();
+//! let u = SVector::from([0.0_f32, w, w, w, w]);
+//! est.step(0.01, &u, &SVector::from([0.0_f32; 4]))?;
+//! assert_eq!(est.steps(), 1);
+//! # Ok::<(), dekf_core::Error>(())
+//! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
