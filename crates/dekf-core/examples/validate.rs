@@ -113,10 +113,20 @@ thread_local! {
     static NLL: std::cell::Cell<(f64, f64)> = const { std::cell::Cell::new((0.0, 0.0)) };
 }
 
+/// `PRECISION`: whether the estimator runs in f32 (`f32`) or f64 (`f64` or unset).
+fn in_f32() -> Result<bool, String> {
+    match std::env::var("PRECISION").as_deref() {
+        Err(_) | Ok("f64") => Ok(false),
+        Ok("f32") => Ok(true),
+        Ok(other) => Err(format!("PRECISION must be f32 or f64, not `{other}`")),
+    }
+}
+
 fn run_one(
     run: &SimRun,
     settings: &VehicleSettings<f64>,
     update: bool,
+    f32: bool,
 ) -> Result<CaseResult, Box<dyn std::error::Error>> {
     let mut obs = tracer();
     NLL.with(|c| c.set((0.0, 0.0)));
@@ -127,10 +137,10 @@ fn run_one(
     }
     let road = common::road_knowledge();
     let model = common::estimator_model();
-    let r = match std::env::var("PRECISION").as_deref() {
-        Err(_) | Ok("f64") => run_case_with(run, model, &settings, update, road, Some(&mut obs))?,
-        Ok("f32") => run_case_in(run, model.cast::<f32>(), &settings.cast(), update, road, None)?,
-        Ok(other) => return Err(format!("PRECISION must be f32 or f64, not `{other}`").into()),
+    let r = if f32 {
+        run_case_in(run, model.cast::<f32>(), &settings.cast(), update, road, None)?
+    } else {
+        run_case_with(run, model, &settings, update, road, Some(&mut obs))?
     };
     if update && env_set("NLL") {
         let (sum, n) = NLL.with(std::cell::Cell::get);
@@ -158,10 +168,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .and_then(|i| args.get(i + 1))
         .map(String::as_str);
     let settings = common::estimator_settings();
-    let precision = match std::env::var("PRECISION").as_deref() {
-        Ok("f32") => ", estimator in f32",
-        _ => "",
-    };
+    let f32 = in_f32()?;
+    let precision = if f32 { ", estimator in f32" } else { "" };
     println!("# dekf validation against the truth simulator ({seeds} noise seeds{precision})\n");
     // `--maneuver` also takes the simulator's other manoeuvres (accel-brake, sine).
     let list: Vec<&str> = only.map_or_else(|| MANEUVERS.to_vec(), |o| vec![o]);
@@ -193,7 +201,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let (mut c_sum, mut c_max, mut c_inside) = (0.0, 0.0f64, 0u32);
                 for seed in 1..=seeds {
                     let run = sim(man, load, seed)?;
-                    let r = run_one(&run, &settings, update)?;
+                    let r = run_one(&run, &settings, update, f32)?;
                     if update && env_set("PERSEED") {
                         eprintln!(
                             "SEED {man} {lname} {seed}: {:+.2?} std {:.2?} gains {:+.2?} share {:+.3}{} radius {:+.2} %{}",
