@@ -33,10 +33,7 @@ fn read(path: &Path, topics: Topics, ts: TimeSource) -> BindResult<LogArrays> {
         match ev.payload {
             // The replay's sample-and-hold: a non-finite input message is skipped.
             Payload::Inputs { wheels, steering, torques } => {
-                inputs.update(ev.time_ns, wheels, steering);
-                if let Some(q) = torques {
-                    inputs.update_torques(ev.time_ns, q);
-                }
+                inputs.take_inputs(ev.time_ns, wheels, steering, torques);
             }
             Payload::Road { grade, bank, bank_rate } => {
                 // As the replay: a rejected message is skipped, the held road kept.

@@ -50,10 +50,7 @@ fn drive(log: &Path) -> Result<Vec<u8>, String> {
         let t = ev.time_ns;
         match ev.payload {
             Payload::Inputs { wheels, steering, torques } => {
-                inputs.update(t, wheels, steering);
-                if let Some(q) = torques {
-                    inputs.update_torques(t, q);
-                }
+                inputs.take_inputs(t, wheels, steering, torques);
             }
             Payload::Road { .. } => return Err(format!("{name}: a road channel: not supported")),
             Payload::Imu { ax, ay, roll_rate, yaw_rate } => {

@@ -566,14 +566,8 @@ impl ReplayState {
         ts.last_time = Some(ev.time_ns);
         match &ev.payload {
             Payload::Inputs { wheels, steering, torques } => {
-                let (mut used, mut skipped) = self.inputs.update(ev.time_ns, *wheels, *steering);
-                if let Some(t) = torques {
-                    if self.inputs.update_torques(ev.time_ns, *t) {
-                        used = true;
-                    } else {
-                        skipped += 1;
-                    }
-                }
+                let (used, skipped) =
+                    self.inputs.take_inputs(ev.time_ns, *wheels, *steering, *torques);
                 let counts = &mut self.topics[i].counts;
                 counts.non_finite += skipped;
                 if used {

@@ -221,6 +221,27 @@ impl InputHold {
         ok
     }
 
+    /// Takes a [`Payload::Inputs`] message at `time_ns`: [`Self::update`] and, when it has
+    /// torques, [`Self::update_torques`]. Returns (whether anything was taken, how many values
+    /// or messages were skipped), as the replay counts them.
+    pub fn take_inputs(
+        &mut self,
+        time_ns: u64,
+        wheels: Option<[f64; 4]>,
+        steering: Option<f64>,
+        torques: Option<[f64; 4]>,
+    ) -> (bool, u64) {
+        let (mut used, mut skipped) = self.update(time_ns, wheels, steering);
+        if let Some(t) = torques {
+            if self.update_torques(time_ns, t) {
+                used = true;
+            } else {
+                skipped += 1;
+            }
+        }
+        (used, skipped)
+    }
+
     /// The held wheel torques at `time_ns`, if not older than [`MAX_TORQUE_AGE_NS`].
     pub fn torques_at(&self, time_ns: u64) -> Option<[f64; 4]> {
         let (t, v) = self.torques?;
@@ -925,6 +946,22 @@ mod tests {
         let later = 200_000_000 + MAX_ROAD_AGE_NS + 1;
         assert_eq!(h.update_road(later, Some(0.0), Some(0.06), None), Ok(()));
         assert_eq!(h.road_at(later).unwrap().bank_rate, 0.0);
+    }
+
+    #[test]
+    fn input_hold_takes_a_message_with_its_torques_as_the_replay_counts_it() {
+        let mut h = InputHold::default();
+        let q = [1.0, 2.0, 3.0, 4.0];
+        assert_eq!(h.take_inputs(0, Some([1.0; 4]), Some(0.1), Some(q)), (true, 0));
+        assert_eq!((h.at(0), h.torques_at(0)), (Some((0.1, [1.0; 4])), Some(q)));
+        // Only torques, finite: taken.
+        assert_eq!(h.take_inputs(10, None, None, Some(q)), (true, 0));
+        // Non-finite torques: skipped and cleared; the wheels' NaN skipped too.
+        let bad = [f64::NAN, 0.0, 0.0, 0.0];
+        assert_eq!(h.take_inputs(20, Some(bad), None, Some(bad)), (false, 2));
+        assert_eq!((h.wheels(), h.torques_at(20)), (Some([1.0; 4]), None));
+        // Without torques: as `update`.
+        assert_eq!(h.take_inputs(30, None, Some(0.2), None), (true, 0));
     }
 
     #[test]
