@@ -81,17 +81,13 @@ pub fn write_log(
     road: bool,
 ) -> Result<()> {
     let mut out = McapOut::create(path)?;
-    let none = BTreeMap::new;
-    let sch = |n: &str| schema::schema(n).unwrap_or_default();
-    let truth_ch =
-        out.json_channel(DEFAULT_TRUTH, schema::TRUTH_SCHEMA, &sch(schema::TRUTH_SCHEMA), none())?;
+    // A JSON channel on `topic` with the schema named `name` (and its JSON Schema).
+    let json = |out: &mut McapOut, topic: &str, name: &str| {
+        out.json_channel(topic, name, &schema::schema(name).unwrap_or_default(), BTreeMap::new())
+    };
+    let truth_ch = json(&mut out, DEFAULT_TRUTH, schema::TRUTH_SCHEMA)?;
     let road_ch = if road && run.config.road != RoadSpec::Level {
-        Some(out.json_channel(
-            DEFAULT_ROAD,
-            schema::ROAD_SCHEMA,
-            &sch(schema::ROAD_SCHEMA),
-            none(),
-        )?)
+        Some(json(&mut out, DEFAULT_ROAD, schema::ROAD_SCHEMA)?)
     } else {
         None
     };
@@ -101,31 +97,11 @@ pub fn write_log(
     }
     let chans = match format {
         FormatArg::Json => Chans::Json {
-            imu: out.json_channel(
-                DEFAULT_IMU,
-                schema::IMU_SCHEMA,
-                &sch(schema::IMU_SCHEMA),
-                none(),
-            )?,
-            wheels: out.json_channel(
-                DEFAULT_WHEELS_JSON,
-                schema::WHEELS_SCHEMA,
-                &sch(schema::WHEELS_SCHEMA),
-                none(),
-            )?,
-            steering: out.json_channel(
-                DEFAULT_STEERING_JSON,
-                schema::STEERING_SCHEMA,
-                &sch(schema::STEERING_SCHEMA),
-                none(),
-            )?,
+            imu: json(&mut out, DEFAULT_IMU, schema::IMU_SCHEMA)?,
+            wheels: json(&mut out, DEFAULT_WHEELS_JSON, schema::WHEELS_SCHEMA)?,
+            steering: json(&mut out, DEFAULT_STEERING_JSON, schema::STEERING_SCHEMA)?,
             torques: if torques {
-                Some(out.json_channel(
-                    DEFAULT_TORQUES_JSON,
-                    schema::TORQUES_SCHEMA,
-                    &sch(schema::TORQUES_SCHEMA),
-                    none(),
-                )?)
+                Some(json(&mut out, DEFAULT_TORQUES_JSON, schema::TORQUES_SCHEMA)?)
             } else {
                 None
             },
