@@ -3,6 +3,7 @@
 //! has a test that builds the bad file here.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::cast_precision_loss)]
 
+use dekf_cli::cli::CompressionArg;
 use dekf_cli::log::json::{
     self as schema, ImuMsg, RoadMsg, Stamp, SteeringMsg, WheelSpeedsMsg, WheelTorquesMsg,
 };
@@ -59,7 +60,11 @@ impl Default for JsonLog {
 
 impl JsonLog {
     fn write(&self, path: &Path, n: usize) {
-        let mut out = McapOut::create(path).unwrap();
+        self.write_with(path, n, CompressionArg::Zstd);
+    }
+
+    fn write_with(&self, path: &Path, n: usize, compression: CompressionArg) {
+        let mut out = McapOut::create_with(path, compression).unwrap();
         let sch = |s: &str| schema::schema(s).unwrap_or(serde_json::json!({}));
         let imu = out
             .json_channel("/imu", self.imu_schema, &sch(schema::IMU_SCHEMA), BTreeMap::new())
@@ -456,6 +461,95 @@ fn a_truncated_file_is_read_up_to_the_damage_with_a_warning() {
     let steps = summary(&js)["steps"].as_u64().unwrap();
     assert!(steps > 100 && steps < 19_999, "{steps}");
     read_back(&d.join("out.mcap"));
+}
+
+/// The file-level records of an MCAP file: `(offset of the opcode, opcode, length)`.
+fn mcap_records(bytes: &[u8]) -> Vec<(usize, u8, u64)> {
+    let mut out = Vec::new();
+    let mut at = 8; // the magic
+    while at + 9 <= bytes.len() {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap());
+        out.push((at, bytes[at], len));
+        at += 9 + usize::try_from(len).unwrap();
+    }
+    out
+}
+
+/// Replays `log` and checks the outcome of a corrupt file: read up to the damage with a
+/// warning (exit 0, an output), or refused (exit 1, no output); never a panic, an abort (a
+/// failed allocation of a corrupt length) or a hang.
+fn replays_up_to_the_damage_or_refuses(log: &Path, what: &str) {
+    let out = log.with_extension("out.mcap");
+    let o = run(dekf().arg("replay").arg(log).arg("-o").arg(&out).arg("--quiet"));
+    let e = stderr(&o);
+    assert!(!e.contains("panicked") && !e.contains("memory allocation"), "{what}: {e}");
+    match o.status.code() {
+        Some(0) => {
+            assert!(e.contains("reading stopped") || e.is_empty(), "{what}: {e}");
+            read_back(&out);
+            std::fs::remove_file(&out).unwrap();
+        }
+        Some(1) => {
+            assert!(e.contains(&*log.file_name().unwrap().to_string_lossy()), "{what}: {e}");
+            assert!(!out.exists(), "{what}: output left behind");
+        }
+        c => panic!("{what}: exit {c:?} (a signal: an abort), stderr: {e}"),
+    }
+}
+
+#[test]
+fn corrupt_lengths_and_shifted_bytes_are_read_up_to_the_damage_never_allocated() {
+    let d = tmpdir("corrupt");
+    // Both a compressed log (lengths at file level and in the chunk headers) and an
+    // uncompressed one (the records inside the chunks in the clear).
+    for (name, compression) in [("zstd", CompressionArg::Zstd), ("plain", CompressionArg::None)] {
+        let log = d.join(format!("{name}.mcap"));
+        JsonLog::default().write_with(&log, 3000, compression);
+        let bytes = std::fs::read(&log).unwrap();
+        let records = mcap_records(&bytes);
+        assert!(records.iter().filter(|r| r.1 == 0x06).count() >= 2, "{name}: one chunk");
+        let bad = d.join(format!("{name}-bad.mcap"));
+        let mut cases: Vec<(String, Vec<u8>)> = Vec::new();
+        // A record's length far beyond the file, and just beyond its end.
+        for (k, &(at, op, _)) in records.iter().enumerate().take(12) {
+            for len in [u64::MAX / 3, bytes.len() as u64] {
+                let mut b = bytes.clone();
+                b[at + 1..at + 9].copy_from_slice(&len.to_le_bytes());
+                cases.push((format!("{name}: record {k} (opcode {op:#04x}) length {len}"), b));
+            }
+        }
+        // Each chunk header's uncompressed size, and (uncompressed log) the first record
+        // inside each chunk.
+        for &(at, _, _) in records.iter().filter(|r| r.1 == 0x06).take(3) {
+            let mut b = bytes.clone();
+            b[at + 25..at + 33].copy_from_slice(&(u64::MAX / 5).to_le_bytes());
+            cases.push((format!("{name}: chunk at {at}, uncompressed size"), b));
+            if compression == CompressionArg::None {
+                let clen = u32::from_le_bytes(bytes[at + 37..at + 41].try_into().unwrap());
+                let first = at + 41 + usize::try_from(clen).unwrap() + 8;
+                let mut b = bytes.clone();
+                b[first + 1..first + 9].copy_from_slice(&(u64::MAX / 7).to_le_bytes());
+                cases.push((format!("{name}: chunk at {at}, its first record's length"), b));
+            }
+        }
+        // Bytes repeated in place (records shifted: lengths read from the middle of data),
+        // at offsets of a fixed pseudo-random sequence.
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        for k in 0..12 {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            let at = 8 + usize::try_from(state >> 33).unwrap() % (bytes.len() - 8);
+            let n = 1 + usize::try_from((state >> 20) % 97).unwrap();
+            let mut b = bytes.clone();
+            let copy = b[at..(at + n).min(bytes.len())].to_vec();
+            b.splice(at..at, copy);
+            cases.push((format!("{name}: {n} bytes repeated at {at} (case {k})"), b));
+        }
+        for (what, b) in &cases {
+            std::fs::write(&bad, b).unwrap();
+            replays_up_to_the_damage_or_refuses(&bad, what);
+        }
+    }
+    no_leftovers(&d, &["zstd.mcap", "plain.mcap", "zstd-bad.mcap", "plain-bad.mcap"]);
 }
 
 #[test]

@@ -1,8 +1,9 @@
 //! Streaming reader of input logs: topics mapped to roles, payloads decoded by their schema
 //! (JSON form or ROS 2 form), messages delivered in time order.
 //!
-//! Memory is bounded: the file is read incrementally (`mcap::io::MessageReader`; memory scales
-//! with the largest chunk), and messages pass through a reorder window of
+//! Memory is bounded: the file is read incrementally (memory scales with the largest chunk,
+//! and a corrupt length field cannot make the reader allocate more than the file holds or
+//! [`MAX_RECORD_BYTES`]), and messages pass through a reorder window of
 //! [`REORDER_WINDOW_NS`] so that a file whose order differs slightly from time order is still
 //! delivered in time order. Anything later than the window is delivered late and the replay
 //! counts it as time going backwards. Messages of the same time are delivered inputs first
@@ -400,10 +401,84 @@ impl<R: Read> Read for Counting<R> {
     }
 }
 
+/// The largest MCAP record the reader accepts [bytes]: a record, a chunk's uncompressed
+/// content or a record inside it (`mcap`'s `record_length_limit`). A corrupt length above it
+/// is an error, not an allocation of that size.
+pub const MAX_RECORD_BYTES: usize = 1 << 30;
+
+/// MCAP messages in file order, pulled from `source` as `mcap::io::MessageReader` pulls them,
+/// but with the reader's buffers bounded by what a corrupt length field can claim: each read
+/// asks for no more than the file still holds (`remaining`), so a length beyond the file's
+/// end meets the end of the file (an error) instead of a buffer of that length, and records
+/// are limited to [`MAX_RECORD_BYTES`].
+struct Messages<R> {
+    source: R,
+    reader: mcap::sans_io::MessageReader,
+    /// Bytes of the file not yet read.
+    remaining: u64,
+    done: bool,
+}
+
+impl<R: Read> Messages<R> {
+    /// Messages of `source`, which holds `readable` bytes (`u64::MAX`: unknown).
+    fn new(source: R, readable: u64) -> Self {
+        let options = mcap::sans_io::LinearReaderOptions::default()
+            .with_record_length_limit(MAX_RECORD_BYTES);
+        Self {
+            source,
+            reader: mcap::sans_io::MessageReader::new_with_options(options),
+            remaining: readable,
+            done: false,
+        }
+    }
+
+    fn get_channel(&self, id: u16) -> Option<Arc<mcap::Channel<'static>>> {
+        self.reader.get_channel(id)
+    }
+}
+
+impl<R: Read> Iterator for Messages<R> {
+    type Item = mcap::McapResult<mcap::Message<'static>>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        use mcap::sans_io::MessageReadEvent;
+        if self.done {
+            return None;
+        }
+        while let Some(event) = self.reader.next_event() {
+            match event {
+                Ok(MessageReadEvent::ReadRequest(need)) => {
+                    // Zero bytes (nothing left) tells the reader the file has ended.
+                    let want = need.min(usize::try_from(self.remaining).unwrap_or(usize::MAX));
+                    let read = loop {
+                        match self.source.read(self.reader.insert(want)) {
+                            Ok(n) => break n,
+                            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                            Err(e) => {
+                                self.done = true;
+                                return Some(Err(e.into()));
+                            }
+                        }
+                    };
+                    self.remaining = self.remaining.saturating_sub(read as u64);
+                    self.reader.notify_read(read);
+                }
+                Ok(MessageReadEvent::Message(m)) => return Some(Ok(m)),
+                Err(e) => {
+                    self.done = true;
+                    return Some(Err(e));
+                }
+            }
+        }
+        self.done = true;
+        None
+    }
+}
+
 /// The reader.
 pub struct InputReader {
     path: PathBuf,
-    inner: mcap::io::MessageReader<Counting<BufReader<File>>>,
+    inner: Messages<Counting<BufReader<File>>>,
     topics: Topics,
     time_source: TimeSource,
     /// Per channel id: its role, found on first sight (a handful of ids: a table, no hashing
@@ -440,12 +515,15 @@ impl InputReader {
     /// Opens a log. Errors when the file cannot be opened.
     pub fn open(path: &Path, topics: Topics, time_source: TimeSource) -> Result<Self> {
         let file = File::open(path).map_err(|e| anyhow!("{}: cannot open: {e}", path.display()))?;
-        let file_size = file.metadata().map(|m| m.len()).unwrap_or(0);
+        let meta = file.metadata().ok();
+        let file_size = meta.as_ref().map_or(0, |m| m.len());
+        // A pipe or a device has no known length: its reads are not bounded by one.
+        let readable = meta.filter(|m| m.is_file()).map_or(u64::MAX, |m| m.len());
         let count = Arc::new(AtomicU64::new(0));
         let src = Counting { inner: BufReader::with_capacity(1 << 16, file), count: count.clone() };
         Ok(Self {
             path: path.to_path_buf(),
-            inner: mcap::io::MessageReader::new(src),
+            inner: Messages::new(src, readable),
             topics,
             time_source,
             roles: Vec::new(),
