@@ -48,10 +48,12 @@ VERTICAL_STIFFNESS = 209651.5
 [LONGITUDINAL_COEFFICIENTS]
 PCX1 = 1.579
 PDX1 = 1.0422
+PKX1 = 21.687
 [LATERAL_COEFFICIENTS]
 PCY1 = 1.3332
 PDY1 = 0.8784
 PKY1 = -15.314
+PKY2 = 1.7044
 [ALIGNING_COEFFICIENTS]
 QCZ1 = 1.2793
 QDZ1 = 0.08993
@@ -507,6 +509,89 @@ fn non_positive_shape_factors_are_errors() {
         assert_error(&text, TirErrorKind::NonPositive, Some(line_of(&text, key)), Some(key));
         assert_error(&without(key), TirErrorKind::MissingKey, None, Some(key));
     }
+}
+
+#[test]
+fn a_tyre_without_longitudinal_slip_stiffness_is_an_error() {
+    assert_error(&without("PKX1"), TirErrorKind::MissingKey, None, Some("PKX1"));
+    let text = with("PKX1", "PKX1 = 0");
+    assert_error(&text, TirErrorKind::NonPositive, Some(line_of(&text, "PKX1")), Some("PKX1"));
+}
+
+#[test]
+fn scaling_factors_and_reference_speed_must_be_positive_when_given() {
+    for key in ["LONGVL", "LFZO", "LMUX", "LMUY", "LKX", "LKY", "LCX", "LCY"] {
+        for bad in ["0", "-1"] {
+            // After the PKY1 line, in its section or not: keys are matched by section, so
+            // the scaling factors go into theirs.
+            let text = if key == "LONGVL" {
+                with("LONGVL", &format!("LONGVL = {bad}"))
+            } else {
+                format!("{MINIMAL}[SCALING_COEFFICIENTS]\n{key} = {bad}\n")
+            };
+            assert_error(&text, TirErrorKind::NonPositive, Some(line_of(&text, key)), Some(key));
+        }
+    }
+    // Given and positive, or not given (the default 1): fine.
+    parse(&format!("{MINIMAL}[SCALING_COEFFICIENTS]\nLMUY = 0.3\n")).unwrap();
+}
+
+#[test]
+fn implausible_radius_load_and_friction_are_errors_in_si() {
+    let out = |value: &str, range: &'static str| TirErrorKind::OutOfRange {
+        value: value.to_owned(),
+        range,
+    };
+    // A radius of 30 m: a file in centimetres that says metres.
+    let text = with("UNLOADED_RADIUS", "UNLOADED_RADIUS = 30");
+    let line = line_of(&text, "UNLOADED_RADIUS");
+    assert_error(&text, out("30", "0.1 to 2.5 m"), Some(line), Some("UNLOADED_RADIUS"));
+    assert_eq!(
+        parse(&text).unwrap_err().to_string(),
+        format!(
+            "test.tir:{line}: key UNLOADED_RADIUS: 30 is outside 0.1 to 2.5 m (in SI, after \
+             [UNITS]): a typo or a unit slip"
+        )
+    );
+    // The same number in millimetres is a radius too small, and 350 mm is fine.
+    let mm = |r: &str| {
+        with("LENGTH = 'meter'", "LENGTH = 'mm'")
+            .replace("UNLOADED_RADIUS = 0.35", &format!("UNLOADED_RADIUS = {r}"))
+            .replace("WIDTH = 0.205", "WIDTH = 205")
+    };
+    let text = mm("30");
+    assert_error(
+        &text,
+        out("0.03", "0.1 to 2.5 m"),
+        Some(line_of(&text, "UNLOADED_RADIUS")),
+        Some("UNLOADED_RADIUS"),
+    );
+    assert!(parse(&mm("350")).is_ok(), "{:?}", parse(&mm("350")).err());
+    let text = with("FNOMIN", "FNOMIN = 4");
+    assert_error(&text, out("4", "100 N to 1 MN"), Some(line_of(&text, "FNOMIN")), Some("FNOMIN"));
+    for key in ["PDX1", "PDY1"] {
+        let text = with(key, &format!("{key} = 50"));
+        let range = "0 to 5 (a peak friction coefficient)";
+        assert_error(&text, out("50", range), Some(line_of(&text, key)), Some(key));
+    }
+}
+
+#[test]
+fn a_tyre_without_slip_stiffness_at_its_loads_is_an_error() {
+    let none = |keys: &'static str, load: &str| TirErrorKind::NoSlipStiffness {
+        keys,
+        load: load.to_owned(),
+    };
+    // PKY4 = 0: Ky = PKY1 Fz0 sin(0) (4.E25); PKY2 = 0: Fz / (PKY2 Fz0) is infinite and Ky
+    // PKY1 Fz0 sin(PKY4 pi / 2), zero to rounding for PKY4 = 2.
+    let text = format!("{MINIMAL}[LATERAL_COEFFICIENTS]\nPKY4 = 0\n");
+    assert_error(&text, none("PKY1, PKY2, PKY4", "0.5"), None, None);
+    let text = with("PKY2", "PKY2 = 0");
+    assert_error(&text, none("PKY1, PKY2, PKY4", "0.5"), None, None);
+    // Kx = Fz (PKX1 + PKX2 dfz) exp(PKX3 dfz) (4.E15): zero at twice FNOMIN for PKX2 = -PKX1.
+    let text = format!("{MINIMAL}[LONGITUDINAL_COEFFICIENTS]\nPKX2 = -21.687\n");
+    assert_error(&text, none("PKX1, PKX2, PKX3", "2"), None, None);
+    assert!(parse(&text).unwrap_err().to_string().contains("(or not finite) at 2 x FNOMIN"));
 }
 
 #[test]

@@ -25,7 +25,12 @@
 //!
 //! After reading, the values the Magic Formula cannot do without are checked (the file's
 //! line is named in the error): `FNOMIN`, `UNLOADED_RADIUS`, `PCX1`, `PDX1`, `PCY1`, `PDY1`,
-//! `QCZ1` present and positive, `PKY1` present and negative (ISO-W sign convention).
+//! `QCZ1`, `PKX1` present and positive, `PKY1` present and negative (ISO-W sign convention);
+//! `LONGVL` and the scaling factors `LFZO`, `LMUX`, `LMUY`, `LKX`, `LKY`, `LCX`, `LCY`
+//! positive when given; `UNLOADED_RADIUS` from 0.1 to 2.5 m, `FNOMIN` from 100 N to 1 MN and
+//! the peak friction coefficients `PDX1`, `PDY1` at most 5, in SI (a value outside is a unit
+//! slip or a typo); and the longitudinal and cornering slip stiffnesses at least `0.1 Fz` per
+//! unit slip and finite from half to twice `FNOMIN`.
 //!
 //! No input makes this reader panic: every problem is a [`TirError`].
 
@@ -34,7 +39,7 @@ use std::path::Path;
 
 use super::coefficients::{Dim, MfCoefficients, TirKey};
 use super::magic_formula::{MagicFormula, MfVersion, TireSide};
-use crate::real::Float;
+use crate::real::{Float, Real};
 
 /// The coefficient table the reader assigns from (section, key, dimension).
 const KEYS: &[TirKey] = MfCoefficients::<f64>::KEYS;
@@ -68,8 +73,29 @@ const KNOWN_SECTIONS: &[&str] = &[
     "TURNSLIP_COEFFICIENTS",
 ];
 
-/// Coefficients that must be present and strictly positive (shape factors and peak friction).
-const POSITIVE_KEYS: &[&str] = &["PCX1", "PDX1", "PCY1", "PDY1", "QCZ1"];
+/// Coefficients that must be present and strictly positive (shape factors, peak friction and
+/// the longitudinal slip stiffness: without `PKX1` a tyre has no longitudinal force).
+const POSITIVE_KEYS: &[&str] = &["PCX1", "PDX1", "PCY1", "PDY1", "QCZ1", "PKX1"];
+
+/// Entries that, when given, must be strictly positive: the reference speed, and the scaling
+/// factors of the nominal load, the friction, the slip stiffnesses and the shape factors (a
+/// negative one turns a force around, zero removes it).
+const POSITIVE_IF_GIVEN: &[&str] = &["LONGVL", "LFZO", "LMUX", "LMUY", "LKX", "LKY", "LCX", "LCY"];
+
+/// The smallest slip stiffness per newton of load [1/unit slip] a usable tyre has from half
+/// to twice `FNOMIN` (road tyres: 10 to 40).
+const MIN_SLIP_STIFFNESS: f64 = 0.1;
+
+/// Entries whose value in SI must lie in a physically possible range, `(key, min, max,
+/// range as the error says it)`: outside it, a unit slip or a typo (the check is after the
+/// `[UNITS]` conversion, so a file in millimetres passes).
+const RANGES: &[(&str, f64, f64, &str)] = &[
+    ("UNLOADED_RADIUS", 0.1, 2.5, "0.1 to 2.5 m"),
+    ("FNOMIN", 100.0, 1.0e6, "100 N to 1 MN"),
+    // The peak friction coefficients at the nominal load.
+    ("PDX1", 0.0, 5.0, "0 to 5 (a peak friction coefficient)"),
+    ("PDY1", 0.0, 5.0, "0 to 5 (a peak friction coefficient)"),
+];
 
 /// What is wrong with a `.tir` file (the file, line and key are in [`TirError`]).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -98,6 +124,21 @@ pub enum TirErrorKind {
     UnsupportedVersion,
     /// `PKY1` is not negative: the data is not in the ISO-W sign convention of `.tir` files.
     WrongSignConvention,
+    /// The slip stiffness the coefficients `keys` give is below a tyre's (`0.1 Fz` per unit
+    /// slip) or not finite at `load` times `FNOMIN`.
+    NoSlipStiffness {
+        /// The coefficients of that stiffness.
+        keys: &'static str,
+        /// The load, as a multiple of `FNOMIN`.
+        load: String,
+    },
+    /// A value (in SI, as written in `value`) outside its physically possible `range`.
+    OutOfRange {
+        /// The value in SI.
+        value: String,
+        /// The possible range, in words.
+        range: &'static str,
+    },
 }
 
 impl fmt::Display for TirErrorKind {
@@ -119,6 +160,17 @@ impl fmt::Display for TirErrorKind {
             ),
             TirErrorKind::WrongSignConvention => {
                 f.write_str("must be negative (ISO-W sign convention of .tir data)")
+            }
+            TirErrorKind::NoSlipStiffness { keys, load } => write!(
+                f,
+                "the slip stiffness of {keys} is below {MIN_SLIP_STIFFNESS} Fz per unit slip \
+                 (or not finite) at {load} x FNOMIN: a tyre without force there"
+            ),
+            TirErrorKind::OutOfRange { value, range } => {
+                write!(
+                    f,
+                    "{value} is outside {range} (in SI, after [UNITS]): a typo or a unit slip"
+                )
             }
         }
     }
@@ -532,6 +584,22 @@ impl<'o> Reader<'o> {
             }
         }
 
+        for &key in POSITIVE_IF_GIVEN {
+            if let Some((v, line)) = find(key) {
+                if v <= 0.0 {
+                    return Err(self.error(Some(line), Some(key), TirErrorKind::NonPositive));
+                }
+            }
+        }
+        for &(key, min, max, range) in RANGES {
+            if let Some((v, line)) = find(key) {
+                if !(min..=max).contains(&v) {
+                    let kind = TirErrorKind::OutOfRange { value: format!("{v}"), range };
+                    return Err(self.error(Some(line), Some(key), kind));
+                }
+            }
+        }
+
         match find("PKY1") {
             None => return Err(self.error(None, Some("PKY1"), TirErrorKind::MissingKey)),
             Some((v, line)) if v >= 0.0 => {
@@ -540,6 +608,24 @@ impl<'o> Reader<'o> {
             Some(_) => {}
         }
 
-        Ok(MagicFormula { coeffs, version, side: self.side })
+        let mf = MagicFormula { coeffs, version, side: self.side };
+        // The slip stiffnesses over the loads a tyre carries (half to twice FNOMIN, Pacejka
+        // 2012 4.E15 and 4.E25), per newton of load: road tyres have 10 to 40 per unit slip,
+        // below `MIN_SLIP_STIFFNESS` (or not finite) is a tyre without longitudinal or lateral
+        // force there (`PKY4 = 0`: no cornering stiffness; `PKY2 = 0`: `sin(PKY4 pi / 2)`,
+        // none for the usual `PKY4` of 2).
+        let fz0 = mf.coeffs.fnomin;
+        for scale in [0.5, 1.0, 2.0] {
+            let fz = fz0 * T::of(scale);
+            let ky = Real::abs(mf.cornering_stiffness(fz));
+            let kx = Real::abs(mf.slip_stiffness(fz));
+            for (keys, k) in [("PKY1, PKY2, PKY4", ky), ("PKX1, PKX2, PKX3", kx)] {
+                if !(k.as_f64().is_finite() && k.as_f64() >= MIN_SLIP_STIFFNESS * fz.as_f64()) {
+                    let kind = TirErrorKind::NoSlipStiffness { keys, load: format!("{scale}") };
+                    return Err(self.error(None, None, kind));
+                }
+            }
+        }
+        Ok(mf)
     }
 }
