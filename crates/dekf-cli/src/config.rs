@@ -14,6 +14,7 @@ use dekf_core::filter::{
 };
 use dekf_core::tire::{MagicFormula, SlipMode};
 use dekf_core::vehicle::params::MAX_IMU_OFFSET;
+use dekf_core::vehicle::state::px;
 use dekf_core::vehicle::{FourDof, Inertial, VehicleParams};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -315,6 +316,10 @@ fn check_range(section: &str, key: &str, v: f64, lo: f64, hi: f64, unit: &str) -
     Ok(())
 }
 
+/// The smallest standard deviation a `[filter]` key takes (SI units): the filter squares it,
+/// and below about 1e-19 the square is no longer a normal `f32`.
+const MIN_STD: f64 = 1e-6;
+
 fn check_inertial(section: &str, i: &InertialSection, wheelbase: f64) -> Result<()> {
     check_range(section, "mass", i.mass, 300.0, 40_000.0, "kg")?;
     if !(i.b > 0.0 && i.b < wheelbase) {
@@ -540,8 +545,11 @@ impl ConfigFile {
             match v {
                 None => Ok(default),
                 Some(x) => {
-                    if !(x > 0.0 && x <= hi) {
-                        bail!("[filter] {name} = {x}: must be > 0 and <= {hi} (SI units)");
+                    // Squared in the filter: a smaller one would underflow (f32 too).
+                    if !(x >= MIN_STD && x <= hi) {
+                        bail!(
+                            "[filter] {name} = {x:?}: must be >= {MIN_STD:?} and <= {hi} (SI units)"
+                        );
                     }
                     Ok(x)
                 }
@@ -631,6 +639,19 @@ impl ConfigFile {
         };
         let max_gap = std_or("max_gap", f.max_gap, 0.5, 60.0)?;
         let latency = self.latency.unwrap_or_default().checked()?;
+        // The first guess inside the filter's own bounds (`VehicleSettings::p_min`, `p_max`,
+        // set from the empty vehicle and the wheelbase), named here rather than when the
+        // filter starts at the log's first IMU sample.
+        let guess = settings.initial.to_array();
+        for (k, name) in px::NAMES.iter().enumerate() {
+            let (v, lo, hi) = (guess[k], settings.p_min[k], settings.p_max[k]);
+            if !(lo..=hi).contains(&v) {
+                bail!(
+                    "[initial] {name} = {v:?}: outside the filter's bounds {lo} to {hi} (SI units; \
+                     from [vehicle.empty] and the wheelbase)"
+                );
+            }
+        }
         Ok(Config {
             model: FourDof::new(vehicle, tire),
             settings,
@@ -985,6 +1006,35 @@ mod tests {
             Ok(_) => panic!("accepted"),
             Err(e) => format!("{e:#}"),
         }
+    }
+
+    /// The default with `replace` replaced by `by` in the `[initial]` section.
+    fn with_initial(replace: &str, by: &str) -> String {
+        let t = default_toml();
+        let (head, tail) = t.split_at(t.find("[initial]").unwrap());
+        assert!(tail.contains(replace), "{replace}");
+        format!("{head}{}", tail.replacen(replace, by, 1))
+    }
+
+    #[test]
+    fn a_first_guess_outside_the_filter_bounds_is_named() {
+        // Inside the wheelbase (0 < b < 2.7 m) but outside the filter's 0.1 to 0.9 of it.
+        let e = build_err(&with_initial("b = 1.3", "b = 0.2"));
+        assert!(e.contains("[initial] b = 0.2: outside the filter's bounds 0.27"), "{e}");
+        // A plausible mass (300 to 40000 kg), but more than 4 times the empty van's.
+        let e = build_err(&with_initial("mass = 2200.0", "mass = 30000.0"));
+        assert!(e.contains("[initial] mass = 30000.0: outside") && e.contains("8800"), "{e}");
+        // The bounds themselves are accepted.
+        let ok = with_initial("mass = 2200.0", "mass = 8800.0");
+        ConfigFile::parse(&ok, "v").unwrap().build(Path::new("."), None).unwrap();
+    }
+
+    #[test]
+    fn a_standard_deviation_whose_square_underflows_is_refused() {
+        let e = build_err(&with("ax_std = ", "ax_std = 1e-300 #"));
+        assert!(e.contains("[filter] ax_std = 1e-300: must be >= 1e-6"), "{e}");
+        let ok = with("ax_std = ", "ax_std = 1e-6 #");
+        ConfigFile::parse(&ok, "v").unwrap().build(Path::new("."), None).unwrap();
     }
 
     #[test]
