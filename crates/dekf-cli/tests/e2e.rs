@@ -421,6 +421,41 @@ fn not_an_mcap_file_is_an_error_and_leaves_no_output() {
 }
 
 #[test]
+fn no_output_overwrites_the_input_or_another_output() {
+    let d = tmpdir("clobber");
+    let log = d.join("in.mcap");
+    JsonLog::default().write(&log, 50);
+    let before = std::fs::read(&log).unwrap();
+    let spelled = d.join("sub").join("..").join("in.mcap");
+    std::fs::create_dir(d.join("sub")).unwrap();
+    let link = d.join("link.mcap");
+    std::os::unix::fs::symlink(&log, &link).unwrap();
+    let out = d.join("out.mcap");
+    for (what, extra, expect) in [
+        ("-o, spelled otherwise", vec![spelled.as_os_str()], "the output (-o) would overwrite"),
+        ("-o, a link to it", vec![link.as_os_str()], "the output (-o) would overwrite"),
+        ("--csv", vec![out.as_os_str(), "--csv".as_ref(), log.as_os_str()], "(--csv) would"),
+        (
+            "--summary-json",
+            vec![out.as_os_str(), "--summary-json".as_ref(), spelled.as_os_str()],
+            "(--summary-json) would",
+        ),
+        (
+            "--csv onto -o",
+            vec![out.as_os_str(), "--csv".as_ref(), out.as_os_str()],
+            "-o and --csv name the same file",
+        ),
+    ] {
+        // `extra`: the -o path, then any more arguments.
+        let o = run(dekf().arg("replay").arg(&log).arg("--quiet").arg("-o").args(extra));
+        assert_eq!(o.status.code(), Some(1), "{what}: {}", stderr(&o));
+        assert!(stderr(&o).contains(expect), "{what}: {}", stderr(&o));
+        assert_eq!(std::fs::read(&log).unwrap(), before, "{what}: the input changed");
+        no_leftovers(&d, &["in.mcap", "link.mcap", "sub"]);
+    }
+}
+
+#[test]
 fn a_missing_file_and_usage_errors_have_their_exit_codes() {
     let o = run(dekf().args(["replay", "/nonexistent/x.mcap"]));
     assert_eq!(o.status.code(), Some(1));

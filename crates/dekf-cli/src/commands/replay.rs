@@ -231,6 +231,37 @@ pub fn run_command(cmd: &ReplayCommand, quiet: bool) -> Result<Summary> {
     run_with(&cmd.args, precision, quiet)
 }
 
+/// `path` as the file system names it: canonical when it exists, else its canonical directory
+/// and its file name (the path itself when the directory does not exist either: creating the
+/// file then fails and says so).
+fn resolved(path: &Path) -> PathBuf {
+    if let Ok(p) = path.canonicalize() {
+        return p;
+    }
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    match (dir.canonicalize(), path.file_name()) {
+        (Ok(dir), Some(name)) => dir.join(name),
+        _ => path.to_path_buf(),
+    }
+}
+
+/// Refuses outputs (`(flag, path)`) that would overwrite the input log or one another,
+/// however the paths are spelled (`./`, `..`, symbolic links): the rename into place would
+/// replace the recording.
+fn check_outputs(log: &Path, outputs: &[(&str, &Path)]) -> Result<()> {
+    let input = resolved(log);
+    let seen: Vec<PathBuf> = outputs.iter().map(|(_, p)| resolved(p)).collect();
+    for (k, ((flag, p), r)) in outputs.iter().zip(&seen).enumerate() {
+        if *r == input {
+            anyhow::bail!("{}: the output ({flag}) would overwrite the input", p.display());
+        }
+        if let Some(j) = seen[..k].iter().position(|q| q == r) {
+            anyhow::bail!("{}: {} and {flag} name the same file", p.display(), outputs[j].0);
+        }
+    }
+    Ok(())
+}
+
 /// Runs the replay, the output channels' floats written as `precision` says.
 pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<Summary> {
     let started = Instant::now();
@@ -245,9 +276,10 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
     .with_road(road_topic(&cfg, args))
     .with_latency(cfg.latency);
     let out_path = args.output.clone().unwrap_or_else(|| default_output(&args.log));
-    if out_path == args.log {
-        anyhow::bail!("{}: the output would overwrite the input", out_path.display());
-    }
+    let mut outputs = vec![("-o", out_path.as_path())];
+    outputs.extend(args.csv.as_deref().map(|p| ("--csv", p)));
+    outputs.extend(args.summary_json.as_deref().map(|p| ("--summary-json", p)));
+    check_outputs(&args.log, &outputs)?;
     let reader = InputReader::open(&args.log, topics.clone(), args.time_source)?;
     let mut out = McapOut::create_with(&out_path, args.compression)?;
     out.set_precision(precision);
