@@ -50,15 +50,8 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         }};
     }
     say!("{}", args.log.display());
-    say!(
-        "{:<20} {:<28} {:>9} {:>9} {:>10} {:>10}",
-        "topic",
-        "role",
-        "messages",
-        "rate Hz",
-        "start s",
-        "span s"
-    );
+    // `(topic, role, messages, rate, start, span)`, printed once the columns' widths are known.
+    let mut rows: Vec<(String, String, u64, f64, f64, f64)> = Vec::new();
     let (mut imu, mut wheels, mut steering, mut truth) = (false, false, false, false);
     let (mut torques, mut road) = (false, false);
     for (topic, s) in &stats {
@@ -110,15 +103,21 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         let first = s.first.unwrap_or(0);
         let span = (s.last - first) as f64 * 1e-9;
         let rate = if span > 0.0 { (s.n.saturating_sub(1)) as f64 / span } else { 0.0 };
-        say!(
-            "{:<20} {:<28} {:>9} {:>9.1} {:>10.3} {:>10.3}",
-            topic,
-            name,
-            s.n,
-            rate,
-            first as f64 * 1e-9,
-            span
-        );
+        rows.push((topic.clone(), name, s.n, rate, first as f64 * 1e-9, span));
+    }
+    let tw = rows.iter().map(|r| r.0.chars().count()).chain([20]).max().unwrap_or(20);
+    let rw = rows.iter().map(|r| r.1.chars().count()).chain([28]).max().unwrap_or(28);
+    say!(
+        "{:<tw$} {:<rw$} {:>9} {:>9} {:>10} {:>10}",
+        "topic",
+        "role",
+        "messages",
+        "rate Hz",
+        "start s",
+        "span s"
+    );
+    for (topic, name, n, rate, start, span) in &rows {
+        say!("{topic:<tw$} {name:<rw$} {n:>9} {rate:>9.1} {start:>10.3} {span:>10.3}");
     }
     for w in &reader.warnings {
         say!("warning: {w}");
