@@ -63,6 +63,7 @@ class VehicleParams:
     steering_lag: float
     load_transfer_iterations: int
     imu_position: Optional[List[float]]
+    imu_rotation: Optional[List[float]]
     mass: float
     b: float
     hs: float
@@ -86,6 +87,7 @@ class VehicleParams:
         steering_lag: Optional[float] = None,
         load_transfer_iterations: Optional[int] = None,
         imu_position: Optional[Sequence[float]] = None,
+        imu_rotation: Optional[Sequence[float]] = None,
         mass: Optional[float] = None,
         b: Optional[float] = None,
         hs: Optional[float] = None,
@@ -376,6 +378,7 @@ def simulate(
     latency_torques: float = 0.0,
     road: str = "level",
     road_channel: bool = True,
+    imu_rotation: Optional[Sequence[float]] = None,
 ) -> Dict[str, Any]: ...
 def validate(
     maneuver: str,
@@ -412,6 +415,7 @@ def read_log(
     topic_torques: Optional[str] = None,
     latency: Optional[Dict[str, float]] = None,
     topic_road: Optional[str] = None,
+    imu_rotation: Optional[Sequence[float]] = None,
 ) -> Dict[str, Any]: ...
 def replay(
     path: _Path,

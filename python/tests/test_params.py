@@ -17,7 +17,7 @@ VEHICLE_KEYS = [
     "wheelbase", "track_front", "track_rear", "wheel_radius", "unsprung_mass",
     "roll_stiffness", "roll_damping", "steering_ratio", "pitch_stiffness", "front_roll_share",
     "wheel_inertia", "rolling_resistance", "steering_lag", "load_transfer_iterations",
-    "imu_position", "mass", "b", "hs", "iz", "ix",
+    "imu_position", "imu_rotation", "mass", "b", "hs", "iz", "ix",
 ]
 
 
@@ -130,6 +130,45 @@ def test_vehicle_imu_position(tmp_path: pathlib.Path) -> None:
     p.write_text(w.to_toml().replace("[-0.9, 0.25, 0.1]", "[-900.0, 250.0, 100.0]"))
     with pytest.raises(dekf.ConfigError, match=r"\[vehicle\] imu_position"):
         dekf.VehicleParams.from_toml(p)
+
+
+def test_vehicle_imu_rotation_and_a_turned_imu_s_log(tmp_path: pathlib.Path) -> None:
+    """``imu_rotation`` round-trips like the other keys, is refused in degrees, and a log from
+    a turned IMU read with it gives the aligned IMU's measurements (the same noise draws in
+    other axes) and the same estimate; without it the estimate is off."""
+    v = dekf.VehicleParams()
+    assert v.imu_rotation is None and "imu_rotation=None," in repr(v)
+    rot = [0.02, -0.035, 0.05]
+    w = dekf.VehicleParams(imu_rotation=rot)
+    assert w.imu_rotation == rot and dekf.VehicleParams.from_dict(w.to_dict()) == w
+    p = tmp_path / "rot.toml"
+    p.write_text(w.to_toml())
+    assert "imu_rotation = [0.02, -0.035, 0.05]" in p.read_text()
+    assert dekf.VehicleParams.from_toml(p) == w
+    with pytest.raises(dekf.InvalidParameterError, match="radians, not degrees"):
+        dekf.VehicleParams(imu_rotation=(0.0, 0.0, 180.0))
+    aligned = dekf.simulate("dlc", "load1", output=tmp_path / "aligned.mcap")
+    turned = dekf.simulate("dlc", "load1", output=tmp_path / "turned.mcap", imu_rotation=rot)
+    # simulate's z is the turned IMU's readings taken back into the body's axes: the aligned
+    # IMU's up to the few-percent share of the other axes' noise the small turn mixes in
+    # (0.05 rad of the 0.03 m/s^2 accelerometer noise; gravity's 0.34 m/s^2 in ax when
+    # ignored).
+    np.testing.assert_allclose(turned["z"], aligned["z"], atol=0.01)
+    a = dekf.read_log(tmp_path / "aligned.mcap")
+    t = dekf.read_log(tmp_path / "turned.mcap", imu_rotation=rot)
+    np.testing.assert_allclose(t["z"], a["z"], atol=0.01)
+    np.testing.assert_allclose(t["z"], turned["z"], rtol=0, atol=1e-12)  # through the log
+    ignored = dekf.read_log(tmp_path / "turned.mcap")
+    assert np.abs(ignored["z"][:, 3] - a["z"][:, 3]).mean() > 0.2  # ax reads gravity's pitch
+    with pytest.raises(dekf.InvalidParameterError, match="imu_rotation"):
+        dekf.read_log(tmp_path / "turned.mcap", imu_rotation=(0.0, 0.0, 180.0))
+    toml = tmp_path / "vehicle.toml"
+    toml.write_text(w.to_toml())
+    mass = lambda log, veh=None: dekf.replay(  # noqa: E731
+        log, tmp_path / "o.mcap", vehicle=veh)["params"]["mass"]["value"]
+    reference = mass(tmp_path / "aligned.mcap")
+    assert mass(tmp_path / "turned.mcap", toml) == pytest.approx(reference, rel=0.005)
+    assert abs(mass(tmp_path / "turned.mcap") / reference - 1.0) > 0.03
 
 
 def test_vehicle_toml_round_trip(tmp_path: pathlib.Path) -> None:

@@ -7,6 +7,7 @@
 //! road-wheel angle through the steering ratio (eq. 5.2, NOTES item 17).
 
 use dekf_core::vehicle::state::{sx, ux, yx, NU, NX, NY};
+use dekf_core::vehicle::ImuRotation;
 use nalgebra::SVector;
 
 /// The measurement vector `[yaw_rate, ay, roll_rate, ax]` from an IMU sample (NaN = missing).
@@ -17,6 +18,20 @@ pub fn measurement(ax: f64, ay: f64, roll_rate: f64, yaw_rate: f64) -> SVector<f
     z[yx::ROLL_RATE] = roll_rate;
     z[yx::AX] = ax;
     z
+}
+
+/// The measurement from an IMU sample read in the IMU's axes, specific force `accel` and rates
+/// `rate` (`[x, y, z]`, NaN = missing), taken into the body's by the IMU's mounting `mount`
+/// (`[vehicle] imu_rotation`; the identity passes the four values it uses through unchanged):
+/// the body's `x`, `y` specific force and `x` (roll), `z` (yaw) rates. A body component that
+/// needs a missing one (a turned IMU whose log has no `az` or `pitch_rate`) is NaN: missing.
+pub fn imu_measurement(accel: [f64; 3], rate: [f64; 3], mount: &ImuRotation) -> SVector<f64, NY> {
+    if mount.is_identity() {
+        return measurement(accel[0], accel[1], rate[0], rate[2]);
+    }
+    let f = mount.to_body(accel);
+    let w = mount.to_body(rate);
+    measurement(f[0], f[1], w[0], w[2])
 }
 
 /// The model input `[delta, omega_fl, omega_fr, omega_rl, omega_rr]` from the steering-wheel
@@ -90,5 +105,39 @@ mod tests {
         let xb = SVector::<f64, NX>::from(rigid([20.0, 1.0, 0.0, 0.0, 0.0]));
         assert!(sideslip(&xb) > 0.0);
         assert!((speed_from_wheels([w; 4], r) - 20.0).abs() < 1e-12);
+    }
+    /// A turned IMU: its reading taken back into the body's axes is the body's measurement,
+    /// with the signs of a backwards and an upside-down mounting spelled out.
+    #[test]
+    fn a_turned_imu_reads_back_into_the_body_axes() {
+        use core::f64::consts::PI;
+        let (f, w) = ([1.2, 3.4, 9.81], [0.05, -0.01, 0.3]);
+        let body = measurement(f[0], f[1], w[0], w[2]);
+        for mount in [
+            ImuRotation { roll: 0.0, pitch: 0.0, yaw: PI },
+            ImuRotation { roll: PI, pitch: 0.0, yaw: 0.0 },
+            ImuRotation { roll: 0.02, pitch: -0.03, yaw: 0.05 },
+        ] {
+            let z = imu_measurement(mount.to_imu(f), mount.to_imu(w), &mount);
+            assert!((z - body).amax() < 1e-12, "{mount:?}: {z} against {body}");
+        }
+        // Facing backwards: the IMU reads braking as accelerating, a left turn's lateral
+        // force to its right, the roll rate reversed and the yaw rate as it is.
+        let back = ImuRotation { yaw: PI, ..ImuRotation::IDENTITY };
+        let z = imu_measurement([-1.2, -3.4, 9.81], [-0.05, 0.01, 0.3], &back);
+        assert_eq!(
+            (z[yx::AX], z[yx::AY], z[yx::ROLL_RATE], z[yx::YAW_RATE]),
+            (1.2, 3.4, 0.05, 0.3)
+        );
+        // Pitched: the body's ax needs the IMU's z, which a JSON log may lack: ax missing,
+        // ay (the IMU's y alone) still there.
+        let pitched = ImuRotation { pitch: 0.02, ..ImuRotation::IDENTITY };
+        let z = imu_measurement([1.2, 3.4, f64::NAN], [0.05, f64::NAN, 0.3], &pitched);
+        assert!(z[yx::AX].is_nan() && z[yx::AY] == 3.4);
+        assert!(z[yx::ROLL_RATE].is_finite() && z[yx::YAW_RATE].is_finite());
+        // The identity passes the values through, the z components unread.
+        let z =
+            imu_measurement([1.2, 3.4, f64::NAN], [0.05, f64::NAN, 0.3], &ImuRotation::IDENTITY);
+        assert_eq!(z, body);
     }
 }

@@ -242,6 +242,13 @@ pub struct SimulateArgs {
     /// `[vehicle]` section of the configuration.
     #[arg(long = "imu-position", value_name = "X,Y,Z", value_parser = parse_xyz, allow_hyphen_values = true)]
     pub imu_position: Option<[f64; 3]>,
+    /// How the simulated IMU's axes are turned on the body, `ROLL,PITCH,YAW` [rad] (yaw about
+    /// z first, then pitch about the new y, then roll about the new x; default: the body's
+    /// axes). The log then carries the IMU's readings in its own axes, `az` and `pitch_rate`
+    /// too. Replay such a log with `imu_rotation = [ROLL, PITCH, YAW]` in the `[vehicle]`
+    /// section of the configuration.
+    #[arg(long = "imu-rotation", value_name = "ROLL,PITCH,YAW", value_parser = parse_angles, allow_hyphen_values = true)]
+    pub imu_rotation: Option<[f64; 3]>,
     /// How much older than the IMU sample logged with it each wheel-speed reading is [s]
     /// (a transport delay; default 0). Replay such a log with `[latency] wheels = S`.
     #[arg(long = "latency-wheels", value_name = "S", default_value_t = 0.0)]
@@ -267,14 +274,25 @@ pub struct SimulateArgs {
 
 /// `X,Y,Z` as three finite numbers.
 fn parse_xyz(s: &str) -> Result<[f64; 3], String> {
+    parse_three(s, "X,Y,Z in metres")
+}
+
+fn parse_angles(s: &str) -> Result<[f64; 3], String> {
+    let a = parse_three(s, "ROLL,PITCH,YAW in radians")?;
+    dekf_core::vehicle::ImuRotation::from_array(a).validate().map_err(|e| format!("{s:?}: {e}"))?;
+    Ok(a)
+}
+
+/// Three finite comma-separated numbers, `what` naming them in the error.
+fn parse_three(s: &str, what: &str) -> Result<[f64; 3], String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     let nums: Vec<f64> = parts
         .iter()
         .map(|p| p.parse::<f64>().ok().filter(|v| v.is_finite()))
         .collect::<Option<_>>()
-        .ok_or_else(|| format!("{s:?}: expected three finite numbers X,Y,Z in metres"))?;
+        .ok_or_else(|| format!("{s:?}: expected three finite numbers {what}"))?;
     <[f64; 3]>::try_from(nums)
-        .map_err(|_| format!("{s:?}: expected three numbers X,Y,Z, got {}", parts.len()))
+        .map_err(|_| format!("{s:?}: expected three numbers {what}, got {}", parts.len()))
 }
 
 /// `dekf info`.

@@ -15,7 +15,7 @@ use dekf_core::filter::{
 use dekf_core::tire::{MagicFormula, SlipMode};
 use dekf_core::vehicle::params::MAX_IMU_OFFSET;
 use dekf_core::vehicle::state::px;
-use dekf_core::vehicle::{FourDof, Inertial, VehicleParams};
+use dekf_core::vehicle::{FourDof, ImuRotation, Inertial, VehicleParams};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -96,6 +96,11 @@ pub struct VehicleSection {
     /// at the CoG, wherever the load puts it; [`VehicleParams::imu_position`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub imu_position: Option<[f64; 3]>,
+    /// How the IMU's axes are turned on the body, `[roll, pitch, yaw]` [rad] (optional;
+    /// default: the body's axes; [`ImuRotation`]): the replay takes each IMU sample into the
+    /// body's axes with it ([`crate::boundary::imu_measurement`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub imu_rotation: Option<[f64; 3]>,
     /// The empty vehicle.
     pub empty: InertialSection,
 }
@@ -302,6 +307,8 @@ pub struct Config {
     pub topics: TopicsSection,
     /// The inputs' latencies.
     pub latency: Latency,
+    /// The IMU's mounting orientation (`[vehicle] imu_rotation`; the identity by default).
+    pub imu_rotation: ImuRotation,
     /// The file as read (for the output's `dekf.config` metadata).
     pub file: ConfigFile,
 }
@@ -388,6 +395,7 @@ impl ConfigFile {
                 steering_lag: Some(v.steering_lag),
                 load_transfer_iterations: Some(i64::from(v.load_transfer_iterations)),
                 imu_position: v.imu_position,
+                imu_rotation: None,
                 empty: sect,
             },
             initial: Some(sect),
@@ -451,6 +459,10 @@ impl ConfigFile {
                 }
             }
         }
+        let imu_rotation = v.imu_rotation.map_or(ImuRotation::IDENTITY, ImuRotation::from_array);
+        imu_rotation.validate().map_err(|e| {
+            anyhow::anyhow!("[vehicle] imu_rotation = {:?}: {e}", imu_rotation.to_array())
+        })?;
         check_inertial("vehicle.empty", &v.empty, v.wheelbase)?;
         let initial = self.initial.unwrap_or(v.empty);
         check_inertial("initial", &initial, v.wheelbase)?;
@@ -659,6 +671,7 @@ impl ConfigFile {
             max_gap,
             topics: self.topics.clone().unwrap_or_default(),
             latency,
+            imu_rotation,
             file: self.clone(),
         })
     }
@@ -723,6 +736,7 @@ load_transfer_iterations = {lti} # fixed-point iterations of the load-transfer l
 wheel_inertia = {iw:?}     # kg m^2, spin inertia of one wheel (optional; used with the wheel torques)
 rolling_resistance = {fr:?}  # rolling-resistance coefficient at zero speed, doubling at 44.7 m/s (optional; used with the wheel torques)
 # imu_position = [-0.9, 0.0, 0.1] # m, where the IMU is bolted to the body: forward of the front axle (negative: behind), left of the centre line, above the axle plane (optional; default: at the CoG wherever the load puts it)
+# imu_rotation = [0.0, 0.0, 3.14159265] # rad, how the IMU's axes are turned on the body: [roll, pitch, yaw], yaw about z first, then pitch about the new y, then roll about the new x (optional; default: the body's axes; this example: facing backwards). A turned IMU's log needs az and pitch_rate where the turn mixes them in
 
 [vehicle.empty]            # the empty vehicle: reference for the parallel-axis coupling
 mass = {m:?}               # kg

@@ -111,6 +111,8 @@ impl JsonLog {
                         ay: Some(0.0),
                         roll_rate: Some(0.0),
                         yaw_rate: Some(0.0),
+                        az: None,
+                        pitch_rate: None,
                     },
                 )
                 .unwrap();
@@ -152,6 +154,8 @@ fn straight_log_with(
             ay: Some(0.0),
             roll_rate: Some(0.0),
             yaw_rate: Some(0.0),
+            az: None,
+            pitch_rate: None,
         };
         out.write_json(imu, t, &imu_msg).unwrap();
     }
@@ -324,6 +328,63 @@ fn an_imu_off_the_cog_is_read_where_the_vehicle_file_puts_it() {
     let mm = with("imu_position = [-900.0, 250.0, 100.0]", "mm");
     let e = refused_replay(&log, &mm, &d.join("mm.out.mcap"));
     assert!(e.contains("[vehicle] imu_position"), "{e}");
+}
+
+/// A log from an IMU whose axes are turned on the body (`dekf simulate --imu-rotation`), in
+/// both forms: replayed with the rotation in the vehicle file (`[vehicle] imu_rotation`) the
+/// estimates are those of the aligned IMU's log (the same noise, read in other axes), without
+/// it they are off (measured, DLC with load 1, seed 1, mounted 1.1 deg rolled, 2 deg pitched
+/// nose up and 2.9 deg yawed: mass -0.0 % from the aligned log's against -4.5 % off; facing
+/// backwards: the filter reads the roll rate reversed and the mass is 15 % off). An angle in
+/// degrees is refused with the key named.
+#[test]
+fn a_turned_imu_is_read_in_the_axes_the_vehicle_file_gives() {
+    let d = tmpdir("imu-rotation");
+    let defaults = stdout(&run(dekf().arg("config")));
+    assert!(defaults.contains("# imu_rotation = ["), "{defaults}");
+    let with = |line: &str, name: &str| {
+        let toml = d.join(format!("{name}.toml"));
+        std::fs::write(&toml, defaults.replacen("[vehicle]\n", &format!("[vehicle]\n{line}\n"), 1))
+            .unwrap();
+        toml
+    };
+    let simulate = |name: &str, rotation: Option<&str>, format: &str| {
+        let log = d.join(format!("{name}.mcap"));
+        let mut c = dekf();
+        c.args(["simulate", "--maneuver", "dlc", "--load", "load1", "--format", format]);
+        if let Some(r) = rotation {
+            c.arg(format!("--imu-rotation={r}"));
+        }
+        let o = run(c.arg("-o").arg(&log));
+        assert!(o.status.success(), "{}", stderr(&o));
+        log
+    };
+    for format in ["json", "ros2"] {
+        let aligned = simulate(&format!("aligned-{format}"), None, format);
+        let reference = replayed_param(&d, &aligned, None, "aligned", "mass");
+        for (name, rot) in [("misaligned", "0.02,-0.035,0.05"), ("backwards", "0,0,3.14159265")] {
+            let log = simulate(&format!("{name}-{format}"), Some(rot), format);
+            let toml = with(&format!("imu_rotation = [{rot}]"), name);
+            let configured = replayed_param(&d, &log, Some(&toml), name, "mass") / reference - 1.0;
+            let ignored = replayed_param(&d, &log, None, name, "mass") / reference - 1.0;
+            eprintln!(
+                "{format} {name}: mass against the aligned IMU's {reference:.1} kg: rotation \
+                 configured {configured:+.4}, ignored {ignored:+.4}"
+            );
+            assert!(configured.abs() < 0.01, "{format} {name}: configured {configured}");
+            assert!(ignored.abs() > 0.03, "{format} {name}: ignored {ignored}");
+        }
+    }
+    let degrees = with("imu_rotation = [0.0, 0.0, 180.0]", "degrees");
+    let log = d.join("aligned-json.mcap");
+    let e = refused_replay(&log, &degrees, &d.join("degrees.out.mcap"));
+    assert!(e.contains("[vehicle] imu_rotation") && e.contains("radians, not degrees"), "{e}");
+    let o = run(dekf()
+        .args(["simulate", "--maneuver", "dlc", "--load", "load1", "--imu-rotation=0,0,180"])
+        .arg("-o")
+        .arg(d.join("never.mcap")));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!d.join("never.mcap").exists());
 }
 
 /// A log whose wheel speeds, steering angle and wheel torques are 30 ms older than the IMU

@@ -277,6 +277,58 @@ fn constant_radius_tracks_the_circle_and_reaches_70_kph() {
     assert!(r.records.last().unwrap().truth.vx.abs() < 0.05);
 }
 
+/// A turned IMU (`SensorSpec::imu_rotation`): noise-free, its six axes taken back into the
+/// body's give the aligned IMU's four quantities (to rounding), and level at speed its z
+/// specific force is gravity's; with noise, the other sensors' readings of a seed are those
+/// of the aligned run (the turned IMU's extra axes have a stream of their own).
+#[test]
+fn a_turned_imu_reads_the_body_s_axes_turned() {
+    use dekf_core::vehicle::ImuRotation;
+    let mount = ImuRotation { roll: 0.3, pitch: -0.2, yaw: 2.0 };
+    let ideal = |m: ImuRotation| {
+        run(Maneuver::from_name("dlc").unwrap(), LoadCase::Load1, |c| {
+            c.sensors = SensorSpec { imu_rotation: m, ..SensorSpec::ideal() };
+        })
+    };
+    let turned = ideal(mount);
+    let mut worst = 0.0_f64;
+    for r in &turned.records {
+        let i = &r.imu;
+        let f = mount.to_body([i.ax, i.ay, i.az.unwrap()]);
+        let w = mount.to_body([i.roll_rate, i.pitch_rate.unwrap(), i.yaw_rate]);
+        let t = &r.truth;
+        for (got, want) in [
+            (f[0], t.ax_sensor),
+            (f[1], t.ay_sensor),
+            (w[0], t.roll_rate_sensor),
+            (w[2], t.yaw_rate_sensor),
+        ] {
+            worst = worst.max((got - want).abs());
+        }
+    }
+    assert!(worst < 1e-12, "{worst}");
+    // Level at 80 km/h before the lane change: the body's z reads +g (specific force up).
+    let first = &turned.records[10];
+    let fz = mount.to_body([first.imu.ax, first.imu.ay, first.imu.az.unwrap()])[2];
+    assert!((fz - 9.81).abs() < 0.05, "{fz}");
+    let aligned = ideal(ImuRotation::IDENTITY);
+    assert!(aligned.records.iter().all(|r| r.imu.az.is_none() && r.imu.pitch_rate.is_none()));
+    let noisy = |m: ImuRotation| {
+        run(Maneuver::from_name("dlc").unwrap(), LoadCase::Load1, |c| c.sensors.imu_rotation = m)
+    };
+    let (a, b) = (noisy(ImuRotation::IDENTITY), noisy(mount));
+    for (x, y) in a.records.iter().zip(&b.records) {
+        assert_eq!(x.wheel_speeds, y.wheel_speeds);
+        assert_eq!(x.wheel_torques, y.wheel_torques);
+    }
+    let mut bad = SimConfig::new(Maneuver::from_name("dlc").unwrap(), LoadCase::Load1, 1);
+    bad.sensors.imu_rotation = ImuRotation { yaw: 180.0, ..ImuRotation::IDENTITY };
+    assert!(matches!(
+        simulate(&bad),
+        Err(SimError::InvalidConfig { name: "imu_rotation.yaw", .. })
+    ));
+}
+
 #[test]
 fn sensor_noise_matches_the_spec() {
     let r = run(Maneuver::Cruise { speed: 20.0, duration: 20.0 }, LoadCase::Unladen, |_| {});

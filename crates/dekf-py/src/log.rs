@@ -6,6 +6,7 @@ use crate::error::{BindError, BindResult};
 use crate::sim::parse_enum;
 use dekf_cli::cli::{ReplayArgs, TimeSource};
 use dekf_cli::log::read::{InputHold, InputReader, Payload, Topics, DEFAULT_ROAD};
+use dekf_core::vehicle::ImuRotation;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::collections::BTreeMap;
@@ -25,7 +26,12 @@ struct LogArrays {
     warnings: Vec<String>,
 }
 
-fn read(path: &Path, topics: Topics, ts: TimeSource) -> BindResult<LogArrays> {
+fn read(
+    path: &Path,
+    topics: Topics,
+    ts: TimeSource,
+    imu_rotation: ImuRotation,
+) -> BindResult<LogArrays> {
     let mut r = InputReader::open(path, topics, ts).map_err(BindError::Log)?;
     let mut a = LogArrays::default();
     let mut inputs = InputHold::default();
@@ -39,10 +45,10 @@ fn read(path: &Path, topics: Topics, ts: TimeSource) -> BindResult<LogArrays> {
                 // As the replay: a rejected message is skipped, the held road kept.
                 let _ = inputs.update_road(ev.time_ns, grade, bank, bank_rate);
             }
-            Payload::Imu { ax, ay, roll_rate, yaw_rate } => {
+            Payload::Imu { accel, rate } => {
                 let t = ev.time_ns;
                 a.t_ns.push(t);
-                let z = dekf_cli::boundary::measurement(ax, ay, roll_rate, yaw_rate);
+                let z = dekf_cli::boundary::imu_measurement(accel, rate, &imu_rotation);
                 a.z.extend(z.iter().map(|v| if v.is_finite() { *v } else { f64::NAN }));
                 a.swa.push(inputs.steering().unwrap_or(f64::NAN));
                 a.wheels.extend_from_slice(&inputs.wheels().unwrap_or([f64::NAN; 4]));
@@ -78,10 +84,12 @@ fn read(path: &Path, topics: Topics, ts: TimeSource) -> BindResult<LogArrays> {
 /// wheel speeds and steering-wheel angle held at that time, as the replay sees them.
 /// `latency`: the channels' transport delays [s] by the keys of the configuration's
 /// `[latency]` section (`imu`, `wheels`, `steering`, `torques`), undone as the replay does.
+/// `imu_rotation`: the IMU's mounting `[roll, pitch, yaw]` [rad] (the configuration's
+/// `[vehicle] imu_rotation`), by which the rows' measurements are taken into the body's axes.
 #[pyfunction]
 #[pyo3(signature = (path, *, topic_imu=None, topic_wheels=None, topic_steering=None,
     topic_truth=None, time_source="log", steering_ratio=None, topic_torques=None, latency=None,
-    topic_road=None))]
+    topic_road=None, imu_rotation=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn read_log<'py>(
     py: Python<'py>,
@@ -95,8 +103,11 @@ pub fn read_log<'py>(
     topic_torques: Option<String>,
     latency: Option<BTreeMap<String, f64>>,
     topic_road: Option<String>,
+    imu_rotation: Option<[f64; 3]>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let ts: TimeSource = parse_enum("time_source", time_source)?;
+    let mount = imu_rotation.map_or(ImuRotation::IDENTITY, ImuRotation::from_array);
+    mount.validate().map_err(BindError::Core)?;
     let ratio = steering_ratio
         .unwrap_or(dekf_core::vehicle::VehicleParams::<f64>::default().steering_ratio);
     if !(ratio.is_finite() && ratio > 0.0) {
@@ -122,7 +133,7 @@ pub fn read_log<'py>(
         .with_torques(topic_torques)
         .with_road(Some(topic_road.unwrap_or_else(|| DEFAULT_ROAD.into())))
         .with_latency(lat);
-    let a = py.detach(|| read(&path, topics, ts))?;
+    let a = py.detach(|| read(&path, topics, ts, mount))?;
     let t0 = a.t_ns[0];
     let rel = |ns: &[u64]| -> Vec<f64> {
         ns.iter().map(|&t| (i128::from(t) - i128::from(t0)) as f64 * 1e-9).collect()

@@ -66,6 +66,12 @@ pub struct PyVehicleParams {
     /// wherever the load puts it (the `[vehicle]` key `imu_position`).
     #[pyo3(get, set)]
     pub imu_position: Option<[f64; 3]>,
+    /// How the IMU's axes are turned on the body, `[roll, pitch, yaw]` [rad] (yaw about z
+    /// first, then pitch about the new y, then roll about the new x); `None`: the body's axes
+    /// (the `[vehicle]` key `imu_rotation`). The replay and `read_log` take the IMU's samples
+    /// into the body's axes with it; the model reads body axes.
+    #[pyo3(get, set)]
+    pub imu_rotation: Option<[f64; 3]>,
     /// Empty-vehicle mass [kg].
     #[pyo3(get, set)]
     pub mass: f64,
@@ -83,7 +89,7 @@ pub struct PyVehicleParams {
     pub ix: f64,
 }
 
-const VEHICLE_KEYS: [&str; 20] = [
+const VEHICLE_KEYS: [&str; 21] = [
     "wheelbase",
     "track_front",
     "track_rear",
@@ -99,6 +105,7 @@ const VEHICLE_KEYS: [&str; 20] = [
     "steering_lag",
     "load_transfer_iterations",
     "imu_position",
+    "imu_rotation",
     "mass",
     "b",
     "hs",
@@ -126,6 +133,7 @@ impl PyVehicleParams {
             steering_lag: core.steering_lag,
             load_transfer_iterations: core.load_transfer_iterations,
             imu_position: v.imu_position,
+            imu_rotation: v.imu_rotation,
             mass: v.empty.mass,
             b: v.empty.b,
             hs: v.empty.hs,
@@ -151,6 +159,7 @@ impl PyVehicleParams {
             steering_lag: Some(self.steering_lag),
             load_transfer_iterations: Some(i64::from(self.load_transfer_iterations)),
             imu_position: self.imu_position,
+            imu_rotation: self.imu_rotation,
             empty: InertialSection {
                 mass: self.mass,
                 b: self.b,
@@ -187,10 +196,13 @@ impl PyVehicleParams {
         let v = self.core();
         v.validate()?;
         self.empty().validate(&v)?;
+        if let Some(a) = self.imu_rotation {
+            dekf_core::vehicle::ImuRotation::from_array(a).validate()?;
+        }
         Ok(())
     }
 
-    fn values(&self) -> [Value; 20] {
+    fn values(&self) -> [Value; 21] {
         let r = Value::Real;
         [
             r(self.wheelbase),
@@ -208,6 +220,7 @@ impl PyVehicleParams {
             r(self.steering_lag),
             Value::Count(self.load_transfer_iterations),
             Value::Position(self.imu_position),
+            Value::Position(self.imu_rotation),
             r(self.mass),
             r(self.b),
             r(self.hs),
@@ -254,8 +267,8 @@ impl PyVehicleParams {
     #[pyo3(signature = (*, wheelbase=None, track_front=None, track_rear=None, wheel_radius=None,
         unsprung_mass=None, roll_stiffness=None, roll_damping=None, steering_ratio=None,
         pitch_stiffness=None, front_roll_share=None, wheel_inertia=None, rolling_resistance=None,
-        steering_lag=None, load_transfer_iterations=None, imu_position=None, mass=None, b=None,
-        hs=None, iz=None, ix=None))]
+        steering_lag=None, load_transfer_iterations=None, imu_position=None, imu_rotation=None,
+        mass=None, b=None, hs=None, iz=None, ix=None))]
     fn new(
         wheelbase: Option<f64>,
         track_front: Option<f64>,
@@ -272,6 +285,7 @@ impl PyVehicleParams {
         steering_lag: Option<f64>,
         load_transfer_iterations: Option<i64>,
         imu_position: Option<[f64; 3]>,
+        imu_rotation: Option<[f64; 3]>,
         mass: Option<f64>,
         b: Option<f64>,
         hs: Option<f64>,
@@ -298,6 +312,7 @@ impl PyVehicleParams {
                 Some(n) => check_load_transfer_iterations(n)?,
             },
             imu_position,
+            imu_rotation,
             mass: mass.unwrap_or(d.mass),
             b: b.unwrap_or(d.b),
             hs: hs.unwrap_or(d.hs),

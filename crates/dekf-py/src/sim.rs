@@ -26,6 +26,8 @@ pub fn parse_enum<T: ValueEnum>(what: &str, name: &str) -> BindResult<T> {
 #[derive(Clone, Copy, Debug, Default)]
 struct Placement {
     imu_position: Option<[f64; 3]>,
+    /// How the IMU's axes are turned (`dekf simulate --imu-rotation`).
+    imu_rotation: dekf_core::vehicle::ImuRotation,
     /// Wheel speeds, steering, torques [s].
     latency: [f64; 3],
     /// The road (`dekf simulate --road`).
@@ -49,6 +51,7 @@ fn run_sim(
     cfg.rate_hz = rate;
     cfg.sim_rate_hz = (1000.0 / rate).ceil() * rate;
     cfg.sensors.imu_position = place.imu_position;
+    cfg.sensors.imu_rotation = place.imu_rotation;
     let [w, s, t] = place.latency;
     (cfg.sensors.wheel_speed_latency, cfg.sensors.steering_latency) = (w, s);
     cfg.sensors.torque_latency = t;
@@ -65,11 +68,13 @@ fn run_sim(
 /// older than the IMU sample they come with (`dekf simulate --latency-*`; 0 to 0.25).
 /// `road` `"level"` (default) or `"designed"` (`dekf simulate --road`: crossfall,
 /// superelevation, grades); `truth_road (n, 2)` is the road's `[grade, bank]` [rad] under the
-/// van (grade positive uphill, bank positive right side down).
+/// van (grade positive uphill, bank positive right side down). `imu_rotation` `[roll, pitch,
+/// yaw]` [rad] turns the IMU's axes on the body (`dekf simulate --imu-rotation`): the log then
+/// carries its readings in its own axes, and `z` is them taken back into the body's.
 #[pyfunction]
 #[pyo3(signature = (maneuver, load, seed=1, rate=100.0, output=None, format="json", torques=true,
     *, imu_position=None, latency_wheels=0.0, latency_steering=0.0, latency_torques=0.0,
-    road="level", road_channel=true))]
+    road="level", road_channel=true, imu_rotation=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -86,14 +91,20 @@ pub fn simulate<'py>(
     latency_torques: f64,
     road: &str,
     road_channel: bool,
+    imu_rotation: Option<[f64; 3]>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m: ManeuverArg = parse_enum("maneuver", maneuver)?;
+    let mount = imu_rotation.map_or(
+        dekf_core::vehicle::ImuRotation::IDENTITY,
+        dekf_core::vehicle::ImuRotation::from_array,
+    );
     let road: RoadArg = parse_enum("road", road)?;
     let l: LoadArg = parse_enum("load", load)?;
     let f: FormatArg = parse_enum("format", format)?;
     let run = py.detach(|| -> BindResult<SimRun> {
         let place = Placement {
             imu_position,
+            imu_rotation: mount,
             latency: [latency_wheels, latency_steering, latency_torques],
             road,
         };
@@ -129,8 +140,13 @@ pub fn simulate<'py>(
         t.push(r.t);
         swa.push(r.steering_wheel_angle);
         ws.extend_from_slice(&r.wheel_speeds);
-        let z =
-            dekf_cli::boundary::measurement(r.imu.ax, r.imu.ay, r.imu.roll_rate, r.imu.yaw_rate);
+        let i = &r.imu;
+        let nan = f64::NAN;
+        let z = dekf_cli::boundary::imu_measurement(
+            [i.ax, i.ay, i.az.unwrap_or(nan)],
+            [i.roll_rate, i.pitch_rate.unwrap_or(nan), i.yaw_rate],
+            &mount,
+        );
         imu.extend_from_slice(z.as_slice());
         let ui = dekf_cli::boundary::input(r.steering_wheel_angle, r.wheel_speeds, ratio);
         u.extend_from_slice(ui.as_slice());

@@ -14,6 +14,7 @@ use dekf_cli::boundary;
 use dekf_cli::cli::{CompressionArg, FilterPrecision, ReplayArgs, TimeSource};
 use dekf_cli::log::read::{InputHold, InputReader, Payload, Topics, DEFAULT_ROAD};
 use dekf_core::vehicle::state::NW;
+use dekf_core::vehicle::ImuRotation;
 use dekf_embedded::{header_bytes, replay, write_outcome, Drive, Record, PARAM_NAMES};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -53,8 +54,9 @@ fn drive(log: &Path) -> Result<Vec<u8>, String> {
                 inputs.take_inputs(t, wheels, steering, torques);
             }
             Payload::Road { .. } => return Err(format!("{name}: a road channel: not supported")),
-            Payload::Imu { ax, ay, roll_rate, yaw_rate } => {
-                let z = boundary::measurement(ax, ay, roll_rate, yaw_rate);
+            Payload::Imu { accel, rate } => {
+                // The thesis van's configuration: the IMU in the body's axes.
+                let z = boundary::imu_measurement(accel, rate, &ImuRotation::IDENTITY);
                 if z.iter().any(|v| !v.is_finite()) {
                     return Err(format!("{name}: a non-finite IMU value at {t} ns"));
                 }

@@ -620,13 +620,15 @@ impl ReplayState {
                 self.truth.try_match();
                 self.topics[i].counts.used += 1;
             }
-            Payload::Imu { ax, ay, roll_rate, yaw_rate } => {
+            Payload::Imu { accel, rate } => {
                 self.imu_seen += 1;
-                let z = boundary::measurement(*ax, *ay, *roll_rate, *yaw_rate);
-                let z = z.map(|v| if v.is_finite() { v } else { f64::NAN });
-                if [*ax, *ay, *roll_rate, *yaw_rate].iter().any(|v| !v.is_finite()) {
+                // In the body's axes: the four values the filter uses (a component of the
+                // IMU's that none of them needs is not looked at).
+                let z = boundary::imu_measurement(*accel, *rate, &self.cfg.imu_rotation);
+                if z.iter().any(|v| !v.is_finite()) {
                     self.topics[i].counts.non_finite += 1;
                 }
+                let z = z.map(|v| if v.is_finite() { v } else { f64::NAN });
                 self.imu_step(ev.time_ns, ev.index, &ev.topic, &z, out, ch, csv)?;
             }
             Payload::Other => {}

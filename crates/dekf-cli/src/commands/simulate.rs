@@ -55,6 +55,9 @@ pub fn run_sim(args: &SimulateArgs) -> Result<SimRun> {
     cfg.rate_hz = args.rate;
     cfg.sim_rate_hz = (1000.0 / args.rate).ceil() * args.rate;
     cfg.sensors.imu_position = args.imu_position;
+    if let Some(a) = args.imu_rotation {
+        cfg.sensors.imu_rotation = dekf_core::vehicle::ImuRotation::from_array(a);
+    }
     cfg.sensors.wheel_speed_latency = args.latency_wheels;
     cfg.sensors.steering_latency = args.latency_steering;
     cfg.sensors.torque_latency = args.latency_torques;
@@ -145,6 +148,15 @@ pub fn write_log(
                 "imu_position".into(),
                 cfg.sensors.imu_position.map_or("at the sprung CoG".into(), |p| format!("{p:?}")),
             ),
+            // And how it was turned (`[vehicle] imu_rotation`).
+            (
+                "imu_rotation".into(),
+                if cfg.sensors.imu_rotation.is_identity() {
+                    "the body's axes".into()
+                } else {
+                    format!("{:?}", cfg.sensors.imu_rotation.to_array())
+                },
+            ),
             (
                 "latency_s".into(),
                 format!(
@@ -172,6 +184,8 @@ pub fn write_log(
                         ay: Some(r.imu.ay),
                         roll_rate: Some(r.imu.roll_rate),
                         yaw_rate: Some(r.imu.yaw_rate),
+                        az: r.imu.az,
+                        pitch_rate: r.imu.pitch_rate,
                     },
                 )?;
                 let w = r.wheel_speeds;
@@ -212,9 +226,15 @@ pub fn write_log(
                     header: header.clone(),
                     orientation: [0.0, 0.0, 0.0, 1.0],
                     orientation_covariance: cov,
-                    angular_velocity: [r.imu.roll_rate, 0.0, r.imu.yaw_rate],
+                    // The IMU's y rate and z specific force: a turned IMU's, else not
+                    // simulated (0; the estimator does not read them in the body's axes).
+                    angular_velocity: [
+                        r.imu.roll_rate,
+                        r.imu.pitch_rate.unwrap_or(0.0),
+                        r.imu.yaw_rate,
+                    ],
                     angular_velocity_covariance: [0.0; 9],
-                    linear_acceleration: [r.imu.ax, r.imu.ay, 0.0],
+                    linear_acceleration: [r.imu.ax, r.imu.ay, r.imu.az.unwrap_or(0.0)],
                     linear_acceleration_covariance: [0.0; 9],
                 };
                 out.write(*imu, t, &msg.encode())?;

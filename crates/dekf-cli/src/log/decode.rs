@@ -285,6 +285,16 @@ fn flat<const N: usize>(
     names: [&[u8]; N],
     nullable: bool,
 ) -> Option<(Stamp, [Option<f64>; N])> {
+    flat_with_optional(data, names, nullable, N)
+}
+
+/// [`flat`] whose members after the first `required` may be absent (`None`).
+fn flat_with_optional<const N: usize>(
+    data: &[u8],
+    names: [&[u8]; N],
+    nullable: bool,
+    required: usize,
+) -> Option<(Stamp, [Option<f64>; N])> {
     let mut s = Scan { b: data, i: 0 };
     s.eat(b'{')?;
     let mut stamp = None;
@@ -317,7 +327,7 @@ fn flat<const N: usize>(
         }
     }
     s.end()?;
-    if !seen.iter().all(|x| *x) {
+    if !seen.iter().take(required).all(|x| *x) {
         return None;
     }
     Some((stamp?, values))
@@ -325,9 +335,10 @@ fn flat<const N: usize>(
 
 /// `dekf.Imu`.
 pub fn imu(data: &[u8]) -> Option<ImuMsg> {
-    let (timestamp, [ax, ay, roll_rate, yaw_rate]) =
-        flat(data, [b"ax", b"ay", b"roll_rate", b"yaw_rate"], true)?;
-    Some(ImuMsg { timestamp, ax, ay, roll_rate, yaw_rate })
+    let names = [b"ax" as &[u8], b"ay", b"roll_rate", b"yaw_rate", b"az", b"pitch_rate"];
+    let (timestamp, [ax, ay, roll_rate, yaw_rate, az, pitch_rate]) =
+        flat_with_optional(data, names, true, 4)?;
+    Some(ImuMsg { timestamp, ax, ay, roll_rate, yaw_rate, az, pitch_rate })
 }
 
 /// `dekf.WheelSpeeds`.

@@ -78,6 +78,13 @@ pub struct ImuMsg {
     pub roll_rate: Option<f64>,
     /// Yaw rate [rad/s].
     pub yaw_rate: Option<f64>,
+    /// Specific force along the IMU's z axis [m/s^2] (optional: needed only when `[vehicle]
+    /// imu_rotation` turns the IMU's axes away from the body's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub az: Option<f64>,
+    /// Rate about the IMU's y axis [rad/s] (optional, likewise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_rate: Option<f64>,
 }
 
 /// `dekf.WheelSpeeds`.
@@ -806,15 +813,17 @@ fn array(n: usize, unit: &str) -> Value {
 /// The schema text of a named input or output message.
 pub fn schema(name: &str) -> Option<Value> {
     Some(match name {
-        IMU_SCHEMA => object(
+        IMU_SCHEMA => object_with_optional(
             IMU_SCHEMA,
-            "IMU at the CoG (or at [vehicle] imu_position), ISO 8855 body axes, specific force as read",
+            "IMU at the CoG (or at [vehicle] imu_position), in its own axes: ISO 8855 body axes \
+             unless [vehicle] imu_rotation turns them; specific force as read",
             &[
                 ("ax", num_or_null("m/s^2")),
                 ("ay", num_or_null("m/s^2")),
                 ("roll_rate", num_or_null("rad/s")),
                 ("yaw_rate", num_or_null("rad/s")),
             ],
+            &[("az", num_or_null("m/s^2")), ("pitch_rate", num_or_null("rad/s"))],
         ),
         WHEELS_SCHEMA => object(
             WHEELS_SCHEMA,

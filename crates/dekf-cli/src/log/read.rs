@@ -336,16 +336,14 @@ pub enum Role {
 /// A decoded payload, SI, ISO 8855.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Payload {
-    /// IMU sample; NaN components are missing.
+    /// IMU sample in the IMU's axes (the body's unless `[vehicle] imu_rotation` turns them;
+    /// [`crate::boundary::imu_measurement`] takes it into the body's); NaN components are
+    /// missing (a JSON-form message's `az` and `pitch_rate` when it has none).
     Imu {
-        /// Longitudinal specific force [m/s^2].
-        ax: f64,
-        /// Lateral specific force [m/s^2].
-        ay: f64,
-        /// Roll rate [rad/s].
-        roll_rate: f64,
-        /// Yaw rate [rad/s].
-        yaw_rate: f64,
+        /// Specific force `[x, y, z]` [m/s^2].
+        accel: [f64; 3],
+        /// Angular rate `[x, y, z]` (roll, pitch, yaw) [rad/s].
+        rate: [f64; 3],
     },
     /// Wheel speeds fl, fr, rl, rr [rad/s], the steering-wheel angle [rad] and/or the wheel
     /// torques [N m].
@@ -664,10 +662,8 @@ impl InputReader {
                 };
                 (
                     Payload::Imu {
-                        ax: m.ax.unwrap_or(nan),
-                        ay: m.ay.unwrap_or(nan),
-                        roll_rate: m.roll_rate.unwrap_or(nan),
-                        yaw_rate: m.yaw_rate.unwrap_or(nan),
+                        accel: [m.ax, m.ay, m.az].map(|v| v.unwrap_or(nan)),
+                        rate: [m.roll_rate, m.pitch_rate, m.yaw_rate].map(|v| v.unwrap_or(nan)),
                     },
                     stamp(m.timestamp),
                 )
@@ -675,12 +671,7 @@ impl InputReader {
             Role::ImuRos => {
                 let m = Imu::decode(&msg.data).map_err(|e| ctx(format!("{e}")))?;
                 (
-                    Payload::Imu {
-                        ax: m.linear_acceleration[0],
-                        ay: m.linear_acceleration[1],
-                        roll_rate: m.angular_velocity[0],
-                        yaw_rate: m.angular_velocity[2],
-                    },
+                    Payload::Imu { accel: m.linear_acceleration, rate: m.angular_velocity },
                     m.header.stamp.to_nanos(),
                 )
             }
@@ -1118,8 +1109,10 @@ mod tests {
         w.finish().unwrap();
     }
 
-    fn summary_of(e: &Event) -> (u64, u64, String, Payload) {
-        (e.index, e.time_ns, e.topic.clone(), e.payload.clone())
+    /// An event's index, time, topic and payload (as text: a JSON IMU's missing `az` is NaN,
+    /// which `==` would call unequal to itself).
+    fn summary_of(e: &Event) -> (u64, u64, String, String) {
+        (e.index, e.time_ns, e.topic.clone(), format!("{:?}", e.payload))
     }
 
     #[test]

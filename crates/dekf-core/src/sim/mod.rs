@@ -177,17 +177,23 @@ impl SimConfig {
     }
 }
 
-/// IMU sample: specific force and body rates at the sprung CoG, body axes (ISO 8855).
+/// IMU sample: specific force and angular rates where the IMU sits, in its axes: the body's
+/// (ISO 8855) unless [`sensors::SensorSpec::imu_rotation`] turns them.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ImuSample {
-    /// Longitudinal specific force [m/s^2].
+    /// Specific force along x (longitudinal) [m/s^2].
     pub ax: f64,
-    /// Lateral specific force [m/s^2].
+    /// Specific force along y (lateral) [m/s^2].
     pub ay: f64,
-    /// Roll rate (about body x) [rad/s].
+    /// Rate about x (roll) [rad/s].
     pub roll_rate: f64,
-    /// Yaw rate (about body z) [rad/s].
+    /// Rate about z (yaw) [rad/s].
     pub yaw_rate: f64,
+    /// Specific force along z [m/s^2]: read by a turned IMU only (`None` in the body's axes,
+    /// where the estimator does not need it).
+    pub az: Option<f64>,
+    /// Rate about y (pitch) [rad/s]: likewise.
+    pub pitch_rate: Option<f64>,
 }
 
 /// The true state and outputs at a sample. ISO 8855 yaw-frame quantities unless stated.
@@ -211,7 +217,8 @@ pub struct TruthSample {
     pub ax: f64,
     /// Total-CoG lateral acceleration, no gravity, `(sum F) / m` [m/s^2].
     pub ay: f64,
-    /// Noise-free longitudinal specific force of the IMU [m/s^2].
+    /// Noise-free longitudinal specific force of the IMU [m/s^2]. This and the next three in
+    /// the body's axes, whatever the IMU's mounting ([`sensors::SensorSpec::imu_rotation`]).
     pub ax_sensor: f64,
     /// Noise-free lateral specific force of the IMU (roll and pitch gravity included) [m/s^2].
     pub ay_sensor: f64,
@@ -579,7 +586,23 @@ fn sample(
         (-g_z, x[ix::P] + slope[1] * v, aux.pitch_rate - slope[0] * v)
     };
     let imu_t = sensors::imu_truth(a_imu, g_n, phi, aux.pitch, p_total, x[ix::R], pitch_rate_total);
-    let imu = sensors.imu(&imu_t);
+    let imu = if sensors.spec().imu_rotation.is_identity() {
+        let [ax, ay, roll_rate, yaw_rate] = sensors.imu(&imu_t);
+        ImuSample { ax, ay, roll_rate, yaw_rate, az: None, pitch_rate: None }
+    } else {
+        let body = sensors::imu_truth_axes(
+            a_imu,
+            g_n,
+            phi,
+            aux.pitch,
+            p_total,
+            x[ix::R],
+            pitch_rate_total,
+        );
+        let sensors::ImuAxes { accel: [ax, ay, az], rate: [roll_rate, pitch_rate, yaw_rate] } =
+            sensors.imu_axes(&body);
+        ImuSample { ax, ay, roll_rate, yaw_rate, az: Some(az), pitch_rate: Some(pitch_rate) }
+    };
     let ws = sensors.wheel_speeds(&read.omega);
     let fz = aux.fz;
     let total = fz.iter().sum::<f64>();
@@ -626,7 +649,7 @@ fn sample(
         t,
         steering_wheel_angle: sensors.steering_wheel(read.steering_wheel),
         wheel_speeds: ws,
-        imu: ImuSample { ax: imu[0], ay: imu[1], roll_rate: imu[2], yaw_rate: imu[3] },
+        imu,
         wheel_torques: sensors.wheel_torques(&read.drive, &read.brake),
         truth,
     }

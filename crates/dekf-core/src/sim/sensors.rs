@@ -68,6 +68,13 @@ pub struct SensorSpec {
     /// vehicle, wherever the load puts it. Off the CoG it also reads the body's rotation
     /// about the CoG (module docs, "What the IMU measures").
     pub imu_position: Option<[f64; 3]>,
+    /// How the IMU's axes are turned on the body (the estimator's `[vehicle] imu_rotation`).
+    /// The identity (the default): the body's axes, and the IMU reads `ax, ay, roll_rate,
+    /// yaw_rate` as before. Turned: the six axes of the body's specific force and rates are
+    /// taken into the IMU's ([`crate::vehicle::ImuRotation::to_imu`]) and read with noise
+    /// and bias on each of the IMU's axes, the z specific force and y rate too
+    /// ([`Sensors::imu_axes`]).
+    pub imu_rotation: crate::vehicle::ImuRotation,
     /// How much older than the IMU sample logged with it each wheel-speed reading is [s]
     /// (the wheel-speed signal's transport delay, e.g. over CAN). Default 0.
     pub wheel_speed_latency: f64,
@@ -95,6 +102,7 @@ impl Default for SensorSpec {
             brake_torque_gain: 0.05,
             torque_noise: 10.0,
             imu_position: None,
+            imu_rotation: crate::vehicle::ImuRotation::IDENTITY,
             wheel_speed_latency: 0.0,
             steering_latency: 0.0,
             torque_latency: 0.0,
@@ -118,6 +126,7 @@ impl SensorSpec {
             brake_torque_gain: 0.0,
             torque_noise: 0.0,
             imu_position: None,
+            imu_rotation: crate::vehicle::ImuRotation::IDENTITY,
             wheel_speed_latency: 0.0,
             steering_latency: 0.0,
             torque_latency: 0.0,
@@ -160,6 +169,11 @@ impl SensorSpec {
                 });
             }
         }
+        if let Err(crate::Error::InvalidParameter { name, value, rule }) =
+            self.imu_rotation.validate()
+        {
+            return Err(super::SimError::InvalidConfig { name, value, rule });
+        }
         for (name, v) in ["imu_position.x", "imu_position.y", "imu_position.z"]
             .into_iter()
             .zip(self.imu_position.iter().flatten())
@@ -183,14 +197,33 @@ pub struct Sensors {
     torque_rng: Rng,
     /// Relative gain errors `[drive, brake]` of this run's wheel torques.
     pub torque_gain: [f64; 2],
+    /// A turned IMU's z-accelerometer and y-gyroscope: their own noise stream (so that the
+    /// other sensors' noise of a seed does not depend on the mounting) and biases `[az,
+    /// pitch_rate]`.
+    mount_rng: Rng,
+    /// Biases `[az, pitch_rate]` of this run (module docs: those of `ax` and the roll rate).
+    pub mount_bias: [f64; 2],
 }
 
 /// Offset of the wheel torques' random stream from the run's seed (any odd constant: the
 /// golden-ratio increment of SplitMix64).
 const TORQUE_STREAM: u64 = 0x9E37_79B9_7F4A_7C15;
 
+/// Offset of a turned IMU's z-accelerometer and y-gyroscope random stream from the run's seed.
+const MOUNT_STREAM: u64 = 0xD1B5_4A32_D192_ED03;
+
 /// Noise-free IMU quantities `[ax, ay, roll_rate, yaw_rate]` (specific force, body rates).
 pub type ImuTruth = [f64; 4];
+
+/// The six axes of an IMU: specific force `[x, y, z]` [m/s^2] and angular rate `[x, y, z]`
+/// [rad/s], in its own axes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ImuAxes {
+    /// Specific force [m/s^2].
+    pub accel: [f64; 3],
+    /// Angular rate [rad/s].
+    pub rate: [f64; 3],
+}
 
 impl Sensors {
     /// Draws the run's biases from `seed`.
@@ -207,7 +240,10 @@ impl Sensors {
             spec.drive_torque_gain * torque_rng.normal(),
             spec.brake_torque_gain * torque_rng.normal(),
         ];
-        Self { spec, rng, bias, torque_rng, torque_gain }
+        let mut mount_rng = Rng::new(seed.wrapping_add(MOUNT_STREAM));
+        let mount_bias =
+            [spec.accel_bias * mount_rng.normal(), spec.gyro_bias * mount_rng.normal()];
+        Self { spec, rng, bias, torque_rng, torque_gain, mount_rng, mount_bias }
     }
 
     /// The spec the sensors were built from.
@@ -234,6 +270,20 @@ impl Sensors {
             out[k] = truth[k] + self.bias[k] + sd[k] * self.rng.normal();
         }
         out
+    }
+
+    /// One sample of a turned IMU ([`SensorSpec::imu_rotation`]) from the body's noise-free
+    /// six axes: the axes taken into the IMU's, then each read with its noise and bias (`x`,
+    /// `y` specific force and `x`, `z` rate from the stream and biases of [`Self::imu`], the
+    /// `z` specific force and `y` rate from their own).
+    pub fn imu_axes(&mut self, body: &ImuAxes) -> ImuAxes {
+        let rot = self.spec.imu_rotation;
+        let (f, w) = (rot.to_imu(body.accel), rot.to_imu(body.rate));
+        let [fx, fy, wx, wz] = self.imu(&[f[0], f[1], w[0], w[2]]);
+        let s = &self.spec;
+        let fz = f[2] + self.mount_bias[0] + s.accel_noise * self.mount_rng.normal();
+        let wy = w[1] + self.mount_bias[1] + s.gyro_noise * self.mount_rng.normal();
+        ImuAxes { accel: [fx, fy, fz], rate: [wx, wy, wz] }
     }
 
     /// Four wheel-speed readings [rad/s] from the true spin speeds.
@@ -320,12 +370,33 @@ pub fn imu_truth(
     r: f64,
     theta_dot: f64,
 ) -> ImuTruth {
+    let ImuAxes { accel: [fx, fy, _], rate: [wx, _, wz] } =
+        imu_truth_axes(a, g, phi, theta, p, r, theta_dot);
+    [fx, fy, wx, wz]
+}
+
+/// [`imu_truth`] on all six of the body's axes: also the specific force along body z,
+/// `fz = -a_y sin(phi) + (a_x sin(theta) + (a_z + g) cos(theta)) cos(phi)` (the third row of
+/// `R^T (a - g)`), and the rate about body y, `w_y = theta' cos(phi) + r cos(theta) sin(phi)`
+/// (the ZYX Euler rates' second row).
+pub fn imu_truth_axes(
+    a: [f64; 3],
+    g: f64,
+    phi: f64,
+    theta: f64,
+    p: f64,
+    r: f64,
+    theta_dot: f64,
+) -> ImuAxes {
     let (sphi, cphi) = phi.sin_cos();
     let (sth, cth) = theta.sin_cos();
     let az = a[2] + g;
     let fx = a[0] * cth - az * sth;
-    let fy = a[1] * cphi + (a[0] * sth + az * cth) * sphi;
+    let up = a[0] * sth + az * cth;
+    let fy = a[1] * cphi + up * sphi;
+    let fz = -a[1] * sphi + up * cphi;
     let wx = p - r * sth;
+    let wy = theta_dot * cphi + r * cth * sphi;
     let wz = r * cth * cphi - theta_dot * sphi;
-    [fx, fy, wx, wz]
+    ImuAxes { accel: [fx, fy, fz], rate: [wx, wy, wz] }
 }

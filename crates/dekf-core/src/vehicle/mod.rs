@@ -6,12 +6,14 @@
 //! - [`jacobian`]: exact Jacobians by forward-mode automatic differentiation;
 //! - [`discretize`]: forward Euler (the thesis) and RK4, with discrete Jacobians;
 //! - [`road`]: the road's grade and bank as a known input;
+//! - [`mount`]: the IMU's mounting orientation (its axes turned on the body);
 //! - [`coupling`]: inertias from mass and CoG by the parallel-axis theorem (section 4.3.2).
 
 pub mod coupling;
 pub mod discretize;
 pub mod four_dof;
 pub mod jacobian;
+pub mod mount;
 pub mod params;
 pub mod road;
 pub mod state;
@@ -20,5 +22,6 @@ pub use coupling::{coupled_inertias, estimated_inertias, Load, LoadInertia, Load
 pub use discretize::{DiscreteStep, Integrator};
 pub use four_dof::{FourDof, Outputs};
 pub use jacobian::{Linearization, RollShareSeed};
+pub use mount::ImuRotation;
 pub use params::{Inertial, ModelForm, VehicleParams};
 pub use road::{Road, MAX_ROAD_ANGLE};
