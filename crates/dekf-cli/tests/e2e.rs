@@ -225,6 +225,15 @@ fn refused_replay(log: &Path, vehicle: &Path, out: &Path) -> String {
     stderr(&o)
 }
 
+/// `DIR/NAME.toml`: the printed default configuration `defaults` with `line` added to its
+/// `[vehicle]` section.
+fn vehicle_file_with(dir: &Path, defaults: &str, line: &str, name: &str) -> PathBuf {
+    let toml = dir.join(format!("{name}.toml"));
+    std::fs::write(&toml, defaults.replacen("[vehicle]\n", &format!("[vehicle]\n{line}\n"), 1))
+        .unwrap();
+    toml
+}
+
 fn no_leftovers(dir: &Path, except: &[&str]) {
     for e in std::fs::read_dir(dir).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();
@@ -311,12 +320,7 @@ fn an_imu_off_the_cog_is_read_where_the_vehicle_file_puts_it() {
     assert!(o.status.success(), "{}", stderr(&o));
     let defaults = stdout(&run(dekf().arg("config")));
     assert!(defaults.contains("# imu_position = ["), "{defaults}");
-    let with = |line: &str, name: &str| {
-        let toml = d.join(format!("{name}.toml"));
-        std::fs::write(&toml, defaults.replacen("[vehicle]\n", &format!("[vehicle]\n{line}\n"), 1))
-            .unwrap();
-        toml
-    };
+    let with = |line: &str, name: &str| vehicle_file_with(&d, &defaults, line, name);
     let mass_error = |toml: Option<&Path>, name: &str| {
         replayed_param(&d, &log, toml, name, "mass") / 3700.0 - 1.0
     };
@@ -342,12 +346,7 @@ fn a_turned_imu_is_read_in_the_axes_the_vehicle_file_gives() {
     let d = tmpdir("imu-rotation");
     let defaults = stdout(&run(dekf().arg("config")));
     assert!(defaults.contains("# imu_rotation = ["), "{defaults}");
-    let with = |line: &str, name: &str| {
-        let toml = d.join(format!("{name}.toml"));
-        std::fs::write(&toml, defaults.replacen("[vehicle]\n", &format!("[vehicle]\n{line}\n"), 1))
-            .unwrap();
-        toml
-    };
+    let with = |line: &str, name: &str| vehicle_file_with(&d, &defaults, line, name);
     let simulate = |name: &str, rotation: Option<&str>, format: &str| {
         let log = d.join(format!("{name}.mcap"));
         let mut c = dekf();

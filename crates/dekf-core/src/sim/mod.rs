@@ -585,20 +585,13 @@ fn sample(
         let v = x[ix::VX];
         (-g_z, x[ix::P] + slope[1] * v, aux.pitch_rate - slope[0] * v)
     };
-    let imu_t = sensors::imu_truth(a_imu, g_n, phi, aux.pitch, p_total, x[ix::R], pitch_rate_total);
+    let body =
+        sensors::imu_truth_axes(a_imu, g_n, phi, aux.pitch, p_total, x[ix::R], pitch_rate_total);
+    let imu_t = body.estimator_four();
     let imu = if sensors.spec().imu_rotation.is_identity() {
         let [ax, ay, roll_rate, yaw_rate] = sensors.imu(&imu_t);
         ImuSample { ax, ay, roll_rate, yaw_rate, az: None, pitch_rate: None }
     } else {
-        let body = sensors::imu_truth_axes(
-            a_imu,
-            g_n,
-            phi,
-            aux.pitch,
-            p_total,
-            x[ix::R],
-            pitch_rate_total,
-        );
         let sensors::ImuAxes { accel: [ax, ay, az], rate: [roll_rate, pitch_rate, yaw_rate] } =
             sensors.imu_axes(&body);
         ImuSample { ax, ay, roll_rate, yaw_rate, az: Some(az), pitch_rate: Some(pitch_rate) }

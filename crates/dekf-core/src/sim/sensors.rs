@@ -225,6 +225,13 @@ pub struct ImuAxes {
     pub rate: [f64; 3],
 }
 
+impl ImuAxes {
+    /// The four the estimator reads, `[ax, ay, roll_rate, yaw_rate]`.
+    pub fn estimator_four(&self) -> ImuTruth {
+        [self.accel[0], self.accel[1], self.rate[0], self.rate[2]]
+    }
+}
+
 impl Sensors {
     /// Draws the run's biases from `seed`.
     pub fn new(spec: SensorSpec, seed: u64) -> Self {
@@ -359,23 +366,9 @@ fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
-/// The noise-free IMU quantities from the sprung-CoG acceleration `a` (yaw frame, no gravity),
-/// roll, pitch, their rates and the yaw rate (module docs).
-pub fn imu_truth(
-    a: [f64; 3],
-    g: f64,
-    phi: f64,
-    theta: f64,
-    p: f64,
-    r: f64,
-    theta_dot: f64,
-) -> ImuTruth {
-    let ImuAxes { accel: [fx, fy, _], rate: [wx, _, wz] } =
-        imu_truth_axes(a, g, phi, theta, p, r, theta_dot);
-    [fx, fy, wx, wz]
-}
-
-/// [`imu_truth`] on all six of the body's axes: also the specific force along body z,
+/// The noise-free IMU quantities on the body's six axes from the sprung-CoG acceleration `a`
+/// (yaw frame, no gravity), roll, pitch, their rates and the yaw rate (module docs): besides
+/// the estimator's four ([`ImuAxes::estimator_four`]), the specific force along body z,
 /// `fz = -a_y sin(phi) + (a_x sin(theta) + (a_z + g) cos(theta)) cos(phi)` (the third row of
 /// `R^T (a - g)`), and the rate about body y, `w_y = theta' cos(phi) + r cos(theta) sin(phi)`
 /// (the ZYX Euler rates' second row).
