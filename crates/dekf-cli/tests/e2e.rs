@@ -374,6 +374,26 @@ fn a_turned_imu_is_read_in_the_axes_the_vehicle_file_gives() {
             assert!(ignored.abs() > 0.03, "{format} {name}: ignored {ignored}");
         }
     }
+    // A JSON-form log without az and pitch_rate, read as from a pitched IMU: the body's ax
+    // needs the IMU's z, so it is missing at every sample, and the replay says why.
+    let pitched = with("imu_rotation = [0.0, 0.02, 0.0]", "pitched");
+    let js = d.join("pitched.json");
+    let o = run(dekf()
+        .arg("replay")
+        .arg(d.join("aligned-json.mcap"))
+        .arg("--vehicle")
+        .arg(&pitched)
+        .arg("-o")
+        .arg(d.join("pitched.out.mcap"))
+        .arg("--summary-json")
+        .arg(&js)
+        .arg("--quiet"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("lack the z specific force or the y rate (az, pitch_rate)"), "{e}");
+    let s = summary(&js);
+    assert_eq!(s["rejected"]["missing_ax"], s["steps"], "{s}");
+    assert_eq!(s["rejected"]["missing_ay"], 0, "{s}");
     let degrees = with("imu_rotation = [0.0, 0.0, 180.0]", "degrees");
     let log = d.join("aligned-json.mcap");
     let e = refused_replay(&log, &degrees, &d.join("degrees.out.mcap"));

@@ -365,6 +365,17 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
     }
     summary.warnings.extend(st.warnings.iter().cloned());
     summary.warnings.extend(bank_warning(&summary));
+    if st.imu_axes_missing > 0 {
+        summary.warnings.push(format!(
+            "{} of the {} IMU samples on {} lack the z specific force or the y rate (az, \
+             pitch_rate) that [vehicle] imu_rotation = {:?} needs: the body axes it mixes them \
+             into were missing there",
+            st.imu_axes_missing,
+            st.imu_seen,
+            topics.imu,
+            st.cfg.imu_rotation.to_array()
+        ));
+    }
     out.commit()?;
     if let Some(f) = csv {
         f.commit()?;
@@ -513,6 +524,9 @@ struct ReplayState {
     last_imu: Option<u64>,
     first_imu: Option<u64>,
     imu_seen: u64,
+    /// IMU samples that lacked the z specific force or y rate (`az`, `pitch_rate`) that a
+    /// turned IMU's `[vehicle] imu_rotation` needed for a body axis.
+    imu_axes_missing: u64,
     torque_steps: u64,
     road_steps: u64,
     /// Per input topic: its counts and the time of its latest message. A handful of topics,
@@ -561,6 +575,7 @@ impl ReplayState {
             last_imu: None,
             first_imu: None,
             imu_seen: 0,
+            imu_axes_missing: 0,
             torque_steps: 0,
             road_steps: 0,
             topics: Vec::new(),
@@ -627,6 +642,11 @@ impl ReplayState {
                 let z = boundary::imu_measurement(*accel, *rate, &self.cfg.imu_rotation);
                 if z.iter().any(|v| !v.is_finite()) {
                     self.topics[i].counts.non_finite += 1;
+                    if !self.cfg.imu_rotation.is_identity()
+                        && (accel[2].is_nan() || rate[1].is_nan())
+                    {
+                        self.imu_axes_missing += 1;
+                    }
                 }
                 let z = z.map(|v| if v.is_finite() { v } else { f64::NAN });
                 self.imu_step(ev.time_ns, ev.index, &ev.topic, &z, out, ch, csv)?;
