@@ -363,6 +363,12 @@ fn a_turned_imu_is_read_in_the_axes_the_vehicle_file_gives() {
         let reference = replayed_param(&d, &aligned, None, "aligned", "mass");
         for (name, rot) in [("misaligned", "0.02,-0.035,0.05"), ("backwards", "0,0,3.14159265")] {
             let log = simulate(&format!("{name}-{format}"), Some(rot), format);
+            if format == "json" {
+                // `dekf info` says whether the IMU's messages carry all six axes.
+                let axes = |log: &Path| stdout(&run(dekf().arg("info").arg(log)));
+                assert!(axes(&log).contains("IMU axes: all six in every sample"));
+                assert!(axes(&aligned).contains("(no az, pitch_rate"), "{}", axes(&aligned));
+            }
             let toml = with(&format!("imu_rotation = [{rot}]"), name);
             let configured = replayed_param(&d, &log, Some(&toml), name, "mass") / reference - 1.0;
             let ignored = replayed_param(&d, &log, None, name, "mass") / reference - 1.0;

@@ -13,6 +13,9 @@ struct Stats {
     wheels: u64,
     steering: u64,
     torques: u64,
+    /// IMU samples with all six axes (the z specific force and y rate too: what a turned
+    /// IMU's `[vehicle] imu_rotation` may need).
+    six_axes: u64,
 }
 
 /// `dekf info`.
@@ -32,10 +35,16 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         s.n += 1;
         s.first.get_or_insert(ev.time_ns);
         s.last = s.last.max(ev.time_ns);
-        if let Payload::Inputs { wheels, steering, torques } = &ev.payload {
-            s.wheels += u64::from(wheels.is_some());
-            s.steering += u64::from(steering.is_some());
-            s.torques += u64::from(torques.is_some());
+        match &ev.payload {
+            Payload::Inputs { wheels, steering, torques } => {
+                s.wheels += u64::from(wheels.is_some());
+                s.steering += u64::from(steering.is_some());
+                s.torques += u64::from(torques.is_some());
+            }
+            Payload::Imu { accel, rate } => {
+                s.six_axes += u64::from(!accel[2].is_nan() && !rate[1].is_nan());
+            }
+            _ => {}
         }
     }
     let roles: BTreeMap<String, Role> = reader.roles().into_iter().collect();
@@ -54,15 +63,18 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     let mut rows: Vec<(String, String, u64, f64, f64, f64)> = Vec::new();
     let (mut imu, mut wheels, mut steering, mut truth) = (false, false, false, false);
     let (mut torques, mut road) = (false, false);
+    let mut imu_axes = (0_u64, 0_u64);
     for (topic, s) in &stats {
         let role = roles.get(topic).copied().unwrap_or(Role::Other);
         let name = match role {
             Role::ImuJson => {
                 imu = true;
+                imu_axes = (imu_axes.0 + s.six_axes, imu_axes.1 + s.n);
                 "IMU (dekf.Imu)".to_string()
             }
             Role::ImuRos => {
                 imu = true;
+                imu_axes = (imu_axes.0 + s.six_axes, imu_axes.1 + s.n);
                 "IMU (sensor_msgs/Imu)".to_string()
             }
             Role::WheelsJson => {
@@ -141,6 +153,22 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         "wheel torques (optional): {}",
         if torques { "present (the ax measurement uses them)" } else { "absent" }
     );
+    if imu {
+        let (six, n) = imu_axes;
+        say!(
+            "IMU axes: {}",
+            if six == n {
+                "all six in every sample (a turned IMU's [vehicle] imu_rotation can be applied)"
+                    .to_string()
+            } else if six == 0 {
+                "x, y specific force and x, z rates (no az, pitch_rate: an imu_rotation that \
+                 mixes them in leaves those body axes missing)"
+                    .to_string()
+            } else {
+                format!("all six in {six} of {n} samples")
+            }
+        );
+    }
     say!(
         "road grade and bank (optional): {}",
         if road { "present (the model takes the road)" } else { "absent (a level road)" }
