@@ -412,6 +412,49 @@ fn a_turned_imu_is_read_in_the_axes_the_vehicle_file_gives() {
     assert!(!d.join("never.mcap").exists());
 }
 
+/// A turned IMU shows at standstill: gravity alone then reads `ax = -g sin(pitch)`. On the
+/// accelerate-and-brake run with load 1 (4 s at standstill), an IMU pitched 1 deg nose down
+/// and not configured gets a warning naming about that pitch (measured +1.26 deg: the
+/// accelerometer's bias of this seed, -0.044 m/s^2, is in the mean); aligned, or configured,
+/// no warning; the summary carries the means.
+#[test]
+fn a_turned_imu_is_named_at_standstill() {
+    let d = tmpdir("standstill");
+    let defaults = stdout(&run(dekf().arg("config")));
+    let replay = |log: &Path, vehicle: Option<&Path>, name: &str| {
+        let js = d.join(format!("{name}.json"));
+        let mut c = dekf();
+        c.arg("replay").arg(log).arg("-o").arg(d.join(format!("{name}.out.mcap")));
+        if let Some(v) = vehicle {
+            c.arg("--vehicle").arg(v);
+        }
+        let o = run(c.arg("--summary-json").arg(&js).arg("--quiet"));
+        assert!(o.status.success(), "{}", stderr(&o));
+        (stderr(&o), summary(&js))
+    };
+    let mut logs = Vec::new();
+    for (name, rot) in [("aligned", None), ("pitched", Some("0,0.01745,0"))] {
+        let log = d.join(format!("{name}.mcap"));
+        let mut c = dekf();
+        c.args(["simulate", "--maneuver", "accel-brake", "--load", "load1"]);
+        if let Some(r) = rot {
+            c.arg(format!("--imu-rotation={r}"));
+        }
+        assert!(run(c.arg("-o").arg(&log)).status.success());
+        logs.push(log);
+    }
+    let (e, s) = replay(&logs[0], None, "aligned");
+    assert!(!e.contains("standing still"), "{e}");
+    assert!(s["standstill"]["samples"].as_u64().unwrap() >= 200, "{s}");
+    assert!(s["standstill"]["mean_ax"].as_f64().unwrap().abs() < 0.1, "{s}");
+    let (e, s) = replay(&logs[1], None, "pitched");
+    assert!(e.contains("standing still") && e.contains("pitch +0.02"), "{e}");
+    assert!((s["standstill"]["mean_ax"].as_f64().unwrap() + 0.17).abs() < 0.06, "{s}");
+    let toml = vehicle_file_with(&d, &defaults, "imu_rotation = [0.0, 0.01745, 0.0]", "v");
+    let (e, _) = replay(&logs[1], Some(&toml), "configured");
+    assert!(!e.contains("standing still"), "{e}");
+}
+
 /// A log whose wheel speeds, steering angle and wheel torques are 30 ms older than the IMU
 /// samples logged with them (`dekf simulate --latency-*`), replayed with `[latency]` and
 /// without: with it `b` lands close to the truth, without it the late steering reads as a

@@ -138,10 +138,67 @@ pub struct Summary {
     /// Final parameter errors against truth [%] (only with truth).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub param_error_pct: Option<BTreeMap<String, f64>>,
+    /// What the accelerometer read while the van stood still ([`Standstill`]; absent when it
+    /// never did).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub standstill: Option<Standstill>,
     /// Warnings.
     pub warnings: Vec<String>,
     /// Wall-clock time of the replay [s].
     pub wall_s: f64,
+}
+
+/// The accelerometer's mean reading in the body's axes while the van stood still: every wheel
+/// below [`STILL_WHEEL_SPEED`], the roll and yaw rates below [`STILL_RATE`], on a level road
+/// (no road, or a level one, held). There it reads gravity alone, `(0, 0, g)` plus its bias
+/// (0.02 m/s^2 by the default prior): a mean `ax` or `ay` above [`STILL_WARNING_ACCEL`] is an
+/// IMU turned on the body (`[vehicle] imu_rotation`) or a van parked on a slope.
+#[derive(Clone, Debug, Serialize)]
+pub struct Standstill {
+    /// IMU samples at standstill.
+    pub samples: u64,
+    /// Mean longitudinal specific force [m/s^2].
+    pub mean_ax: f64,
+    /// Mean lateral specific force [m/s^2].
+    pub mean_ay: f64,
+}
+
+/// Wheel speed below which a wheel stands [rad/s]: the simulator's and a typical active
+/// sensor's lowest reading (0.1 m/s).
+pub const STILL_WHEEL_SPEED: f64 = 0.3;
+/// Roll and yaw rate below which the van stands [rad/s] (ten times the gyroscope's noise).
+pub const STILL_RATE: f64 = 0.02;
+/// Standstill samples before [`standstill_warning`] speaks (2 s at 100 Hz).
+const STILL_WARNING_MIN_SAMPLES: u64 = 200;
+/// The mean standstill `ax` or `ay` above which the replay warns [m/s^2]: `g sin(0.6 deg)`,
+/// five times the accelerometer bias prior. An IMU pitched 1 deg reads 0.17 (docs/diagnosis.md
+/// section 23: 2 % of mass on the double lane change if ignored).
+pub const STILL_WARNING_ACCEL: f64 = 0.1;
+
+/// A warning when the accelerometer read more than [`STILL_WARNING_ACCEL`] along x or y at
+/// standstill, with the IMU angles that would explain it: an IMU pitched by `theta` (nose
+/// down positive) reads `ax = -g sin(theta)` at rest, one rolled by `phi` reads `ay = g
+/// sin(phi)`.
+fn standstill_warning(s: &Standstill, g: f64) -> Option<String> {
+    let (ax, ay) = (s.mean_ax, s.mean_ay);
+    (s.samples >= STILL_WARNING_MIN_SAMPLES
+        && (ax.abs() > STILL_WARNING_ACCEL || ay.abs() > STILL_WARNING_ACCEL))
+        .then(|| {
+            let pitch = (-ax / g).clamp(-1.0, 1.0).asin();
+            let roll = (ay / g).clamp(-1.0, 1.0).asin();
+            format!(
+                "standing still ({} IMU samples) the accelerometer read ax {ax:+.3}, ay \
+                 {ay:+.3} m/s^2 on average (gravity alone reads 0 there): the IMU's axes are \
+                 turned on the body by about pitch {pitch:+.4} rad ({:+.2} deg), roll {roll:+.4} \
+                 rad ({:+.2} deg) more than [vehicle] imu_rotation says, or the van stood on a \
+                 {:.1} % slope; an IMU pitched 1 deg and ignored costs about 2 % of mass \
+                 (docs/diagnosis.md section 23)",
+                s.samples,
+                pitch.to_degrees(),
+                roll.to_degrees(),
+                100.0 * (ax.abs().max(ay.abs()) / g).clamp(-1.0, 1.0).asin().tan()
+            )
+        })
 }
 
 /// One parameter in the summary.
@@ -365,6 +422,8 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
     }
     summary.warnings.extend(st.warnings.iter().cloned());
     summary.warnings.extend(bank_warning(&summary));
+    let g = st.cfg.model.normal_gravity();
+    summary.warnings.extend(summary.standstill.as_ref().and_then(|s| standstill_warning(s, g)));
     if st.imu_axes_missing > 0 {
         summary.warnings.push(format!(
             "{} of the {} IMU samples on {} lack the z specific force or the y rate (az, \
@@ -527,6 +586,8 @@ struct ReplayState {
     /// IMU samples that lacked the z specific force or y rate (`az`, `pitch_rate`) that a
     /// turned IMU's `[vehicle] imu_rotation` needed for a body axis.
     imu_axes_missing: u64,
+    /// Standstill samples and their summed body `ax`, `ay` ([`Standstill`]).
+    still: (u64, f64, f64),
     torque_steps: u64,
     road_steps: u64,
     /// Per input topic: its counts and the time of its latest message. A handful of topics,
@@ -576,6 +637,7 @@ impl ReplayState {
             first_imu: None,
             imu_seen: 0,
             imu_axes_missing: 0,
+            still: (0, 0.0, 0.0),
             torque_steps: 0,
             road_steps: 0,
             topics: Vec::new(),
@@ -649,6 +711,7 @@ impl ReplayState {
                     }
                 }
                 let z = z.map(|v| if v.is_finite() { v } else { f64::NAN });
+                self.note_standstill(ev.time_ns, &z);
                 self.imu_step(ev.time_ns, ev.index, &ev.topic, &z, out, ch, csv)?;
             }
             Payload::Other => {}
@@ -949,8 +1012,32 @@ impl ReplayState {
             },
             rms_vs_truth,
             param_error_pct,
+            standstill: {
+                let (n, ax, ay) = self.still;
+                #[allow(clippy::cast_precision_loss)]
+                (n > 0).then(|| Standstill {
+                    samples: n,
+                    mean_ax: ax / n as f64,
+                    mean_ay: ay / n as f64,
+                })
+            },
             warnings: reader_warnings.to_vec(),
             wall_s,
+        }
+    }
+
+    /// Counts an IMU sample (its measurement `z` in the body's axes) at `time_ns` into the
+    /// standstill statistics when the van stands on a level road ([`Standstill`]).
+    fn note_standstill(&mut self, time_ns: u64, z: &SVector<f64, NY>) {
+        let Some((_, wheels)) = self.inputs.at(time_ns) else { return };
+        let level = self.inputs.road_at(time_ns).is_none_or(|r| r.is_level());
+        let still = wheels.iter().all(|w| w.abs() < STILL_WHEEL_SPEED)
+            && z[yx::ROLL_RATE].abs() < STILL_RATE
+            && z[yx::YAW_RATE].abs() < STILL_RATE;
+        if level && still && z[yx::AX].is_finite() && z[yx::AY].is_finite() {
+            self.still.0 += 1;
+            self.still.1 += z[yx::AX];
+            self.still.2 += z[yx::AY];
         }
     }
 }
