@@ -10,6 +10,7 @@ kept next to the output directory as `bad-SEED-CASE.mcap` for a test to be writt
 Deterministic for a seed. Standard library only.
 
     python3 tools/fuzz_replay.py LOG.mcap --seed 1 --cases 300 [--command info] [--dekf PATH]
+        [--extra "--time-source header --csv /tmp/out.csv"]
 
 Session 18 ran it on the bundled sample (JSON form, zstd), on an uncompressed copy (the JSON in
 the clear), and on a ROS 2 log, compressed and not: 150 cases found 9 aborts (a corrupt record
@@ -52,6 +53,7 @@ def main() -> int:
     ap.add_argument("--cases", type=int, default=100)
     ap.add_argument("--command", choices=["replay", "info"], default="replay")
     ap.add_argument("--dekf", default="target/release/dekf")
+    ap.add_argument("--extra", default="", help="more arguments for the command, one string")
     a = ap.parse_args()
     src = open(a.log, "rb").read()
     rng = random.Random(a.seed)
@@ -65,6 +67,7 @@ def main() -> int:
             os.remove(out)
         cmd = [a.dekf, "info", inp] if a.command == "info" else \
             [a.dekf, "replay", inp, "-o", out, "--quiet"]
+        cmd += a.extra.split()
         try:
             r = subprocess.run(cmd, capture_output=True, timeout=60)
             err = r.stderr.decode(errors="replace")
