@@ -453,6 +453,11 @@ fn a_turned_imu_is_named_at_standstill() {
     let toml = vehicle_file_with(&d, &defaults, "imu_rotation = [0.0, 0.01745, 0.0]", "v");
     let (e, _) = replay(&logs[1], Some(&toml), "configured");
     assert!(!e.contains("standing still"), "{e}");
+    // `dekf info` measures the same in the IMU's own axes, before any replay.
+    let info = |log: &Path| stdout(&run(dekf().arg("info").arg(log)));
+    let (aligned, pitched) = (info(&logs[0]), info(&logs[1]));
+    assert!(aligned.contains("standstill: ") && !aligned.contains("standing still"), "{aligned}");
+    assert!(pitched.contains("warning: standing still") && pitched.contains("pitch +0.02"));
 }
 
 /// A log whose wheel speeds, steering angle and wheel torques are 30 ms older than the IMU

@@ -1,8 +1,11 @@
 //! `dekf info`: which input channels a log has, their rates and time span, what is missing.
 
+use crate::boundary;
 use crate::cli::{InfoArgs, TimeSource};
-use crate::log::read::{InputReader, Payload, Role, Topics, DEFAULT_ROAD};
+use crate::commands::replay::{standstill_warning, StandstillMeter};
+use crate::log::read::{InputHold, InputReader, Payload, Role, Topics, DEFAULT_ROAD};
 use anyhow::Result;
+use dekf_core::vehicle::{ImuRotation, VehicleParams};
 use std::collections::BTreeMap;
 
 #[derive(Default)]
@@ -30,6 +33,10 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     .with_road(Some(args.topic_road.clone().unwrap_or_else(|| DEFAULT_ROAD.into())));
     let mut reader = InputReader::open(&args.log, topics, TimeSource::Log)?;
     let mut stats: BTreeMap<String, Stats> = BTreeMap::new();
+    // The accelerometer at standstill, in the IMU's own axes (no vehicle file here), as the
+    // replay measures it: the inputs held as the replay holds them.
+    let mut inputs = InputHold::default();
+    let mut still = StandstillMeter::default();
     while let Some(ev) = reader.next_event()? {
         let s = stats.entry(ev.topic.clone()).or_default();
         s.n += 1;
@@ -40,9 +47,18 @@ pub fn run(args: &InfoArgs) -> Result<()> {
                 s.wheels += u64::from(wheels.is_some());
                 s.steering += u64::from(steering.is_some());
                 s.torques += u64::from(torques.is_some());
+                inputs.take_inputs(ev.time_ns, *wheels, *steering, *torques);
+            }
+            Payload::Road { grade, bank, bank_rate } => {
+                let _ = inputs.update_road(ev.time_ns, *grade, *bank, *bank_rate);
             }
             Payload::Imu { accel, rate } => {
                 s.six_axes += u64::from(!accel[2].is_nan() && !rate[1].is_nan());
+                if let Some((_, wheels)) = inputs.at(ev.time_ns) {
+                    let z = boundary::imu_measurement(*accel, *rate, &ImuRotation::IDENTITY);
+                    let level = inputs.road_at(ev.time_ns).is_none_or(|r| r.is_level());
+                    still.note(&wheels, &z, level);
+                }
             }
             _ => {}
         }
@@ -168,6 +184,18 @@ pub fn run(args: &InfoArgs) -> Result<()> {
                 format!("all six in {six} of {n} samples")
             }
         );
+    }
+    if let Some(st) = still.result() {
+        say!(
+            "standstill: {} IMU samples, the accelerometer's mean ax {:+.3}, ay {:+.3} m/s^2 \
+             (the IMU's own axes; gravity alone reads 0)",
+            st.samples,
+            st.mean_ax,
+            st.mean_ay
+        );
+        if let Some(w) = standstill_warning(&st, VehicleParams::<f64>::default().gravity) {
+            say!("warning: {w}");
+        }
     }
     say!(
         "road grade and bank (optional): {}",

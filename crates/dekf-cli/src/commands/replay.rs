@@ -163,6 +163,41 @@ pub struct Standstill {
     pub mean_ay: f64,
 }
 
+/// The standstill statistics of a log ([`Standstill`]): the replay's, and `dekf info`'s on
+/// the IMU's own axes.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StandstillMeter {
+    samples: u64,
+    sum_ax: f64,
+    sum_ay: f64,
+}
+
+impl StandstillMeter {
+    /// Counts an IMU sample (its measurement `z` in the body's axes, with the `wheels` speeds
+    /// held at it) when the van stands, on a `level` road.
+    pub fn note(&mut self, wheels: &[f64; 4], z: &SVector<f64, NY>, level: bool) {
+        let still = wheels.iter().all(|w| w.abs() < STILL_WHEEL_SPEED)
+            && z[yx::ROLL_RATE].abs() < STILL_RATE
+            && z[yx::YAW_RATE].abs() < STILL_RATE;
+        if level && still && z[yx::AX].is_finite() && z[yx::AY].is_finite() {
+            self.samples += 1;
+            self.sum_ax += z[yx::AX];
+            self.sum_ay += z[yx::AY];
+        }
+    }
+
+    /// The means, when the van stood still at all.
+    #[allow(clippy::cast_precision_loss)]
+    pub fn result(&self) -> Option<Standstill> {
+        let n = self.samples;
+        (n > 0).then(|| Standstill {
+            samples: n,
+            mean_ax: self.sum_ax / n as f64,
+            mean_ay: self.sum_ay / n as f64,
+        })
+    }
+}
+
 /// Wheel speed below which a wheel stands [rad/s]: the simulator's and a typical active
 /// sensor's lowest reading (0.1 m/s).
 pub const STILL_WHEEL_SPEED: f64 = 0.3;
@@ -179,7 +214,7 @@ pub const STILL_WARNING_ACCEL: f64 = 0.1;
 /// standstill, with the IMU angles that would explain it: an IMU pitched by `theta` (nose
 /// down positive) reads `ax = -g sin(theta)` at rest, one rolled by `phi` reads `ay = g
 /// sin(phi)`.
-fn standstill_warning(s: &Standstill, g: f64) -> Option<String> {
+pub fn standstill_warning(s: &Standstill, g: f64) -> Option<String> {
     let (ax, ay) = (s.mean_ax, s.mean_ay);
     (s.samples >= STILL_WARNING_MIN_SAMPLES
         && (ax.abs() > STILL_WARNING_ACCEL || ay.abs() > STILL_WARNING_ACCEL))
@@ -586,8 +621,8 @@ struct ReplayState {
     /// IMU samples that lacked the z specific force or y rate (`az`, `pitch_rate`) that a
     /// turned IMU's `[vehicle] imu_rotation` needed for a body axis.
     imu_axes_missing: u64,
-    /// Standstill samples and their summed body `ax`, `ay` ([`Standstill`]).
-    still: (u64, f64, f64),
+    /// The standstill statistics ([`Standstill`]).
+    still: StandstillMeter,
     torque_steps: u64,
     road_steps: u64,
     /// Per input topic: its counts and the time of its latest message. A handful of topics,
@@ -637,7 +672,7 @@ impl ReplayState {
             first_imu: None,
             imu_seen: 0,
             imu_axes_missing: 0,
-            still: (0, 0.0, 0.0),
+            still: StandstillMeter::default(),
             torque_steps: 0,
             road_steps: 0,
             topics: Vec::new(),
@@ -1012,15 +1047,7 @@ impl ReplayState {
             },
             rms_vs_truth,
             param_error_pct,
-            standstill: {
-                let (n, ax, ay) = self.still;
-                #[allow(clippy::cast_precision_loss)]
-                (n > 0).then(|| Standstill {
-                    samples: n,
-                    mean_ax: ax / n as f64,
-                    mean_ay: ay / n as f64,
-                })
-            },
+            standstill: self.still.result(),
             warnings: reader_warnings.to_vec(),
             wall_s,
         }
@@ -1031,14 +1058,7 @@ impl ReplayState {
     fn note_standstill(&mut self, time_ns: u64, z: &SVector<f64, NY>) {
         let Some((_, wheels)) = self.inputs.at(time_ns) else { return };
         let level = self.inputs.road_at(time_ns).is_none_or(|r| r.is_level());
-        let still = wheels.iter().all(|w| w.abs() < STILL_WHEEL_SPEED)
-            && z[yx::ROLL_RATE].abs() < STILL_RATE
-            && z[yx::YAW_RATE].abs() < STILL_RATE;
-        if level && still && z[yx::AX].is_finite() && z[yx::AY].is_finite() {
-            self.still.0 += 1;
-            self.still.1 += z[yx::AX];
-            self.still.2 += z[yx::AY];
-        }
+        self.still.note(&wheels, z, level);
     }
 }
 
