@@ -416,7 +416,13 @@ def read_log(
     latency: Optional[Dict[str, float]] = None,
     topic_road: Optional[str] = None,
     imu_rotation: Optional[Sequence[float]] = None,
-) -> Dict[str, Any]: ...
+) -> Dict[str, Any]:
+    """The log's input channels, one row per IMU sample, as the replay sees them.
+
+    ``z`` is in the body's axes: a turned IMU's samples are taken into them with
+    ``imu_rotation`` ``[roll, pitch, yaw]`` [rad], the vehicle file's ``[vehicle]
+    imu_rotation`` (``VehicleParams.from_toml(path).imu_rotation``), which ``DualEkf`` (it
+    reads body axes) does not apply itself."""
 def replay(
     path: _Path,
     output: Optional[_Path] = None,
