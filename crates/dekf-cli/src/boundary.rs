@@ -34,6 +34,13 @@ pub fn imu_measurement(accel: [f64; 3], rate: [f64; 3], mount: &ImuRotation) -> 
     measurement(f[0], f[1], w[0], w[2])
 }
 
+/// Whether an IMU sample (`accel`, `rate` in its axes, NaN = missing) has the two axes a
+/// JSON-form log may leave out, the z specific force and the y rate (`az`, `pitch_rate`): all
+/// a turned IMU's `[vehicle] imu_rotation` can need.
+pub fn has_z_accel_and_pitch_rate(accel: &[f64; 3], rate: &[f64; 3]) -> bool {
+    !accel[2].is_nan() && !rate[1].is_nan()
+}
+
 /// The model input `[delta, omega_fl, omega_fr, omega_rl, omega_rr]` from the steering-wheel
 /// angle [rad] and the wheel speeds `[fl, fr, rl, rr]` [rad/s].
 pub fn input(steering_wheel_angle: f64, wheels: [f64; 4], steering_ratio: f64) -> SVector<f64, NU> {

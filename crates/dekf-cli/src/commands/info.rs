@@ -53,12 +53,9 @@ pub fn run(args: &InfoArgs) -> Result<()> {
                 let _ = inputs.update_road(ev.time_ns, *grade, *bank, *bank_rate);
             }
             Payload::Imu { accel, rate } => {
-                s.six_axes += u64::from(!accel[2].is_nan() && !rate[1].is_nan());
-                if let Some((_, wheels)) = inputs.at(ev.time_ns) {
-                    let z = boundary::imu_measurement(*accel, *rate, &ImuRotation::IDENTITY);
-                    let level = inputs.road_at(ev.time_ns).is_none_or(|r| r.is_level());
-                    still.note(&wheels, &z, level);
-                }
+                s.six_axes += u64::from(boundary::has_z_accel_and_pitch_rate(accel, rate));
+                let z = boundary::imu_measurement(*accel, *rate, &ImuRotation::IDENTITY);
+                still.note(&inputs, ev.time_ns, &z);
             }
             _ => {}
         }
@@ -82,17 +79,13 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     let mut imu_axes = (0_u64, 0_u64);
     for (topic, s) in &stats {
         let role = roles.get(topic).copied().unwrap_or(Role::Other);
+        if matches!(role, Role::ImuJson | Role::ImuRos) {
+            imu = true;
+            imu_axes = (imu_axes.0 + s.six_axes, imu_axes.1 + s.n);
+        }
         let name = match role {
-            Role::ImuJson => {
-                imu = true;
-                imu_axes = (imu_axes.0 + s.six_axes, imu_axes.1 + s.n);
-                "IMU (dekf.Imu)".to_string()
-            }
-            Role::ImuRos => {
-                imu = true;
-                imu_axes = (imu_axes.0 + s.six_axes, imu_axes.1 + s.n);
-                "IMU (sensor_msgs/Imu)".to_string()
-            }
+            Role::ImuJson => "IMU (dekf.Imu)".to_string(),
+            Role::ImuRos => "IMU (sensor_msgs/Imu)".to_string(),
             Role::WheelsJson => {
                 wheels = true;
                 "wheel speeds".to_string()

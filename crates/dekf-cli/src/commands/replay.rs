@@ -173,9 +173,12 @@ pub struct StandstillMeter {
 }
 
 impl StandstillMeter {
-    /// Counts an IMU sample (its measurement `z` in the body's axes, with the `wheels` speeds
-    /// held at it) when the van stands, on a `level` road.
-    pub fn note(&mut self, wheels: &[f64; 4], z: &SVector<f64, NY>, level: bool) {
+    /// Counts an IMU sample at `time_ns` (its measurement `z` in the body's axes) when the
+    /// van stands on a level road, by the wheel speeds and road `inputs` holds then (none
+    /// held: not counted).
+    pub fn note(&mut self, inputs: &InputHold, time_ns: u64, z: &SVector<f64, NY>) {
+        let Some((_, wheels)) = inputs.at(time_ns) else { return };
+        let level = inputs.road_at(time_ns).is_none_or(|r| r.is_level());
         let still = wheels.iter().all(|w| w.abs() < STILL_WHEEL_SPEED)
             && z[yx::ROLL_RATE].abs() < STILL_RATE
             && z[yx::YAW_RATE].abs() < STILL_RATE;
@@ -740,13 +743,13 @@ impl ReplayState {
                 if z.iter().any(|v| !v.is_finite()) {
                     self.topics[i].counts.non_finite += 1;
                     if !self.cfg.imu_rotation.is_identity()
-                        && (accel[2].is_nan() || rate[1].is_nan())
+                        && !boundary::has_z_accel_and_pitch_rate(accel, rate)
                     {
                         self.imu_axes_missing += 1;
                     }
                 }
                 let z = z.map(|v| if v.is_finite() { v } else { f64::NAN });
-                self.note_standstill(ev.time_ns, &z);
+                self.still.note(&self.inputs, ev.time_ns, &z);
                 self.imu_step(ev.time_ns, ev.index, &ev.topic, &z, out, ch, csv)?;
             }
             Payload::Other => {}
@@ -1051,14 +1054,6 @@ impl ReplayState {
             warnings: reader_warnings.to_vec(),
             wall_s,
         }
-    }
-
-    /// Counts an IMU sample (its measurement `z` in the body's axes) at `time_ns` into the
-    /// standstill statistics when the van stands on a level road ([`Standstill`]).
-    fn note_standstill(&mut self, time_ns: u64, z: &SVector<f64, NY>) {
-        let Some((_, wheels)) = self.inputs.at(time_ns) else { return };
-        let level = self.inputs.road_at(time_ns).is_none_or(|r| r.is_level());
-        self.still.note(&wheels, z, level);
     }
 }
 
