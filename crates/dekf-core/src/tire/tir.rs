@@ -574,21 +574,18 @@ impl<'o> Reader<'o> {
             }
         };
 
-        for &key in POSITIVE_KEYS {
+        // Positive: the required keys (absent is an error), then the optional ones.
+        let must = POSITIVE_KEYS.iter().map(|k| (*k, true));
+        let may = POSITIVE_IF_GIVEN.iter().map(|k| (*k, false));
+        for (key, required) in must.chain(may) {
             match find(key) {
-                None => return Err(self.error(None, Some(key), TirErrorKind::MissingKey)),
+                None if required => {
+                    return Err(self.error(None, Some(key), TirErrorKind::MissingKey))
+                }
                 Some((v, line)) if v <= 0.0 => {
                     return Err(self.error(Some(line), Some(key), TirErrorKind::NonPositive))
                 }
-                Some(_) => {}
-            }
-        }
-
-        for &key in POSITIVE_IF_GIVEN {
-            if let Some((v, line)) = find(key) {
-                if v <= 0.0 {
-                    return Err(self.error(Some(line), Some(key), TirErrorKind::NonPositive));
-                }
+                _ => {}
             }
         }
         for &(key, min, max, range) in RANGES {
