@@ -28,6 +28,9 @@ pub enum Command {
     Config,
     /// Say which input channels a log has, their rates and time span, and what is missing.
     Info(InfoArgs),
+    /// Find the IMU's mounting orientation on the body from a drive (six-axis IMU and wheel
+    /// speeds), for `[vehicle] imu_rotation`.
+    CalibrateImu(CalibrateImuArgs),
 }
 
 /// Which timestamp orders and spaces the samples.
@@ -318,4 +321,31 @@ pub struct InfoArgs {
     /// Road topic (optional input, default /road).
     #[arg(long = "topic-road")]
     pub topic_road: Option<String>,
+}
+
+/// `dekf calibrate-imu`.
+#[derive(Debug, Args)]
+pub struct CalibrateImuArgs {
+    /// The log: a drive with braking, accelerating and cornering (a few minutes of ordinary
+    /// driving), its IMU with all six axes (`az` and `pitch_rate` too).
+    pub log: PathBuf,
+    /// Vehicle configuration (TOML): the wheel radius, rear track, topics and latencies, and
+    /// the `imu_rotation` to compare with.
+    #[arg(long)]
+    pub vehicle: Option<PathBuf>,
+    /// Also write the result as JSON (angles in rad).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Timestamp used for ordering and time steps.
+    #[arg(long = "time-source", value_enum, default_value_t = TimeSource::Log)]
+    pub time_source: TimeSource,
+    /// IMU topic (default /imu).
+    #[arg(long = "topic-imu")]
+    pub topic_imu: Option<String>,
+    /// Wheel-speed topic (default /wheel_speeds for the JSON form, /joint_states for ROS 2).
+    #[arg(long = "topic-wheels")]
+    pub topic_wheels: Option<String>,
+    /// Steering topic (read only where it shares the wheels' topic).
+    #[arg(long = "topic-steering")]
+    pub topic_steering: Option<String>,
 }

@@ -25,6 +25,7 @@ fn run(cli: &cli::Cli) -> anyhow::Result<()> {
             Ok(())
         }
         cli::Command::Info(a) => commands::info::run(a),
+        cli::Command::CalibrateImu(a) => commands::calibrate::run(a, cli.quiet),
     }
 }
 

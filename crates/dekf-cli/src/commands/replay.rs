@@ -343,7 +343,7 @@ fn resolved(path: &Path) -> PathBuf {
 /// Refuses outputs (`(flag, path)`) that would overwrite the input log or one another,
 /// however the paths are spelled (`./`, `..`, symbolic links): the rename into place would
 /// replace the recording.
-fn check_outputs(log: &Path, outputs: &[(&str, &Path)]) -> Result<()> {
+pub fn check_outputs(log: &Path, outputs: &[(&str, &Path)]) -> Result<()> {
     let input = resolved(log);
     let seen: Vec<PathBuf> = outputs.iter().map(|(_, p)| resolved(p)).collect();
     for (k, ((flag, p), r)) in outputs.iter().zip(&seen).enumerate() {

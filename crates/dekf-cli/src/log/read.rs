@@ -291,6 +291,12 @@ impl InputHold {
         (fresh(tw) && fresh(ts)).then_some((s, w))
     }
 
+    /// The held wheel speeds at `time_ns`, if not older than [`MAX_INPUT_AGE_NS`].
+    pub fn wheels_at(&self, time_ns: u64) -> Option<[f64; 4]> {
+        let (t, w) = self.wheels?;
+        (time_ns.saturating_sub(t) <= MAX_INPUT_AGE_NS).then_some(w)
+    }
+
     /// The latest wheel speeds, fresh or not.
     pub fn wheels(&self) -> Option<[f64; 4]> {
         self.wheels.map(|w| w.1)

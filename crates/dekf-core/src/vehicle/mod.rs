@@ -7,6 +7,7 @@
 //! - [`discretize`]: forward Euler (the thesis) and RK4, with discrete Jacobians;
 //! - [`road`]: the road's grade and bank as a known input;
 //! - [`mount`]: the IMU's mounting orientation (its axes turned on the body);
+//! - [`mount_fit`]: that orientation found from a drive's IMU and wheel speeds;
 //! - [`coupling`]: inertias from mass and CoG by the parallel-axis theorem (section 4.3.2).
 
 pub mod coupling;
@@ -14,6 +15,8 @@ pub mod discretize;
 pub mod four_dof;
 pub mod jacobian;
 pub mod mount;
+#[cfg(feature = "std")]
+pub mod mount_fit;
 pub mod params;
 pub mod road;
 pub mod state;
@@ -23,5 +26,7 @@ pub use discretize::{DiscreteStep, Integrator};
 pub use four_dof::{FourDof, Outputs};
 pub use jacobian::{Linearization, RollShareSeed};
 pub use mount::ImuRotation;
+#[cfg(feature = "std")]
+pub use mount_fit::{MountEstimate, MountFit, MountFitError, MountFitSettings};
 pub use params::{Inertial, ModelForm, VehicleParams};
 pub use road::{Road, MAX_ROAD_ANGLE};

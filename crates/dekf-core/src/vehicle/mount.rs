@@ -94,6 +94,18 @@ impl ImuRotation {
         r.map(|row| row.map(|e| if Real::abs(e) < ZERO_ENTRY { 0.0 } else { e }))
     }
 
+    /// The angles of a rotation matrix `R` (row-major, the form of [`Self::matrix`]): `pitch`
+    /// in `[-pi/2, pi/2]`, `roll` and `yaw` in `[-pi, pi]`. At `pitch = +-pi/2` (the IMU's x
+    /// along the body's z) roll and yaw turn about the same axis; the roll is then taken as 0.
+    pub fn from_matrix(r: &[[f64; 3]; 3]) -> Self {
+        let sp = (-r[2][0]).clamp(-1.0, 1.0);
+        let pitch = libm::asin(sp);
+        if Real::abs(sp) > 1.0 - 1e-12 {
+            return Self { roll: 0.0, pitch, yaw: Real::atan2(-r[0][1], r[1][1]) };
+        }
+        Self { roll: Real::atan2(r[2][1], r[2][2]), pitch, yaw: Real::atan2(r[1][0], r[0][0]) }
+    }
+
     /// A vector read in the IMU's axes, in the body's: `R v`. A zero entry of `R` does not
     /// take its component in, so a NaN (missing) component reaches only the body components
     /// that need it.
@@ -192,6 +204,26 @@ mod tests {
         let v = [1.5, -0.2, 9.7];
         assert!(close(r.to_body(r.to_imu(v)), v));
         assert!(close(r.to_imu(r.to_body(v)), v));
+    }
+
+    #[test]
+    fn from_matrix_inverts_matrix() {
+        for a in [
+            [0.3, -0.7, 2.1],
+            [-3.0, 1.2, -2.9],
+            [0.0, 0.0, PI],
+            [PI, 0.0, 0.0],
+            [0.01, -0.02, 0.03],
+        ] {
+            let r = ImuRotation::from_array(a);
+            let back = ImuRotation::from_matrix(&r.matrix());
+            assert!(close(back.to_array(), a), "{a:?}: {back:?}");
+        }
+        // Pitched a quarter turn: the same matrix, whatever roll and yaw share it.
+        let r = ImuRotation { roll: 0.4, pitch: FRAC_PI_2, yaw: 0.1 };
+        let back = ImuRotation::from_matrix(&r.matrix());
+        let (m, n) = (r.matrix(), back.matrix());
+        assert!((0..3).all(|i| close(m[i], n[i])), "{back:?}");
     }
 
     #[test]
