@@ -514,7 +514,7 @@ fn least_squares(
     if !(smax > 0.0 && smax.is_finite()) {
         return None;
     }
-    let mut rank = 0;
+    let mut rank = 0_u32;
     let inv = SVector::<f64, P>::from_fn(|i, _| {
         let l = svd.singular_values[i];
         if l > RANK_TOLERANCE * smax {
@@ -527,7 +527,7 @@ fn least_squares(
     let ainv = vt.transpose() * SMatrix::from_diagonal(&inv) * u.transpose();
     let pinv = dm * ainv * dm;
     let b = pinv * xty;
-    let dof = n - rank as f64;
+    let dof = n - f64::from(rank);
     if dof < 1.0 {
         return None;
     }
@@ -535,14 +535,13 @@ fn least_squares(
     Some((b, 0.5 * (res + res.transpose()), pinv))
 }
 
+/// Per window the centred regressors and specific force, then the means taken out.
+type Design = (Vec<(SVector<f64, NA>, Vector3<f64>)>, SVector<f64, NA>, Vector3<f64>);
+
 /// The accelerometer's regression data for body axes `q`: each window's regressors and
 /// specific force less their means over the windows `keep` selects (the regression with a
 /// constant, whose coefficient is the gravity share at zero acceleration), and those means.
-fn design(
-    all: &[Window],
-    keep: &[bool],
-    q: &Matrix3<f64>,
-) -> (Vec<(SVector<f64, NA>, Vector3<f64>)>, SVector<f64, NA>, Vector3<f64>) {
+fn design(all: &[Window], keep: &[bool], q: &Matrix3<f64>) -> Design {
     let xs: Vec<SVector<f64, NA>> = all.iter().map(|w| regressors(w, q)).collect();
     let (mut mean_x, mut mean_f, mut n) = (SVector::<f64, NA>::zeros(), Vector3::zeros(), 0.0);
     for ((x, w), _) in xs.iter().zip(all).zip(keep).filter(|(_, k)| **k) {
@@ -668,7 +667,7 @@ mod tests {
             (state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
         };
         for k in 0..12_000 {
-            let t = k as f64 * dt;
+            let t = f64::from(k) * dt;
             // Speed 15 +- 5 m/s at 0.07 Hz, yaw rate 0.25 rad/s at 0.11 Hz.
             let wv = 2.0 * core::f64::consts::PI * 0.07;
             let v = 15.0 + 5.0 * (wv * t).sin();
@@ -735,11 +734,11 @@ mod tests {
         let s = MountFitSettings::new(0.35);
         let mut fit = MountFit::new(s).unwrap();
         for k in 0..100 {
-            fit.push(k as f64 * 0.01, [0.0, 0.0, 9.81], [0.0; 3], [40.0; 4]);
+            fit.push(f64::from(k) * 0.01, [0.0, 0.0, 9.81], [0.0; 3], [40.0; 4]);
         }
         assert!(matches!(fit.finish(), Err(MountFitError::TooShort { .. })));
         for k in 100..5000 {
-            fit.push(k as f64 * 0.01, [0.0, 0.0, 9.81], [0.0; 3], [40.0; 4]);
+            fit.push(f64::from(k) * 0.01, [0.0, 0.0, 9.81], [0.0; 3], [40.0; 4]);
         }
         let e = fit.finish().unwrap_err();
         assert!(matches!(e, MountFitError::NoExcitation { .. }), "{e}");
