@@ -412,6 +412,103 @@ fn a_turned_imu_is_read_in_the_axes_the_vehicle_file_gives() {
     assert!(!d.join("never.mcap").exists());
 }
 
+/// `dekf calibrate-imu` on a route from an IMU turned by a bracket's degree or two, in both
+/// forms: the angles it finds (and writes with `--json`) are the simulator's to a tenth of a
+/// degree in pitch, and the replay with the line it prints weighs the van as the replay with
+/// the true mounting does. A log whose IMU has four axes, a missing file, or an output over
+/// the input are refused without output; a lone lane change says the pitch is not determined.
+#[test]
+fn calibrate_imu_finds_a_turned_imu_and_says_what_a_log_cannot_show() {
+    let d = tmpdir("calibrate-imu");
+    let defaults = stdout(&run(dekf().arg("config")));
+    let truth = [0.0175, -0.026, 0.044];
+    let rot = format!("--imu-rotation={},{},{}", truth[0], truth[1], truth[2]);
+    for format in ["json", "ros2"] {
+        let log = d.join(format!("route-{format}.mcap"));
+        let o = run(dekf()
+            .args(["simulate", "--maneuver", "route", "--load", "load2", "--seed", "3"])
+            .args(["--format", format, &rot, "-o"])
+            .arg(&log));
+        assert!(o.status.success(), "{}", stderr(&o));
+        let js = d.join(format!("cal-{format}.json"));
+        let o = run(dekf().arg("calibrate-imu").arg(&log).arg("--json").arg(&js));
+        assert!(o.status.success(), "{}", stderr(&o));
+        let report = stdout(&o);
+        let c = summary(&js);
+        let found: Vec<f64> = ["roll", "pitch", "yaw"]
+            .iter()
+            .map(|k| c["imu_rotation"][k]["value"].as_f64().unwrap())
+            .collect();
+        let err: Vec<f64> = found.iter().zip(truth).map(|(f, t)| (f - t).to_degrees()).collect();
+        eprintln!("{format}: found {found:?}, errors {err:?} deg\n{report}");
+        assert!(err[1].abs() < 0.15 && err[0].abs() < 0.5 && err[2].abs() < 0.5, "{err:?}");
+        for k in ["roll", "pitch", "yaw"] {
+            assert_eq!(c["imu_rotation"][k]["determined"], true, "{c}");
+        }
+        // The printed line is the JSON's suggestion, and a vehicle file with it replays the
+        // log as one with the true mounting does (and unlike one without).
+        let line = report.lines().find(|l| l.starts_with("imu_rotation = [")).unwrap();
+        let line = line.split('#').next().unwrap().trim();
+        let suggested: Vec<f64> =
+            c["suggested"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        assert!(suggested.iter().zip(&found).all(|(s, f)| (s - f).abs() < 1e-12));
+        let found_toml = vehicle_file_with(&d, &defaults, line, &format!("found-{format}"));
+        let true_toml = vehicle_file_with(
+            &d,
+            &defaults,
+            &format!("imu_rotation = [{}, {}, {}]", truth[0], truth[1], truth[2]),
+            &format!("true-{format}"),
+        );
+        let mass = |toml: Option<&Path>, name: &str| {
+            replayed_param(&d, &log, toml, &format!("{name}-{format}"), "mass")
+        };
+        let (m_found, m_true, m_ignored) = (
+            mass(Some(&found_toml), "found"),
+            mass(Some(&true_toml), "true"),
+            mass(None, "ignored"),
+        );
+        eprintln!("{format}: mass {m_found:.1} kg found, {m_true:.1} true, {m_ignored:.1} ignored");
+        assert!((m_found / m_true - 1.0).abs() < 0.003, "{m_found} against {m_true}");
+        assert!((m_ignored / m_true - 1.0).abs() > 0.01, "{m_ignored} against {m_true}");
+    }
+    // A lane change alone: the pitch is not determined, and the suggestion keeps the
+    // configured (here the default, zero) pitch.
+    let dlc = d.join("dlc.mcap");
+    let o = run(dekf()
+        .args(["simulate", "--maneuver", "dlc", "--load", "unladen", &rot, "-o"])
+        .arg(&dlc));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let js = d.join("dlc.json");
+    let o = run(dekf().arg("calibrate-imu").arg(&dlc).arg("--json").arg(&js));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("NOT determined by this log (braking and accelerating show it)"));
+    let c = summary(&js);
+    assert_eq!(c["imu_rotation"]["pitch"]["determined"], false, "{c}");
+    assert_eq!(c["suggested"][1], 0.0, "{c}");
+    // Refusals: four axes (the default simulated log), a missing log, the input as output.
+    let four = d.join("four.mcap");
+    let o =
+        run(dekf().args(["simulate", "--maneuver", "route", "--load", "load2", "-o"]).arg(&four));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = d.join("four.json");
+    let o = run(dekf().arg("calibrate-imu").arg(&four).arg("--json").arg(&out));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no z specific force or y rate (az, pitch_rate)"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+    let o = run(dekf().arg("calibrate-imu").arg(d.join("absent.mcap")));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("absent.mcap"), "{}", stderr(&o));
+    let before = std::fs::read(&dlc).unwrap();
+    let o = run(dekf().arg("calibrate-imu").arg(&dlc).arg("--json").arg(&dlc));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("would overwrite the input"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&dlc).unwrap(), before);
+}
+
 /// A turned IMU shows at standstill: gravity alone then reads `ax = -g sin(pitch)`. On the
 /// accelerate-and-brake run with load 1 (4 s at standstill), an IMU pitched 1 deg nose down
 /// and not configured gets a warning naming about that pitch (measured +1.26 deg: the

@@ -230,7 +230,8 @@ pub fn standstill_warning(s: &Standstill, g: f64) -> Option<String> {
                  turned on the body by about pitch {pitch:+.4} rad ({:+.2} deg), roll {roll:+.4} \
                  rad ({:+.2} deg) more than [vehicle] imu_rotation says, or the van stood on a \
                  {:.1} % slope; an IMU pitched 1 deg and ignored costs about 2 % of mass \
-                 (docs/diagnosis.md section 23)",
+                 (docs/diagnosis.md section 23); `dekf calibrate-imu` finds the mounting from \
+                 a drive whose IMU logs all six axes",
                 s.samples,
                 pitch.to_degrees(),
                 roll.to_degrees(),

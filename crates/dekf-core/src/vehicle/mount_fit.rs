@@ -1,24 +1,27 @@
-//! The IMU's mounting orientation found from a drive ([`MountFit`]).
+//! The IMU's mounting orientation found from a drive ([`MountFit`]; feature `std`).
 //!
 //! A pitch of one degree between the IMU and the body costs the mass estimate 1.4 to 2.8 %
 //! (docs/diagnosis.md section 23) and is the size of a bracket's tolerance, so it cannot be
 //! left to a drawing. This module measures it from what the vehicle logs anyway: the IMU's
-//! six axes and the wheel speeds.
+//! six axes and the wheel speeds (`dekf calibrate-imu` runs it on a log).
 //!
 //! ## The idea
-//! The wheels measure the body's own acceleration in the road's plane, in the body's axes:
-//! the longitudinal `a_x = d v / dt` from the mean wheel speed `v`, the lateral `a_y = v r`
-//! from `v` and the rear axle's yaw rate `r = R (w_rr - w_rl) / t_r`. The accelerometer reads
-//! the same specific force in its own axes, `f = Q (a + gravity's share + ...)`, with `Q`
-//! the rotation from body to IMU axes ([`super::ImuRotation::to_imu`]). Over windows of
+//! The wheels and the gyroscope give the body's acceleration in the road's plane: the
+//! longitudinal `a_x = dv/dt` from the wheel speed `v` (the mean of the middle two of the
+//! four, so that one wheel spinning, locked or lifted does not move it), the lateral
+//! `a_y = v r` with the yaw rate `r` the gyroscope reads about the body's z. The accelerometer
+//! reads the specific force in its own axes, `f = Q (a + gravity's share + ...)`, with `Q` the
+//! rotation from body to IMU axes ([`super::ImuRotation::to_imu`]). Over windows of
 //! [`MountFitSettings::window`] (both sides averaged over the same span, the wheel side as
 //! `(v_end - v_start) / T`, so no derivative is taken of a noisy signal), each of the IMU's
-//! three axes is regressed on `[1, a_x, a_y, a_x^2, a_y^2, a_x a_y]`. The coefficients of
-//! `a_x` and `a_y` are the body's x and y axes seen in the IMU's (times gains near 1: the
-//! wheel radius, the body's roll and pitch under load); their directions, not their lengths,
-//! give `Q`, as the rotation closest to both in the weighted least-squares sense (Wahba's
-//! problem, solved with the SVD: F. L. Markley, "Attitude determination using vector
-//! observations and the singular value decomposition", J. Astronaut. Sci. 36(3), 1988).
+//! three axes is regressed on `[1, a_x, a_y, a_x^2, a_y^2, a_x a_y, p', q']`. The
+//! coefficients of `a_x` and `a_y` are the body's x and y axes seen in the IMU's (times gains
+//! near 1: the wheel radius, the body's roll and pitch under load); their directions, not
+//! their lengths, give `Q`, as the rotation closest to both in the weighted least-squares
+//! sense (Wahba's problem, solved with the SVD: F. L. Markley, "Attitude determination using
+//! vector observations and the singular value decomposition", J. Astronaut. Sci. 36(3),
+//! 1988). Since `a_y`, `p'` and `q'` are read about the body's axes, the fit runs in
+//! five rounds, each in the previous round's axes (the IMU's own in the first).
 //!
 //! What does not enter `Q`, and why that is the point:
 //! - gravity's share. Where the road climbs or leans, the accelerometer reads gravity along
@@ -29,26 +32,37 @@
 //! - the body's roll and pitch under load: the rolled body reads `g phi` more lateral force
 //!   (a gain on `a_y`) and `-phi a_y` on z with `phi` in proportion to `a_y`: a term in
 //!   `a_y^2`, which has its own column, as have the sideslip's `v_y r` on x and the dynamic
-//!   pitch's share;
-//! - the IMU's biases (the constant column).
+//!   pitch's share (`a_x^2`, `a_x a_y`);
+//! - the IMU's place: a point off the roll or pitch axis reads their angular acceleration
+//!   times its lever arm, which the body's roll and pitch accelerations `p'`, `q'` (the
+//!   gyroscope's change over the window) take;
+//! - the IMU's biases (the constant column);
+//! - windows the model does not describe (a wheel off the ground, the roll of a hard
+//!   manoeuvre with a load high up): from the second round on, a window whose residual on
+//!   any axis exceeds four robust standard deviations is left out.
 //!
-//! The roll is measured against the plane the van corners in: on a road that leans where the
-//! van turns (a constant crossfall under a lane change) the estimate takes that lean too. The
-//! filter's lateral accelerometer bias state takes a roll error of that size (a 1 degree roll
-//! costs the mass about 1 %, section 23).
+//! Limits, measured on the truth simulator (docs/diagnosis.md section 24): the pitch needs
+//! braking and accelerating, the roll cornering, the yaw either; a lone lane change or sine
+//! shows no pitch, and the fit says so with a large standard deviation. The roll is measured
+//! against the plane the van corners in: on a banked circle it takes the bank. The filter's
+//! lateral accelerometer bias state takes a roll error of that size (a 1 degree roll costs the
+//! mass 0 to 0.4 %, section 23).
 //!
 //! ## Uncertainty
-//! The windows are kept as contiguous segments of sums (a fixed number: when full, neighbours
-//! merge, so memory does not grow with the log), and the angles' standard deviations are the
-//! delete-one-block jackknife over up to [`JACKKNIFE_BLOCKS`] contiguous blocks (B. Efron and
-//! C. Stein, "The jackknife estimate of variance", Ann. Statist. 9(3), 1981; blocks for
-//! dependent data: H. R. Kuensch, Ann. Statist. 17(3), 1989), which counts the correlation of
-//! neighbouring windows and what the regressors do not model, not only the sensor noise.
+//! The angles' standard deviations are the larger of two. The regression's own: the
+//! coefficients' covariance (the residuals' covariance between the IMU's axes times
+//! `(X^T X)^-1`) gives each axis direction's covariance normal to it, and Wahba's Fisher
+//! information (M. D. Shuster and S. D. Oh, "Three-axis attitude determination from vector
+//! observations", J. Guid. Control 4(1), 1981) maps them to the angles; an angle only the
+//! prior holds (the roll of a drive that never corners) has a large one. And the
+//! delete-one-block jackknife over up to [`JACKKNIFE_BLOCKS`] contiguous blocks of windows
+//! (B. Efron and C. Stein, "The jackknife estimate of variance", Ann. Statist. 9(3), 1981;
+//! blocks for dependent data: H. R. Kuensch, Ann. Statist. 17(3), 1989), which counts the
+//! correlation of neighbouring windows and what the regressors do not model.
 //!
-//! Also reported, as checks: the yaw-rate gyroscope's axis (regressed on the wheels' `r`) in
-//! the found body axes, which leans only where the road does; and the attitude that gravity's
-//! share implies at zero acceleration and at standstill (the road's mean grade and bank along
-//! the log, plus the IMU's biases over `g`).
+//! Also reported, as checks: the attitude that gravity's share implies at zero acceleration
+//! and at standstill, in the found axes (the road's mean grade and bank along the log, plus
+//! the IMU's biases over `g`).
 
 use super::ImuRotation;
 use crate::real::Real;
@@ -130,7 +144,9 @@ pub enum MountFitError {
         /// Windows needed ([`MIN_WINDOWS`]).
         needed: usize,
     },
-    /// The drive neither accelerates nor corners enough to see the body's axes.
+    /// Neither body axis shows well enough: the drive hardly accelerates or corners, or the
+    /// accelerometer follows the wheels' accelerations too loosely (a lone manoeuvre of a
+    /// few seconds with large roll motions).
     NoExcitation {
         /// Standard deviation of the windows' `a_x` [m/s^2].
         ax_std: f64,
@@ -152,8 +168,10 @@ impl fmt::Display for MountFitError {
             ),
             MountFitError::NoExcitation { ax_std, ay_std } => write!(
                 f,
-                "the drive neither accelerates nor corners enough to show the body's axes \
-                 (a_x varies by {ax_std:.3}, a_y by {ay_std:.3} m/s^2 rms)"
+                "the body's axes do not show clearly enough in this drive (the wheels' a_x \
+                 varies by {ax_std:.3}, a_y by {ay_std:.3} m/s^2 rms, and the accelerometer \
+                 follows them too loosely): a few minutes of ordinary driving with braking, \
+                 accelerating and cornering are needed"
             ),
         }
     }
