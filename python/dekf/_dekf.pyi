@@ -444,3 +444,18 @@ def replay(
     no_road: bool = False,
     filter_precision: str = "f64",
 ) -> Dict[str, Any]: ...
+def calibrate_imu(
+    path: _Path,
+    *,
+    vehicle: Optional[_Path] = None,
+    time_source: str = "log",
+    topic_imu: Optional[str] = None,
+    topic_wheels: Optional[str] = None,
+    topic_steering: Optional[str] = None,
+) -> Dict[str, Any]:
+    """The IMU's mounting orientation found from a drive, as ``dekf calibrate-imu`` finds it
+    (its ``--json`` document): ``imu_rotation`` with ``roll``, ``pitch``, ``yaw`` (each
+    ``value`` and ``std`` [rad], ``determined``), ``suggested`` (the ``[vehicle]
+    imu_rotation`` to configure: the found angles where determined), ``windows``,
+    ``outliers``, ``duration_s``, ``excitation`` and the gravity checks. The log's IMU must
+    carry all six axes (``az``, ``pitch_rate``)."""

@@ -425,3 +425,35 @@ def test_the_road_known_keeps_hs_on_a_banked_circle(tmp_path: pathlib.Path) -> N
         f.set_road(0.0, float("nan"))
     f.set_road(0.01, -0.02, 0.003)
     assert f.road == (0.01, -0.02, 0.003)
+
+
+def test_calibrate_imu_finds_a_turned_imu(tmp_path: pathlib.Path) -> None:
+    """``calibrate_imu`` on a route from an IMU turned a degree or two (its log with all six
+    axes): the angles are the simulator's, the pitch to a tenth of a degree, each determined,
+    and ``suggested`` is what to configure; the default four-axis log is refused with the
+    reason, and a bad vehicle file is a ConfigError."""
+    truth = [0.0175, -0.026, 0.044]
+    p = tmp_path / "route.mcap"
+    dekf.simulate("route", "load2", seed=3, output=p, imu_rotation=truth)
+    c = dekf.calibrate_imu(p)
+    found = [c["imu_rotation"][k]["value"] for k in ("roll", "pitch", "yaw")]
+    err = np.degrees(np.subtract(found, truth))
+    assert abs(err[1]) < 0.15 and abs(err[0]) < 0.5 and abs(err[2]) < 0.5, err
+    for k in ("roll", "pitch", "yaw"):
+        a = c["imu_rotation"][k]
+        assert a["determined"] and 0.0 < a["std"] < np.radians(1.0), a
+    np.testing.assert_array_equal(c["suggested"], found)
+    assert c["windows"] > 500 and c["configured"] == [0.0, 0.0, 0.0]
+    # The found mounting read back: the body's ax and ay from the turned IMU's log are the
+    # truth simulator's body-axes readings to the misalignment left (a tenth of a degree).
+    r = dekf.read_log(p, imu_rotation=c["suggested"])
+    sim_ay = dekf.simulate("route", "load2", seed=3)["imu"][:, 1]
+    assert np.nanmax(np.abs(r["z"][:, 1] - sim_ay)) < 0.05
+    four = tmp_path / "four.mcap"
+    dekf.simulate("dlc", "load2", seed=3, output=four)
+    with pytest.raises(dekf.LogError, match="az, pitch_rate"):
+        dekf.calibrate_imu(four)
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[vehicle]\nwheelbase = -1\n")
+    with pytest.raises(dekf.ConfigError):
+        dekf.calibrate_imu(p, vehicle=bad)

@@ -6,7 +6,7 @@
 //! - [`tire`] provides `Tire` (vectorised Magic Formula);
 //! - [`filter`] provides `DualEkf`, `linearize`;
 //! - [`sim`] provides `simulate`;
-//! - [`log`] provides `read_log`, `replay`;
+//! - [`log`] provides `read_log`, `replay`, `calibrate_imu`;
 //! - [`error`] provides the exception classes and the one conversion into them;
 //! - [`arrays`] provides the NumPy boundary.
 
@@ -36,5 +36,6 @@ fn dekf_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::validate, m)?)?;
     m.add_function(wrap_pyfunction!(log::read_log, m)?)?;
     m.add_function(wrap_pyfunction!(log::replay, m)?)?;
+    m.add_function(wrap_pyfunction!(log::calibrate_imu, m)?)?;
     Ok(())
 }

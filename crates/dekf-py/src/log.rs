@@ -1,10 +1,11 @@
-//! `read_log` (the input channels of a log, via `dekf_cli::log::read::InputReader`) and
-//! `replay` (`dekf_cli::commands::replay::run`).
+//! `read_log` (the input channels of a log, via `dekf_cli::log::read::InputReader`),
+//! `replay` (`dekf_cli::commands::replay::run`) and `calibrate_imu`
+//! (`dekf_cli::commands::calibrate::calibrate`).
 
 use crate::arrays::{out1, out2};
 use crate::error::{BindError, BindResult};
 use crate::sim::parse_enum;
-use dekf_cli::cli::{ReplayArgs, TimeSource};
+use dekf_cli::cli::{CalibrateImuArgs, ReplayArgs, TimeSource};
 use dekf_cli::log::read::{InputHold, InputReader, Payload, Topics, DEFAULT_ROAD};
 use dekf_core::vehicle::ImuRotation;
 use pyo3::prelude::*;
@@ -230,6 +231,42 @@ pub fn replay<'py>(
         let summary = dekf_cli::commands::replay::run(&args, true).map_err(BindError::Log)?;
         serde_json::to_string(&summary)
             .map_err(|e| BindError::Log(anyhow::anyhow!("cannot encode the summary: {e}")))
+    })?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// Finds the IMU's mounting orientation from a drive as `dekf calibrate-imu` does and returns
+/// its result (the `--json` document) as a dict: `imu_rotation` (`roll`, `pitch`, `yaw`, each
+/// `value` and `std` [rad] and `determined`), `suggested` (the `[vehicle] imu_rotation` to
+/// configure), the windows used and the checks.
+#[pyfunction]
+#[pyo3(signature = (path, *, vehicle=None, time_source="log", topic_imu=None,
+    topic_wheels=None, topic_steering=None))]
+pub fn calibrate_imu<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    vehicle: Option<PathBuf>,
+    time_source: &str,
+    topic_imu: Option<String>,
+    topic_wheels: Option<String>,
+    topic_steering: Option<String>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let time_source: TimeSource = parse_enum("time_source", time_source)?;
+    let args = CalibrateImuArgs {
+        log: path,
+        vehicle,
+        json: None,
+        time_source,
+        topic_imu,
+        topic_wheels,
+        topic_steering,
+    };
+    let text = py.detach(|| -> BindResult<String> {
+        // The configuration first, so that its errors are ConfigError, not LogError.
+        dekf_cli::config::load(args.vehicle.as_deref(), None).map_err(BindError::Config)?;
+        let (cal, _) = dekf_cli::commands::calibrate::calibrate(&args).map_err(BindError::Log)?;
+        serde_json::to_string(&cal)
+            .map_err(|e| BindError::Log(anyhow::anyhow!("cannot encode the result: {e}")))
     })?;
     py.import("json")?.call_method1("loads", (text,))
 }

@@ -31,15 +31,15 @@ pub struct Calibration {
     pub suggested: [f64; 3],
     /// The configured `[vehicle] imu_rotation`.
     pub configured: [f64; 3],
-    /// IMU samples read, and of them used (with all six axes and fresh wheel speeds).
+    /// IMU samples read.
     pub imu_samples: u64,
-    /// IMU samples used.
+    /// Of them used: with all six axes, fresh wheel speeds and every value finite.
     pub samples_used: u64,
-    /// Windows of the fit, and windows the outlier gate left out.
+    /// Windows of the fit.
     pub windows: usize,
     /// Windows left out as outliers.
     pub outliers: usize,
-    /// Span of the windows used [s], and of it at standstill [s].
+    /// Span of the windows used [s].
     pub duration_s: f64,
     /// Of the span, at standstill [s].
     pub standstill_s: f64,
@@ -74,11 +74,40 @@ pub struct Angle {
     pub determined: bool,
 }
 
+/// IMU samples the fit could not use, by reason.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Unused {
+    /// Without `az` or `pitch_rate`.
+    pub four_axes: u64,
+    /// Without wheel speeds at most `MAX_INPUT_AGE_NS` older.
+    pub no_wheels: u64,
+    /// With a value not finite.
+    pub not_finite: u64,
+}
+
 /// `dekf calibrate-imu`.
 pub fn run(args: &CalibrateImuArgs, quiet: bool) -> Result<()> {
     if let Some(p) = &args.json {
         crate::commands::replay::check_outputs(&args.log, &[("--json", p.as_path())])?;
     }
+    let (cal, unused) = calibrate(args)?;
+    if let Some(p) = &args.json {
+        let mut f = AtomicFile::create(p)?;
+        serde_json::to_writer_pretty(&mut f.w, &cal)?;
+        writeln!(f.w)?;
+        f.commit()?;
+    }
+    if !quiet {
+        let mut out = std::io::stdout().lock();
+        out.write_all(report(&cal, unused).as_bytes())?;
+        out.flush()?;
+    }
+    Ok(())
+}
+
+/// Reads the log and fits the mounting (what `dekf calibrate-imu` prints and the Python
+/// binding's `calibrate_imu` returns); `args.json` is not written here.
+pub fn calibrate(args: &CalibrateImuArgs) -> Result<(Calibration, Unused)> {
     let cfg = config::load(args.vehicle.as_deref(), None)?;
     let topics = Topics::new(
         args.topic_imu.clone().or(cfg.topics.imu.clone()),
@@ -92,7 +121,8 @@ pub fn run(args: &CalibrateImuArgs, quiet: bool) -> Result<()> {
     let mut fit = MountFit::new(settings).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut reader = InputReader::open(&args.log, topics, args.time_source)?;
     let mut inputs = InputHold::default();
-    let (mut imu_samples, mut four_axes, mut no_wheels, mut used) = (0_u64, 0_u64, 0_u64, 0_u64);
+    let mut unused = Unused::default();
+    let (mut imu_samples, mut used) = (0_u64, 0_u64);
     while let Some(ev) = reader.next_event()? {
         match &ev.payload {
             Payload::Inputs { wheels, steering, torques } => {
@@ -101,11 +131,11 @@ pub fn run(args: &CalibrateImuArgs, quiet: bool) -> Result<()> {
             Payload::Imu { accel, rate } => {
                 imu_samples += 1;
                 if !boundary::has_z_accel_and_pitch_rate(accel, rate) {
-                    four_axes += 1;
+                    unused.four_axes += 1;
                     continue;
                 }
                 let Some(wheels) = inputs.wheels_at(ev.time_ns) else {
-                    no_wheels += 1;
+                    unused.no_wheels += 1;
                     continue;
                 };
                 used += 1;
@@ -114,11 +144,12 @@ pub fn run(args: &CalibrateImuArgs, quiet: bool) -> Result<()> {
             _ => {}
         }
     }
+    unused.not_finite = fit.skipped();
     let log = args.log.display();
     if imu_samples == 0 {
         bail!("{log}: no IMU messages (topic and schema: `dekf info {log}`)");
     }
-    if four_axes == imu_samples {
+    if unused.four_axes == imu_samples {
         bail!(
             "{log}: the IMU messages carry no z specific force or y rate (az, pitch_rate): a \
              mounting orientation cannot be found from the other four axes alone"
@@ -128,19 +159,7 @@ pub fn run(args: &CalibrateImuArgs, quiet: bool) -> Result<()> {
         bail!("{log}: no IMU sample has wheel speeds at most 0.25 s older (wheel-speed topic?)");
     }
     let est = fit.finish().with_context(|| format!("{log}: no mounting found"))?;
-    let cal = calibration(&est, cfg.imu_rotation, imu_samples, used);
-    if let Some(p) = &args.json {
-        let mut f = AtomicFile::create(p)?;
-        serde_json::to_writer_pretty(&mut f.w, &cal)?;
-        writeln!(f.w)?;
-        f.commit()?;
-    }
-    if !quiet {
-        let mut out = std::io::stdout().lock();
-        out.write_all(report(&cal, four_axes, no_wheels, fit.skipped()).as_bytes())?;
-        out.flush()?;
-    }
-    Ok(())
+    Ok((calibration(&est, cfg.imu_rotation, imu_samples, used - unused.not_finite), unused))
 }
 
 /// The command's result from the fit's, against the configured mounting.
@@ -181,7 +200,8 @@ pub fn calibration(
 }
 
 /// The readable report.
-fn report(c: &Calibration, four_axes: u64, no_wheels: u64, skipped: u64) -> String {
+fn report(c: &Calibration, unused: Unused) -> String {
+    let Unused { four_axes, no_wheels, not_finite } = unused;
     let mut o = String::new();
     macro_rules! say {
         ($($a:tt)*) => {{
@@ -201,10 +221,10 @@ fn report(c: &Calibration, four_axes: u64, no_wheels: u64, skipped: u64) -> Stri
         c.excitation[0],
         c.excitation[1]
     );
-    if four_axes + no_wheels + skipped > 0 {
+    if four_axes + no_wheels + not_finite > 0 {
         say!(
             "IMU samples: {} read, {} used ({four_axes} without az or pitch_rate, {no_wheels} \
-             without fresh wheel speeds, {skipped} with a value not finite)",
+             without fresh wheel speeds, {not_finite} with a value not finite)",
             c.imu_samples,
             c.samples_used
         );
