@@ -26,6 +26,7 @@ __all__ = [
     "Tire",
     "TireFileError",
     "VehicleParams",
+    "calibrate_imu",
     "linearize",
     "read_log",
     "replay",

@@ -167,7 +167,8 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         say!(
             "IMU axes: {}",
             if six == n {
-                "all six in every sample (a turned IMU's [vehicle] imu_rotation can be applied)"
+                "all six in every sample (a turned IMU's [vehicle] imu_rotation can be applied; \
+                 `dekf calibrate-imu` finds it from a drive)"
                     .to_string()
             } else if six == 0 {
                 "x, y specific force and x, z rates (no az, pitch_rate: an imu_rotation that \
