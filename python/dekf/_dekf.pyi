@@ -444,6 +444,7 @@ def replay(
     topic_road: Optional[str] = None,
     no_road: bool = False,
     filter_precision: str = "f64",
+    calibrate_imu: bool = False,
 ) -> Dict[str, Any]: ...
 def calibrate_imu(
     path: _Path,

@@ -449,6 +449,12 @@ def test_calibrate_imu_finds_a_turned_imu(tmp_path: pathlib.Path) -> None:
     r = dekf.read_log(p, imu_rotation=c["suggested"])
     sim_ay = dekf.simulate("route", "load2", seed=3)["imu"][:, 1]
     assert np.nanmax(np.abs(r["z"][:, 1] - sim_ay)) < 0.05
+    # The replay that calibrates first uses the suggested angles and reports them.
+    s = dekf.replay(p, tmp_path / "auto.mcap", outputs_only=True, calibrate_imu=True)
+    assert s["imu_calibration"]["suggested"] == c["suggested"]
+    plain = dekf.replay(p, tmp_path / "plain.mcap", outputs_only=True)
+    assert "imu_calibration" not in plain
+    assert s["params"]["mass"]["value"] != plain["params"]["mass"]["value"]
     four = tmp_path / "four.mcap"
     dekf.simulate("dlc", "load2", seed=3, output=four)
     with pytest.raises(dekf.LogError, match="az, pitch_rate"):

@@ -115,6 +115,11 @@ pub struct ReplayArgs {
     /// Do not read the road topic: the level-road model whatever the log has.
     #[arg(long = "no-road")]
     pub no_road: bool,
+    /// Find the IMU's mounting orientation from the log first (a pass of `dekf
+    /// calibrate-imu`; the IMU must log all six axes) and replay with it: the angles the log
+    /// determines replace `[vehicle] imu_rotation`'s. The summary carries the calibration.
+    #[arg(long = "calibrate-imu")]
+    pub calibrate_imu: bool,
     /// Chunk compression of the output MCAP (zstd is a third of a replay's CPU time; for a
     /// fleet's logs lz4 or none trade disk for speed).
     #[arg(long, value_enum, default_value_t = CompressionArg::Zstd)]

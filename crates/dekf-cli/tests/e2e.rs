@@ -470,6 +470,13 @@ fn calibrate_imu_finds_a_turned_imu_and_says_what_a_log_cannot_show() {
         eprintln!("{format}: mass {m_found:.1} kg found, {m_true:.1} true, {m_ignored:.1} ignored");
         assert!((m_found / m_true - 1.0).abs() < 0.003, "{m_found} against {m_true}");
         assert!((m_ignored / m_true - 1.0).abs() > 0.01, "{m_ignored} against {m_true}");
+        // `dekf replay --calibrate-imu` does both in one run: the same angles (the printed
+        // line rounds them to 1e-6 rad), the same mass, the calibration in the summary.
+        let (s, o) = replay_summary(&d, &log, &format!("auto-{format}"), &["--calibrate-imu"]);
+        assert!(stdout(&o).contains("IMU mounting found from the log (--calibrate-imu)"));
+        let m_auto = s["params"]["mass"]["value"].as_f64().unwrap();
+        assert!((m_auto / m_found - 1.0).abs() < 1e-4, "{m_auto} against {m_found}");
+        assert_eq!(s["imu_calibration"]["suggested"], c["suggested"], "{s}");
     }
     // A lane change alone: the pitch is not determined, and the suggestion keeps the
     // configured (here the default, zero) pitch.
@@ -498,6 +505,11 @@ fn calibrate_imu_finds_a_turned_imu_and_says_what_a_log_cannot_show() {
         "{}",
         stderr(&o)
     );
+    assert!(!out.exists());
+    let out = d.join("four.out.mcap");
+    let o = run(dekf().arg("replay").arg(&four).arg("--calibrate-imu").arg("-o").arg(&out));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--calibrate-imu: "), "{}", stderr(&o));
     assert!(!out.exists());
     let o = run(dekf().arg("calibrate-imu").arg(d.join("absent.mcap")));
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));

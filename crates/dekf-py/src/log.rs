@@ -179,7 +179,8 @@ pub fn read_log<'py>(
 #[pyo3(signature = (path, output=None, *, freeze_params=false, vehicle=None, tire=None,
     csv=None, summary_json=None, outputs_only=false, time_source="log", topic_imu=None,
     topic_wheels=None, topic_steering=None, topic_truth=None, topic_torques=None,
-    compression="zstd", topic_road=None, no_road=false, filter_precision="f64"))]
+    compression="zstd", topic_road=None, no_road=false, filter_precision="f64",
+    calibrate_imu=false))]
 pub fn replay<'py>(
     py: Python<'py>,
     path: PathBuf,
@@ -200,6 +201,7 @@ pub fn replay<'py>(
     topic_road: Option<String>,
     no_road: bool,
     filter_precision: &str,
+    calibrate_imu: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let ts: TimeSource = parse_enum("time_source", time_source)?;
     let compression = parse_enum("compression", compression)?;
@@ -223,6 +225,7 @@ pub fn replay<'py>(
         no_road,
         compression,
         filter_precision,
+        calibrate_imu,
     };
     let text = py.detach(|| -> BindResult<String> {
         // The configuration first, so that its errors are ConfigError, not LogError.

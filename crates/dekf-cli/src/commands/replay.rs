@@ -15,7 +15,8 @@
 
 use crate::boundary;
 use crate::cli::FilterPrecision;
-use crate::cli::{ReplayArgs, ReplayCommand};
+use crate::cli::{CalibrateImuArgs, ReplayArgs, ReplayCommand};
+use crate::commands::calibrate::{self, Calibration};
 use crate::config::{self, Config};
 use crate::estimator::AnyEstimator;
 use crate::log::json::{self as schema, Precision, Stamp};
@@ -26,7 +27,7 @@ use crate::log::write::{AtomicFile, McapOut, ThreadedMcapOut};
 use anyhow::{Context, Result};
 use dekf_core::filter::{Decision, Freeze, VehicleReport};
 use dekf_core::vehicle::state::{px, sx, yx, NP, NV, NY};
-use dekf_core::vehicle::Road;
+use dekf_core::vehicle::{ImuRotation, Road};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::SVector;
 use serde::Serialize;
@@ -142,6 +143,10 @@ pub struct Summary {
     /// never did).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub standstill: Option<Standstill>,
+    /// The IMU's mounting found from the log before the replay (`--calibrate-imu`: the
+    /// `dekf calibrate-imu --json` document; the replay used its `suggested` rotation).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub imu_calibration: Option<Calibration>,
     /// Warnings.
     pub warnings: Vec<String>,
     /// Wall-clock time of the replay [s].
@@ -361,7 +366,7 @@ pub fn check_outputs(log: &Path, outputs: &[(&str, &Path)]) -> Result<()> {
 /// Runs the replay, the output channels' floats written as `precision` says.
 pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<Summary> {
     let started = Instant::now();
-    let cfg = config::load(args.vehicle.as_deref(), args.tire.as_deref())?;
+    let mut cfg = config::load(args.vehicle.as_deref(), args.tire.as_deref())?;
     let topics = Topics::new(
         args.topic_imu.clone().or(cfg.topics.imu.clone()),
         args.topic_wheels.clone().or(cfg.topics.wheels.clone()),
@@ -376,6 +381,24 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
     outputs.extend(args.csv.as_deref().map(|p| ("--csv", p)));
     outputs.extend(args.summary_json.as_deref().map(|p| ("--summary-json", p)));
     check_outputs(&args.log, &outputs)?;
+    // `--calibrate-imu`: a first pass over the log finds the IMU's mounting; the angles it
+    // determines replace the configured ones.
+    let imu_calibration = if args.calibrate_imu {
+        let cal_args = CalibrateImuArgs {
+            log: args.log.clone(),
+            vehicle: args.vehicle.clone(),
+            json: None,
+            time_source: args.time_source,
+            topic_imu: args.topic_imu.clone(),
+            topic_wheels: args.topic_wheels.clone(),
+            topic_steering: args.topic_steering.clone(),
+        };
+        let (cal, _) = calibrate::calibrate(&cal_args).context("--calibrate-imu")?;
+        cfg.imu_rotation = ImuRotation::from_array(cal.suggested);
+        Some(cal)
+    } else {
+        None
+    };
     let reader = InputReader::open(&args.log, topics.clone(), args.time_source)?;
     let mut out = McapOut::create_with(&out_path, args.compression)?;
     out.set_precision(precision);
@@ -452,6 +475,7 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
     }
     bar.finish_and_clear();
     let mut summary = st.summary(reader.warnings(), started.elapsed().as_secs_f64());
+    summary.imu_calibration = imu_calibration;
     if st.est.is_none() {
         anyhow::bail!(
             "{}: no filter step: {}",
@@ -594,6 +618,18 @@ fn config_metadata(cfg: &Config, args: &ReplayArgs) -> BTreeMap<String, String> 
             },
         ),
         ("freeze_params".into(), args.freeze_params.to_string()),
+        (
+            "imu_rotation".into(),
+            format!(
+                "{:?} rad (roll, pitch, yaw), {}",
+                cfg.imu_rotation.to_array(),
+                if args.calibrate_imu {
+                    "found from this log (--calibrate-imu)"
+                } else {
+                    "as configured ([vehicle] imu_rotation)"
+                }
+            ),
+        ),
         (
             "road".into(),
             match road_topic(cfg, args) {
@@ -1052,6 +1088,7 @@ impl ReplayState {
             rms_vs_truth,
             param_error_pct,
             standstill: self.still.result(),
+            imu_calibration: None,
             warnings: reader_warnings.to_vec(),
             wall_s,
         }
@@ -1125,6 +1162,22 @@ fn print_summary(s: &Summary, out: &Path) -> std::io::Result<()> {
     }
     if let Some(n) = s.rejected.get("road_out_of_range") {
         say!("road: {n} messages skipped, grade or bank beyond 45 degrees");
+    }
+    if let Some(c) = &s.imu_calibration {
+        let a = &c.imu_rotation;
+        let show = |x: &calibrate::Angle| {
+            format!(
+                "{:+.3} deg{}",
+                x.value.to_degrees(),
+                if x.determined { "" } else { " (not determined: configured value kept)" }
+            )
+        };
+        say!(
+            "IMU mounting found from the log (--calibrate-imu): roll {}, pitch {}, yaw {}",
+            show(&a.roll),
+            show(&a.pitch),
+            show(&a.yaw)
+        );
     }
     say!();
     say!("{:<6} {:>12} {:>12} {:<8} {:>14}", "param", "value", "+-2 sigma", "unit", "converged at");
