@@ -5,7 +5,7 @@ use crate::boundary;
 use crate::cli::CalibrateImuArgs;
 use crate::config;
 use crate::log::read::{InputHold, InputReader, Payload, Topics};
-use crate::log::write::AtomicFile;
+use crate::log::write::write_json;
 use anyhow::{bail, Context, Result};
 use dekf_core::vehicle::{ImuRotation, MountEstimate, MountFit, MountFitSettings};
 use serde::Serialize;
@@ -92,10 +92,7 @@ pub fn run(args: &CalibrateImuArgs, quiet: bool) -> Result<()> {
     }
     let (cal, unused) = calibrate(args)?;
     if let Some(p) = &args.json {
-        let mut f = AtomicFile::create(p)?;
-        serde_json::to_writer_pretty(&mut f.w, &cal)?;
-        writeln!(f.w)?;
-        f.commit()?;
+        write_json(p, &cal)?;
     }
     if !quiet {
         let mut out = std::io::stdout().lock();

@@ -23,7 +23,7 @@ use crate::log::json::{self as schema, Precision, Stamp};
 use crate::log::read::{
     Event, InputHold, InputReader, Payload, RoadRejected, ThreadedReader, Topics, DEFAULT_ROAD,
 };
-use crate::log::write::{AtomicFile, McapOut, ThreadedMcapOut};
+use crate::log::write::{write_json, AtomicFile, McapOut, ThreadedMcapOut};
 use anyhow::{Context, Result};
 use dekf_core::filter::{Decision, Freeze, VehicleReport};
 use dekf_core::vehicle::state::{px, sx, yx, NP, NV, NY};
@@ -503,10 +503,7 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
         f.commit()?;
     }
     if let Some(p) = &args.summary_json {
-        let mut f = AtomicFile::create(p)?;
-        serde_json::to_writer_pretty(&mut f.w, &summary)?;
-        writeln!(f.w)?;
-        f.commit()?;
+        write_json(p, &summary)?;
     }
     if !quiet {
         print_summary(&summary, &out_path)?;

@@ -80,6 +80,16 @@ impl AtomicFile {
     }
 }
 
+/// Writes `value` as pretty-printed JSON (and a final newline) to `dest`, atomically: the
+/// `--summary-json` and `--json` documents.
+pub fn write_json(dest: &Path, value: &impl serde::Serialize) -> Result<()> {
+    let mut f = AtomicFile::create(dest)?;
+    serde_json::to_writer_pretty(&mut f.w, value)
+        .with_context(|| format!("{}: write failed", dest.display()))?;
+    writeln!(f.w)?;
+    f.commit()
+}
+
 /// Uncompressed bytes per MCAP chunk: zstd level 1's window (2^19 bytes), so that a chunk's
 /// stream never outgrows the window and the compressor stays on its plain fast path. The
 /// mcap crate's default, 1 MiB, sends the second half of each chunk through zstd's slower
