@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Byte-mutation fuzzing of `dekf replay` (or `dekf info`) on a log: never a panic, an abort,
-a hang or an output left behind by a failed run.
+"""Byte-mutation fuzzing of `dekf replay` (or `dekf info`, `dekf calibrate-imu`) on a log:
+never a panic, an abort, a hang or an output left behind by a failed run.
 
 Each case mutates a copy of LOG in one of five ways (bit flips, random bytes, truncation, a run
 of zero bytes, a run of bytes repeated in place, which shifts every record after it so that
@@ -9,8 +9,8 @@ exit 0 or 1, no "panicked" on stderr, and after exit 1 no output file. A failing
 kept next to the output directory as `bad-SEED-CASE.mcap` for a test to be written from it.
 Deterministic for a seed. Standard library only.
 
-    python3 tools/fuzz_replay.py LOG.mcap --seed 1 --cases 300 [--command info] [--dekf PATH]
-        [--extra "--time-source header --csv /tmp/out.csv"]
+    python3 tools/fuzz_replay.py LOG.mcap --seed 1 --cases 300 [--command info|calibrate-imu]
+        [--dekf PATH] [--extra "--time-source header --csv /tmp/out.csv"]
 
 Session 18 ran it on the bundled sample (JSON form, zstd), on an uncompressed copy (the JSON in
 the clear), and on a ROS 2 log, compressed and not: 150 cases found 9 aborts (a corrupt record
@@ -51,7 +51,7 @@ def main() -> int:
     ap.add_argument("log")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--cases", type=int, default=100)
-    ap.add_argument("--command", choices=["replay", "info"], default="replay")
+    ap.add_argument("--command", choices=["replay", "info", "calibrate-imu"], default="replay")
     ap.add_argument("--dekf", default="target/release/dekf")
     ap.add_argument("--extra", default="", help="more arguments for the command, one string")
     a = ap.parse_args()
@@ -65,8 +65,10 @@ def main() -> int:
         open(inp, "wb").write(data)
         if os.path.exists(out):
             os.remove(out)
-        cmd = [a.dekf, "info", inp] if a.command == "info" else \
-            [a.dekf, "replay", inp, "-o", out, "--quiet"]
+        cmd = {
+            "info": [a.dekf, "info", inp],
+            "calibrate-imu": [a.dekf, "calibrate-imu", inp, "--json", out, "--quiet"],
+        }.get(a.command, [a.dekf, "replay", inp, "-o", out, "--quiet"])
         cmd += a.extra.split()
         try:
             r = subprocess.run(cmd, capture_output=True, timeout=60)

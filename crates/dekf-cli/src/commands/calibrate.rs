@@ -33,7 +33,8 @@ pub struct Calibration {
     pub configured: [f64; 3],
     /// IMU samples read.
     pub imu_samples: u64,
-    /// Of them used: with all six axes, fresh wheel speeds and every value finite.
+    /// Of them used: with all six axes, fresh wheel speeds and every value finite and in
+    /// range.
     pub samples_used: u64,
     /// Windows of the fit.
     pub windows: usize,
@@ -81,7 +82,7 @@ pub struct Unused {
     pub four_axes: u64,
     /// Without wheel speeds at most `MAX_INPUT_AGE_NS` older.
     pub no_wheels: u64,
-    /// With a value not finite.
+    /// With a value not finite or beyond any sensor's range.
     pub not_finite: u64,
 }
 
@@ -221,7 +222,7 @@ fn report(c: &Calibration, unused: Unused) -> String {
     if four_axes + no_wheels + not_finite > 0 {
         say!(
             "IMU samples: {} read, {} used ({four_axes} without az or pitch_rate, {no_wheels} \
-             without fresh wheel speeds, {not_finite} with a value not finite)",
+             without fresh wheel speeds, {not_finite} with a value not finite or out of range)",
             c.imu_samples,
             c.samples_used
         );

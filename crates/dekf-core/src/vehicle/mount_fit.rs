@@ -81,11 +81,20 @@ pub const JACKKNIFE_BLOCKS: usize = 10;
 pub const MIN_WINDOWS: usize = 50;
 /// Most windows kept (about 11 h at the default window); later ones are counted, not used.
 pub const MAX_WINDOWS: usize = 200_000;
+/// Largest specific force a sample may read [m/s^2] (100 g; automotive IMUs read +-16 g).
+pub const MAX_ACCEL: f64 = 1000.0;
+/// Largest angular rate [rad/s] (5700 deg/s).
+pub const MAX_RATE: f64 = 100.0;
+/// Largest wheel speed [rad/s] (350 m/s on a 0.35 m wheel).
+pub const MAX_WHEEL_SPEED: f64 = 1000.0;
 /// A window whose speed stays below this is standstill [m/s].
 const STANDSTILL_SPEED: f64 = 0.1;
 /// Weight of the prior (the IMU's axes are the body's) in Wahba's problem, as one vector
 /// known to 0.5 rad: it only chooses the rotation about an axis the data leave free.
 const PRIOR_WEIGHT: f64 = 1.0 / (0.5 * 0.5);
+/// Most iterations of an SVD (nalgebra's default is no limit): a 3x3 or 8x8 converges in
+/// a few dozen.
+const SVD_ITERATIONS: usize = 10_000;
 /// Relative eigenvalue below which a direction of the scaled normal equations is dropped.
 const RANK_TOLERANCE: f64 = 1e-9;
 /// Rounds of the fit: the lateral acceleration and the body rates use the previous round's
@@ -262,20 +271,24 @@ impl MountFit {
         self.windows.len() + self.beyond_capacity
     }
 
-    /// Samples not used: a value not finite (the running window is dropped with them).
+    /// Samples not used: a value not finite or beyond any sensor's range ([`MAX_ACCEL`],
+    /// [`MAX_RATE`], [`MAX_WHEEL_SPEED`]); the running window is dropped with them.
     pub fn skipped(&self) -> u64 {
         self.skipped
     }
 
     /// One IMU sample at time `t` [s] in the IMU's axes, specific force `accel` [m/s^2] and
     /// rates `rate` [rad/s] (all six axes), with the wheel speeds `wheels` (fl, fr, rl, rr
-    /// [rad/s]) held at that time. A sample with a value not finite is skipped and ends the
-    /// running window; so does a gap over [`MountFitSettings::max_gap`] or time not
+    /// [rad/s]) held at that time. A sample with a value not finite or beyond any sensor's
+    /// range is skipped and ends the running window; so does a gap over [`MountFitSettings::max_gap`] or time not
     /// increasing (the window restarts at the sample).
     pub fn push(&mut self, t: f64, accel: [f64; 3], rate: [f64; 3], wheels: [f64; 4]) {
-        let finite =
-            t.is_finite() && accel.iter().chain(&rate).chain(&wheels).all(|v| v.is_finite());
-        if !finite {
+        let within = |v: &[f64], max: f64| v.iter().all(|x| x.is_finite() && Real::abs(*x) <= max);
+        let usable = t.is_finite()
+            && within(&accel, MAX_ACCEL)
+            && within(&rate, MAX_RATE)
+            && within(&wheels, MAX_WHEEL_SPEED);
+        if !usable {
             self.skipped += 1;
             self.running = None;
             return;
@@ -526,7 +539,10 @@ fn least_squares(
     });
     let dm = SMatrix::<f64, P, P>::from_diagonal(&d);
     let a = dm * xtx * dm;
-    let svd = a.svd(true, true);
+    if !(a.iter().all(|v| v.is_finite()) && xty.iter().all(|v| v.is_finite())) {
+        return None;
+    }
+    let svd = a.try_svd(true, true, f64::EPSILON, SVD_ITERATIONS)?;
     let (u, vt) = (svd.u?, svd.v_t?);
     let smax = svd.singular_values.iter().fold(0.0_f64, |m, &l| m.max(l));
     if !(smax > 0.0 && smax.is_finite()) {
@@ -606,7 +622,10 @@ fn solve(all: &[Window], keep: &[bool]) -> Option<Fit> {
                 bm += a.u * Vector3::ith(k, 1.0).transpose() * a.weight;
             }
         }
-        let svd = bm.svd(true, true);
+        if !bm.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let svd = bm.try_svd(true, true, f64::EPSILON, SVD_ITERATIONS)?;
         let (u, vt) = (svd.u?, svd.v_t?);
         let sign = (u.determinant() * vt.determinant()).signum();
         q = u * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, sign)) * vt;
@@ -770,7 +789,10 @@ mod tests {
         let before = fit.finish().unwrap();
         fit.push(f64::NAN, [0.0; 3], [0.0; 3], [0.0; 4]);
         fit.push(121.0, [f64::NAN, 0.0, 9.81], [0.0; 3], [0.0; 4]);
-        assert_eq!(fit.skipped(), 2);
+        // A finite value beyond any sensor's range (its square would overflow the sums).
+        fit.push(122.0, [1e300, 0.0, 9.81], [0.0; 3], [40.0; 4]);
+        fit.push(123.0, [0.0, 0.0, 9.81], [0.0; 3], [f64::MAX; 4]);
+        assert_eq!(fit.skipped(), 4);
         // A sample back in time only restarts the window.
         fit.push(50.0, [0.0, 0.0, 9.81], [0.0; 3], [0.0; 4]);
         assert_eq!(fit.finish().unwrap().windows, before.windows);
