@@ -66,6 +66,7 @@
 
 use super::ImuRotation;
 use crate::real::Real;
+use core::f64::consts::PI;
 use core::fmt;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use std::vec::Vec;
@@ -589,10 +590,19 @@ fn design(all: &[Window], keep: &[bool], q: &Matrix3<f64>) -> Design {
     (data, mean_x, mean_f)
 }
 
-/// The rotation from the windows `keep` selects; `None` when neither body axis shows.
+/// The rotation from the windows `keep` selects; `None` when neither body axis shows (or
+/// the specific force never leaves zero: no gravity, no accelerometer).
 fn solve(all: &[Window], keep: &[bool]) -> Option<Fit> {
-    // The first round's body axes: the IMU's own.
-    let mut q = Matrix3::<f64>::identity();
+    // The first round's body axes: z along the mean specific force (gravity's, up to the
+    // road's mean grade and bank), x and y the IMU's turned the shortest way onto it. The
+    // lateral acceleration `a_y = v r` takes the sign of `r` from the body's z: from the
+    // IMU's own z, an IMU mounted upside down would read as one that is not, with its y
+    // reversed too; gravity tells up from down.
+    let mean_f: Vector3<f64> = all.iter().zip(keep).filter(|(_, k)| **k).map(|(w, _)| w.f).sum();
+    let up = mean_f.try_normalize(1e-9)?;
+    let mut q = nalgebra::Rotation3::rotation_between(&Vector3::z(), &up)
+        .unwrap_or_else(|| nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), PI))
+        .into_inner();
     let mut used = keep.to_vec();
     let mut result = None;
     for round in 0..ROUNDS {
@@ -675,7 +685,7 @@ fn median(a: &mut [f64]) -> f64 {
 
 /// An angle difference into `(-pi, pi]`.
 fn wrap(a: f64) -> f64 {
-    use core::f64::consts::{PI, TAU};
+    use core::f64::consts::TAU;
     let w = a - TAU * libm::floor((a + PI) / TAU);
     if w <= -PI {
         w + TAU
@@ -706,10 +716,10 @@ mod tests {
         for k in 0..12_000 {
             let t = f64::from(k) * dt;
             // Speed 15 +- 5 m/s at 0.07 Hz, yaw rate 0.25 rad/s at 0.11 Hz.
-            let wv = 2.0 * core::f64::consts::PI * 0.07;
+            let wv = 2.0 * PI * 0.07;
             let v = 15.0 + 5.0 * (wv * t).sin();
             let ax = 5.0 * wv * (wv * t).cos();
-            let r = 0.25 * (2.0 * core::f64::consts::PI * 0.11 * t).sin();
+            let r = 0.25 * (2.0 * PI * 0.11 * t).sin();
             let ay = v * r;
             let phi = 0.006 * ay; // body roll under a_y
                                   // Specific force in the body's axes: the road's plane accelerations, gravity's
@@ -747,10 +757,14 @@ mod tests {
     }
 
     #[test]
-    fn with_noise_the_error_is_within_its_jackknife_bound_and_backwards_works() {
+    fn with_noise_the_error_is_within_its_bound_however_the_imu_is_turned() {
+        use core::f64::consts::FRAC_PI_2;
         for mount in [
             ImuRotation { roll: 0.01, pitch: 0.02, yaw: -0.04 },
-            ImuRotation { roll: 0.0, pitch: 0.01, yaw: core::f64::consts::PI - 0.02 },
+            // Facing backwards, upside down, on its side with x to the left.
+            ImuRotation { roll: 0.0, pitch: 0.01, yaw: PI - 0.02 },
+            ImuRotation { roll: PI - 0.015, pitch: -0.01, yaw: 0.03 },
+            ImuRotation { roll: FRAC_PI_2 + 0.01, pitch: 0.02, yaw: FRAC_PI_2 - 0.03 },
         ] {
             let e = drive(mount, 0.02, -0.01, true).finish().unwrap();
             for i in 0..3 {
@@ -802,7 +816,6 @@ mod tests {
 
     #[test]
     fn wrap_takes_angles_into_the_half_open_circle() {
-        use core::f64::consts::PI;
         assert!((wrap(2.0 * PI + 0.1) - 0.1).abs() < 1e-12);
         assert!((wrap(-PI - 0.1) - (PI - 0.1)).abs() < 1e-12);
         assert_eq!(wrap(PI), PI);
