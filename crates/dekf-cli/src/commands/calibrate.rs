@@ -8,6 +8,7 @@ use crate::log::read::{InputHold, InputReader, Payload, Topics};
 use crate::log::write::write_json;
 use anyhow::{bail, Context, Result};
 use dekf_core::vehicle::{ImuRotation, MountEstimate, MountFit, MountFitSettings};
+use dekf_core::Real;
 use serde::Serialize;
 use std::io::Write;
 
@@ -26,8 +27,10 @@ pub const DETERMINED_STD: [f64; 3] = [
 pub struct Calibration {
     /// `[roll, pitch, yaw]` of the IMU on the body, each with its standard deviation.
     pub imu_rotation: Angles,
-    /// The rotation to configure: the found angles where determined, the configured ones
-    /// (`[vehicle] imu_rotation`, the identity by default) elsewhere.
+    /// The rotation to configure: the found angle where it is determined or lies more than
+    /// 2 of its standard deviations from the configured one (`[vehicle] imu_rotation`, the
+    /// identity by default: the log rules that out), the configured one elsewhere
+    /// ([`suggest`]).
     pub suggested: [f64; 3],
     /// The configured `[vehicle] imu_rotation`.
     pub configured: [f64; 3],
@@ -174,13 +177,7 @@ pub fn calibration(
         determined: est.std[i] <= DETERMINED_STD[i],
     };
     let configured = configured.to_array();
-    let suggested = core::array::from_fn(|i| {
-        if est.std[i] <= DETERMINED_STD[i] {
-            found[i]
-        } else {
-            configured[i]
-        }
-    });
+    let suggested = core::array::from_fn(|i| suggest(i, found[i], est.std[i], configured[i]));
     Calibration {
         imu_rotation: Angles { roll: angle(0), pitch: angle(1), yaw: angle(2) },
         suggested,
@@ -195,6 +192,24 @@ pub fn calibration(
         zero_acceleration_attitude: est.zero_acceleration_attitude,
         standstill_attitude: est.standstill_attitude,
     }
+}
+
+/// The angle `i` (roll, pitch, yaw) to configure: the found one where it is determined
+/// ([`DETERMINED_STD`]) or more than 2 standard deviations from the configured one (whose
+/// error would then be the larger), the configured one elsewhere (the log cannot tell).
+pub fn suggest(i: usize, found: f64, std: f64, configured: f64) -> f64 {
+    let off = Real::abs(wrap_angle(found - configured));
+    if std <= DETERMINED_STD[i] || off > 2.0 * std {
+        found
+    } else {
+        configured
+    }
+}
+
+/// An angle difference into `[-pi, pi]`.
+fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    (a + PI).rem_euclid(TAU) - PI
 }
 
 /// The readable report.
@@ -269,7 +284,8 @@ fn report(c: &Calibration, unused: Unused) -> String {
         {
             ""
         } else {
-            "; an angle not determined keeps its configured value"
+            "; an angle not determined keeps its configured value unless the log rules that \
+             out (2 sigma)"
         }
     );
     say!();
@@ -285,4 +301,24 @@ fn report(c: &Calibration, unused: Unused) -> String {
         say!("  gravity at standstill: grade {:+.2} deg, bank {:+.2} deg", deg(g), deg(b));
     }
     o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_angle_is_taken_where_determined_or_where_the_log_rules_the_configured_one_out() {
+        let deg = f64::to_radians;
+        // Pitch (threshold 0.25 deg): determined.
+        assert_eq!(suggest(1, deg(1.0), deg(0.1), 0.0), deg(1.0));
+        // Not determined, and the configured 0 within 2 sigma: kept.
+        assert_eq!(suggest(1, deg(1.0), deg(0.6), 0.0), 0.0);
+        // Not determined, but 0 is 2.5 sigma away: the found one.
+        assert_eq!(suggest(1, deg(1.5), deg(0.6), 0.0), deg(1.5));
+        // Infinite standard deviation: always the configured one.
+        assert_eq!(suggest(2, 3.0, f64::INFINITY, 0.1), 0.1);
+        // Across +-pi: 179 deg against a configured -179 deg is 2 deg off, not 358.
+        assert_eq!(suggest(2, deg(179.0), deg(1.5), deg(-179.0)), deg(-179.0));
+    }
 }

@@ -475,8 +475,8 @@ fn seen_axis(
 
 /// The standard deviations of `[roll, pitch, yaw]` of the mounting `q^T` from the seen axes'
 /// covariances (the body x and y axes' directions; the Fisher information of a small
-/// rotation `d` of the body's axes, `u_k -> u_k + Q [e_k]x d`, plus the prior's), mapped to
-/// the angles by their derivatives.
+/// rotation `d` of the body's axes, `u_k -> u_k + Q [e_k]x d`, plus the prior's) and the two
+/// axes' misfit about z, mapped to the angles by their derivatives.
 fn formal_std(q: &Matrix3<f64>, seen: [&Option<SeenAxis>; 2]) -> [f64; 3] {
     let mut info = Matrix3::<f64>::identity() * PRIOR_WEIGHT;
     for (k, a) in seen.iter().enumerate() {
@@ -488,7 +488,15 @@ fn formal_std(q: &Matrix3<f64>, seen: [&Option<SeenAxis>; 2]) -> [f64; 3] {
         let w = inv - a.u * a.u.transpose() / c;
         info += jac.transpose() * w * jac;
     }
-    let Some(cov) = info.try_inverse() else { return [f64::INFINITY; 3] };
+    let Some(mut cov) = info.try_inverse() else { return [f64::INFINITY; 3] };
+    // The one redundancy: both axes give the yaw (about the body's z), and measured body
+    // axes are perpendicular. An angle between them off 90 deg by `d` is a misfit the
+    // noise does not explain (the road's bank moving with `a_x`, say); its half is taken
+    // as a standard deviation of the rotation about z, so that 2 sigma spans it.
+    if let (Some(x), Some(y)) = seen.map(Option::as_ref).into() {
+        let d = libm::asin(x.u.dot(&y.u).clamp(-1.0, 1.0));
+        cov[(2, 2)] += 0.25 * d * d;
+    }
     // The angles' derivatives with respect to d, by central differences.
     let m = q.transpose();
     let h = 1e-6;
