@@ -118,6 +118,7 @@ fn cli(log: &Path) -> Result<String, String> {
         no_road: true,
         compression: CompressionArg::None,
         filter_precision: FilterPrecision::F32,
+        calibrate_imu: false,
     };
     let s = dekf_cli::commands::replay::run(&args, true);
     let _ = std::fs::remove_dir_all(&dir);
