@@ -30,13 +30,12 @@ fn fit(maneuver: &str, load: LoadCase, seed: u64, road: RoadSpec) -> MountEstima
     fit.finish().unwrap()
 }
 
-/// The errors `[roll, pitch, yaw]` [deg], the first `checked` each against 3 of its standard
-/// deviations.
-fn errors(what: &str, e: &MountEstimate, checked: usize) -> [f64; 3] {
+/// The errors `[roll, pitch, yaw]` [deg], each checked against 3 of its standard deviations.
+fn errors(what: &str, e: &MountEstimate) -> [f64; 3] {
     let err: [f64; 3] =
         core::array::from_fn(|i| (e.rotation.to_array()[i] - MOUNT.to_array()[i]).to_degrees());
     let std = e.std.map(f64::to_degrees);
-    for i in 0..checked {
+    for i in 0..3 {
         assert!(err[i].abs() <= 3.0 * std[i], "{what}: errors {err:?} deg against std {std:?}");
     }
     err
@@ -48,7 +47,7 @@ fn a_route_shows_the_pitch_to_a_tenth_of_a_degree_at_every_load() {
         [("unladen", LoadCase::Unladen), ("load 1", LoadCase::Load1), ("load 2", LoadCase::Load2)]
     {
         let e = fit("route", load, 1, RoadSpec::Level);
-        let [roll, pitch, yaw] = errors(name, &e, 3);
+        let [roll, pitch, yaw] = errors(name, &e);
         // Measured over 10 seeds: pitch within 0.02 / 0.09 / 0.02 deg, roll 0.05 / 0.2 / 0.06,
         // yaw 0.13 / 0.34 / 0.18.
         assert!(pitch.abs() < 0.15, "{name}: pitch off by {pitch} deg");
@@ -67,11 +66,9 @@ fn a_route_shows_the_pitch_to_a_tenth_of_a_degree_at_every_load() {
 fn a_graded_and_banked_road_is_not_taken_for_a_turned_imu() {
     // Grades rolling +-5 % (2.9 deg), a 2 % crossfall, up to 6 % in the curves.
     let e = fit("route", LoadCase::Load2, 2, RoadSpec::Designed(DesignedRoad::default()));
-    // The yaw's standard deviation does not count the superelevation of the curves the van
-    // brakes into (gravity's share along y then moves with a_x): over 10 seeds its error
-    // lies within 2 of them in 30-100 % of the seeds (docs/diagnosis.md section 24), so only
-    // roll and pitch are held to their bounds here, the yaw to its measured error.
-    let [roll, pitch, yaw] = errors("designed road", &e, 2);
+    // The curves' superelevation, which the van brakes into, moves gravity's share along y
+    // with a_x: the yaw's standard deviation counts the two axes' misfit it makes.
+    let [roll, pitch, yaw] = errors("designed road", &e);
     // Measured over 10 seeds: pitch within 0.13 deg, roll 0.38, yaw 0.67.
     assert!(pitch.abs() < 0.2, "pitch off by {pitch} deg");
     assert!(roll.abs() < 0.5 && yaw.abs() < 1.0, "roll {roll}, yaw {yaw} deg");
@@ -86,7 +83,7 @@ fn a_lane_change_alone_does_not_claim_a_pitch_it_cannot_see() {
     // pitch does not (it needs braking or accelerating), and the fit says so.
     for (name, load) in [("unladen", LoadCase::Unladen), ("load 2", LoadCase::Load2)] {
         let e = fit("dlc", load, 1, RoadSpec::Level);
-        let [roll, _, yaw] = errors(name, &e, 3);
+        let [roll, _, yaw] = errors(name, &e);
         assert!(e.std[1].to_degrees() > 0.25, "{name}: pitch std {:?} deg", e.std);
         assert!(roll.abs() < 1.5 && yaw.abs() < 1.0, "{name}: roll {roll}, yaw {yaw} deg");
     }
