@@ -194,8 +194,9 @@ impl std::error::Error for MountFitError {}
 pub struct MountEstimate {
     /// The IMU's orientation on the body (`[vehicle] imu_rotation`).
     pub rotation: ImuRotation,
-    /// Standard deviations of `[roll, pitch, yaw]` (jackknife) [rad]; infinite when a block
-    /// left out leaves too little to fit.
+    /// Standard deviations of `[roll, pitch, yaw]` [rad]: the larger of the jackknife's and
+    /// the regression's own (module docs, "Uncertainty"); infinite when a block left out
+    /// leaves too little to fit.
     pub std: [f64; 3],
     /// Windows used.
     pub windows: usize,
