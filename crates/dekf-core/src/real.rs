@@ -141,6 +141,19 @@ pub trait Real:
     fn is_constant(self) -> bool;
 }
 
+/// An angle [rad] wrapped into `(-pi, pi]` (the truth simulator's headings, the IMU
+/// mounting's angle differences).
+pub fn wrap_angle(a: f64) -> f64 {
+    let two_pi = 2.0 * core::f64::consts::PI;
+    let mut r = a % two_pi;
+    if r > core::f64::consts::PI {
+        r -= two_pi;
+    } else if r <= -core::f64::consts::PI {
+        r += two_pi;
+    }
+    r
+}
+
 /// A primitive float: `f32` or `f64`. The scalar of the filters' matrices.
 pub trait Float: Real<Prim = Self> + PartialOrd + Default + nalgebra::RealField + Copy {
     /// `0`.
@@ -320,6 +333,16 @@ pub(crate) use impl_cast;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wrap_angle_takes_angles_into_the_half_open_circle() {
+        use core::f64::consts::PI;
+        assert!((wrap_angle(2.0 * PI + 0.1) - 0.1).abs() < 1e-12);
+        assert!((wrap_angle(-PI - 0.1) - (PI - 0.1)).abs() < 1e-12);
+        assert_eq!(wrap_angle(PI), PI);
+        assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
+        assert_eq!(wrap_angle(0.3), 0.3);
+    }
 
     #[test]
     fn sgn_is_zero_at_zero_and_signed_elsewhere() {

@@ -266,8 +266,10 @@ pub fn calibrate_imu<'py>(
     };
     let text = py.detach(|| -> BindResult<String> {
         // The configuration first, so that its errors are ConfigError, not LogError.
-        dekf_cli::config::load(args.vehicle.as_deref(), None).map_err(BindError::Config)?;
-        let (cal, _) = dekf_cli::commands::calibrate::calibrate(&args).map_err(BindError::Log)?;
+        let cfg =
+            dekf_cli::config::load(args.vehicle.as_deref(), None).map_err(BindError::Config)?;
+        let (cal, _) =
+            dekf_cli::commands::calibrate::calibrate(&args, &cfg).map_err(BindError::Log)?;
         serde_json::to_string(&cal)
             .map_err(|e| BindError::Log(anyhow::anyhow!("cannot encode the result: {e}")))
     })?;

@@ -3,10 +3,11 @@
 
 use crate::boundary;
 use crate::cli::CalibrateImuArgs;
-use crate::config;
-use crate::log::read::{InputHold, InputReader, Payload, Topics};
+use crate::config::{self, Config};
+use crate::log::read::{InputHold, InputReader, Payload, Topics, MAX_INPUT_AGE_NS};
 use crate::log::write::write_json;
 use anyhow::{bail, Context, Result};
+use dekf_core::real::wrap_angle;
 use dekf_core::vehicle::{ImuRotation, MountEstimate, MountFit, MountFitSettings};
 use dekf_core::Real;
 use serde::Serialize;
@@ -83,7 +84,7 @@ pub struct Angle {
 pub struct Unused {
     /// Without `az` or `pitch_rate`.
     pub four_axes: u64,
-    /// Without wheel speeds at most `MAX_INPUT_AGE_NS` older.
+    /// Without wheel speeds at most [`MAX_INPUT_AGE_NS`] older.
     pub no_wheels: u64,
     /// With a value not finite or beyond any sensor's range.
     pub not_finite: u64,
@@ -94,7 +95,8 @@ pub fn run(args: &CalibrateImuArgs, quiet: bool) -> Result<()> {
     if let Some(p) = &args.json {
         crate::commands::replay::check_outputs(&args.log, &[("--json", p.as_path())])?;
     }
-    let (cal, unused) = calibrate(args)?;
+    let cfg = config::load(args.vehicle.as_deref(), None)?;
+    let (cal, unused) = calibrate(args, &cfg)?;
     if let Some(p) = &args.json {
         write_json(p, &cal)?;
     }
@@ -106,10 +108,11 @@ pub fn run(args: &CalibrateImuArgs, quiet: bool) -> Result<()> {
     Ok(())
 }
 
-/// Reads the log and fits the mounting (what `dekf calibrate-imu` prints and the Python
-/// binding's `calibrate_imu` returns); `args.json` is not written here.
-pub fn calibrate(args: &CalibrateImuArgs) -> Result<(Calibration, Unused)> {
-    let cfg = config::load(args.vehicle.as_deref(), None)?;
+/// Reads the log and fits the mounting with the vehicle configuration `cfg` (its wheel
+/// radius, topics, latencies and configured `imu_rotation`; `args.vehicle` is where it came
+/// from): what `dekf calibrate-imu` prints and the Python binding's `calibrate_imu` returns.
+/// `args.json` is not written here.
+pub fn calibrate(args: &CalibrateImuArgs, cfg: &Config) -> Result<(Calibration, Unused)> {
     let topics = Topics::new(
         args.topic_imu.clone().or(cfg.topics.imu.clone()),
         args.topic_wheels.clone().or(cfg.topics.wheels.clone()),
@@ -157,7 +160,10 @@ pub fn calibrate(args: &CalibrateImuArgs) -> Result<(Calibration, Unused)> {
         );
     }
     if used == 0 {
-        bail!("{log}: no IMU sample has wheel speeds at most 0.25 s older (wheel-speed topic?)");
+        bail!(
+            "{log}: no IMU sample has wheel speeds at most {} s older (wheel-speed topic?)",
+            MAX_INPUT_AGE_NS as f64 / 1e9
+        );
     }
     let est = fit.finish().with_context(|| format!("{log}: no mounting found"))?;
     Ok((calibration(&est, cfg.imu_rotation, imu_samples, used - unused.not_finite), unused))
@@ -204,12 +210,6 @@ pub fn suggest(i: usize, found: f64, std: f64, configured: f64) -> f64 {
     } else {
         configured
     }
-}
-
-/// An angle difference into `[-pi, pi]`.
-fn wrap_angle(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    (a + PI).rem_euclid(TAU) - PI
 }
 
 /// The readable report.

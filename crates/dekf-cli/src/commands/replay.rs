@@ -393,7 +393,7 @@ pub fn run_with(args: &ReplayArgs, precision: Precision, quiet: bool) -> Result<
             topic_wheels: args.topic_wheels.clone(),
             topic_steering: args.topic_steering.clone(),
         };
-        let (cal, _) = calibrate::calibrate(&cal_args).context("--calibrate-imu")?;
+        let (cal, _) = calibrate::calibrate(&cal_args, &cfg).context("--calibrate-imu")?;
         cfg.imu_rotation = ImuRotation::from_array(cal.suggested);
         Some(cal)
     } else {

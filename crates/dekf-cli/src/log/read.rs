@@ -286,9 +286,9 @@ impl InputHold {
     /// The held `(steering_wheel_angle, wheel_speeds)` at `time_ns`, if both exist and
     /// neither is older than [`MAX_INPUT_AGE_NS`].
     pub fn at(&self, time_ns: u64) -> Option<(f64, [f64; 4])> {
-        let ((tw, w), (ts, s)) = (self.wheels?, self.steering?);
-        let fresh = |t: u64| time_ns.saturating_sub(t) <= MAX_INPUT_AGE_NS;
-        (fresh(tw) && fresh(ts)).then_some((s, w))
+        let (ts, s) = self.steering?;
+        let w = self.wheels_at(time_ns)?;
+        (time_ns.saturating_sub(ts) <= MAX_INPUT_AGE_NS).then_some((s, w))
     }
 
     /// The held wheel speeds at `time_ns`, if not older than [`MAX_INPUT_AGE_NS`].

@@ -263,17 +263,8 @@ impl Path {
     }
 }
 
-/// Wraps an angle to `(-pi, pi]`.
-pub fn wrap(a: f64) -> f64 {
-    let two_pi = 2.0 * core::f64::consts::PI;
-    let mut r = a % two_pi;
-    if r > core::f64::consts::PI {
-        r -= two_pi;
-    } else if r <= -core::f64::consts::PI {
-        r += two_pi;
-    }
-    r
-}
+/// Wraps an angle to `(-pi, pi]` ([`crate::real::wrap_angle`]).
+pub use crate::real::wrap_angle as wrap;
 
 /// Second derivatives of the natural cubic spline through equally spaced knots (spacing `h`),
 /// by the Thomas algorithm (`M_0 = M_n = 0`).

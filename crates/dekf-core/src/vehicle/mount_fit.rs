@@ -65,7 +65,7 @@
 //! the IMU's biases over `g`).
 
 use super::ImuRotation;
-use crate::real::Real;
+use crate::real::{wrap_angle as wrap, Real};
 use core::f64::consts::PI;
 use core::fmt;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
@@ -96,7 +96,7 @@ const PRIOR_WEIGHT: f64 = 1.0 / (0.5 * 0.5);
 /// Most iterations of an SVD (nalgebra's default is no limit): a 3x3 or 8x8 converges in
 /// a few dozen.
 const SVD_ITERATIONS: usize = 10_000;
-/// Relative eigenvalue below which a direction of the scaled normal equations is dropped.
+/// Relative singular value below which a direction of the scaled normal equations is dropped.
 const RANK_TOLERANCE: f64 = 1e-9;
 /// Rounds of the fit: the lateral acceleration and the body rates use the previous round's
 /// axes; the outlier gate starts in the second.
@@ -528,18 +528,17 @@ fn regressors(w: &Window, q: &Matrix3<f64>) -> SVector<f64, NA> {
 }
 
 /// Least squares of the normal equations `xtx b = xty` with the columns scaled to unit
-/// diagonal and directions of relative eigenvalue below [`RANK_TOLERANCE`] dropped (the
-/// pseudo-inverse). Returns the coefficients (a row per regressor, a column per IMU axis),
-/// the residuals' covariance between the IMU's axes and `(X^T X)^+`.
-/// A regression with fewer regressors comes padded with zero columns, which are dropped.
+/// diagonal and directions of relative singular value below [`RANK_TOLERANCE`] dropped (the
+/// pseudo-inverse; a column that is zero, such as the centred constant, drops out). Returns
+/// the coefficients (a row per regressor, a column per IMU axis), the residuals' covariance
+/// between the IMU's axes (`n` degrees of freedom less the rank) and `(X^T X)^+`.
 fn least_squares(
     n: f64,
     xtx: &SMatrix<f64, NA, NA>,
     xty: &SMatrix<f64, NA, 3>,
     yty: &Matrix3<f64>,
 ) -> Option<(SMatrix<f64, NA, 3>, Matrix3<f64>, SMatrix<f64, NA, NA>)> {
-    const P: usize = NA;
-    let d = SVector::<f64, P>::from_fn(|i, _| {
+    let d = SVector::<f64, NA>::from_fn(|i, _| {
         let a = xtx[(i, i)];
         if a > 0.0 && a.is_finite() {
             1.0 / Real::sqrt(a)
@@ -547,7 +546,7 @@ fn least_squares(
             0.0
         }
     });
-    let dm = SMatrix::<f64, P, P>::from_diagonal(&d);
+    let dm = SMatrix::<f64, NA, NA>::from_diagonal(&d);
     let a = dm * xtx * dm;
     if !(a.iter().all(|v| v.is_finite()) && xty.iter().all(|v| v.is_finite())) {
         return None;
@@ -559,7 +558,7 @@ fn least_squares(
         return None;
     }
     let mut rank = 0_u32;
-    let inv = SVector::<f64, P>::from_fn(|i, _| {
+    let inv = SVector::<f64, NA>::from_fn(|i, _| {
         let l = svd.singular_values[i];
         if l > RANK_TOLERANCE * smax {
             rank += 1;
@@ -613,7 +612,7 @@ fn solve(all: &[Window], keep: &[bool]) -> Option<Fit> {
         .unwrap_or_else(|| nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), PI))
         .into_inner();
     let mut used = keep.to_vec();
-    let mut result = None;
+    let mut last = None;
     for round in 0..ROUNDS {
         let (data, mean_x, mean_f) = design(all, &used, &q);
         let mut n = 0.0;
@@ -648,10 +647,6 @@ fn solve(all: &[Window], keep: &[bool]) -> Option<Fit> {
         let (u, vt) = (svd.u?, svd.v_t?);
         let sign = (u.determinant() * vt.determinant()).signum();
         q = u * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, sign)) * vt;
-        // The specific force at zero acceleration, from the overall means.
-        let intercept = mean_f - b.transpose() * mean_x;
-        // How much the drive accelerated and cornered.
-        let excitation = [COL_AX, COL_AY].map(|c| Real::sqrt(xtx[(c, c)] / n.max(1.0)));
         // The outlier gate for the next round: residuals against this round's fit.
         if round + 1 < ROUNDS {
             let res: Vec<Vector3<f64>> = data.iter().map(|(x, f)| f - b.transpose() * x).collect();
@@ -670,12 +665,17 @@ fn solve(all: &[Window], keep: &[bool]) -> Option<Fit> {
                 }
             }
         }
-        // The mounting's matrix is `Q^T`, row-major; nalgebra's array form is column-major.
-        let rotation = ImuRotation::from_matrix(&q.into());
-        let formal = formal_std(&q, [&ex, &ey]);
-        result = Some(Fit { rotation, intercept, used: used.clone(), excitation, formal });
+        last = Some((b, mean_x, mean_f, xtx, n, ex, ey));
     }
-    result
+    let (b, mean_x, mean_f, xtx, n, ex, ey) = last?;
+    // The mounting's matrix is `Q^T`, row-major; nalgebra's array form is column-major.
+    let rotation = ImuRotation::from_matrix(&q.into());
+    // The specific force at zero acceleration, from the overall means.
+    let intercept = mean_f - b.transpose() * mean_x;
+    // How much the drive accelerated and cornered.
+    let excitation = [COL_AX, COL_AY].map(|c| Real::sqrt(xtx[(c, c)] / n.max(1.0)));
+    let formal = formal_std(&q, [&ex, &ey]);
+    Some(Fit { rotation, intercept, used, excitation, formal })
 }
 
 /// The median of `a` (reordered); 0 when empty.
@@ -689,17 +689,6 @@ fn median(a: &mut [f64]) -> f64 {
         a[m]
     } else {
         0.5 * (a[m - 1] + a[m])
-    }
-}
-
-/// An angle difference into `(-pi, pi]`.
-fn wrap(a: f64) -> f64 {
-    use core::f64::consts::TAU;
-    let w = a - TAU * libm::floor((a + PI) / TAU);
-    if w <= -PI {
-        w + TAU
-    } else {
-        w
     }
 }
 
@@ -821,12 +810,5 @@ mod tests {
         assert_eq!(fit.finish().unwrap().windows, before.windows);
         // 12,000 samples at 0.2 s windows.
         assert_eq!(before.windows + before.outliers, 600 - 1);
-    }
-
-    #[test]
-    fn wrap_takes_angles_into_the_half_open_circle() {
-        assert!((wrap(2.0 * PI + 0.1) - 0.1).abs() < 1e-12);
-        assert!((wrap(-PI - 0.1) - (PI - 0.1)).abs() < 1e-12);
-        assert_eq!(wrap(PI), PI);
     }
 }
