@@ -127,6 +127,9 @@ pub fn calibrate(args: &CalibrateImuArgs, cfg: &Config) -> Result<(Calibration, 
     let mut inputs = InputHold::default();
     let mut unused = Unused::default();
     let (mut imu_samples, mut used) = (0_u64, 0_u64);
+    // Time from the first IMU sample, in integer nanoseconds first: epoch seconds as an f64
+    // keep only about 0.2 us, a part in 10^5 of a sample's step.
+    let mut t0: Option<u64> = None;
     while let Some(ev) = reader.next_event()? {
         match &ev.payload {
             Payload::Inputs { wheels, steering, torques } => {
@@ -143,7 +146,9 @@ pub fn calibrate(args: &CalibrateImuArgs, cfg: &Config) -> Result<(Calibration, 
                     continue;
                 };
                 used += 1;
-                fit.push(ev.time_ns as f64 * 1e-9, *accel, *rate, wheels);
+                let t0 = *t0.get_or_insert(ev.time_ns);
+                let t = (i128::from(ev.time_ns) - i128::from(t0)) as f64 * 1e-9;
+                fit.push(t, *accel, *rate, wheels);
             }
             _ => {}
         }
